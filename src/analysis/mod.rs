@@ -1,0 +1,1 @@
+//! Order-domain analysis of recorded or streamed signals (SPEC.md §6, §6a).

@@ -1,0 +1,1 @@
+//! Quasi-linear closed-form response and envelope (SPEC.md §7).
