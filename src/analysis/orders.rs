@@ -1,0 +1,1 @@
+//! Order tracks from the STFT and the known rotor speed (SPEC.md §6).

@@ -1,0 +1,1 @@
+//! The regime table (SPEC.md §6a).

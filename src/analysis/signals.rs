@@ -1,0 +1,1 @@
+//! Column tables: CSV in and out.

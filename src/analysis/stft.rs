@@ -1,0 +1,1 @@
+//! Short-time Fourier transform (SPEC.md §6, Eq 1).
