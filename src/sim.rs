@@ -1,1 +1,470 @@
-//! The stepping engine.
+//! `Simulation`: the one stepping engine that the command line, the FMU and the dashboard step.
+//!
+//! The integrator keeps its own step sequence; `advance_to(t)` takes steps until one reaches
+//! past t and reads the outputs at t from that step's dense output, so the outputs at a time do
+//! not depend on how the caller sliced the way there. Inside every accepted step the event
+//! functions of the current mode are searched on the dense output ([`crate::solver::events`]);
+//! the step is cut at the first event, the mode switched, and integration restarts from the
+//! located state. Only a changed input (or a restored state) restarts it anywhere else.
+
+use std::collections::VecDeque;
+
+use crate::model::{
+    EventFn, EventKind, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA, OMEGA1, OMEGA2, THETA1,
+};
+use crate::solver::dopri5::Dopri5;
+use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
+use crate::solver::{Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
+
+/// The integration method of the engine.
+pub type EngineMethod = Dopri5<4>;
+
+/// How many events the log keeps (the oldest are dropped; the counters keep counting).
+pub const EVENT_LOG_CAPACITY: usize = 4096;
+
+/// Cascaded switches allowed at one instant before the model is declared chattering.
+const MAX_SWITCHES_AT_ONE_INSTANT: usize = 8;
+
+/// Samples per step for event functions that are not affine in the state.
+const NONLINEAR_EVENT_SAMPLES: usize = 16;
+
+/// Integrator settings of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance of the local error.
+    pub rtol: f64,
+    /// Largest internal step [s].
+    pub max_step: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions { rtol: 1e-9, max_step: 0.05 }
+    }
+}
+
+impl SolverOptions {
+    fn tolerances(&self) -> Tolerances<4> {
+        // Absolute floors per component [θ1 rad, δ rad, ω1 rad/s, ω2 rad/s]: δ lives on the scale
+        // of the clearance (1e-2 rad), the others on the scale of one unit.
+        Tolerances { rtol: self.rtol, atol: State::new(1.0, 1e-2, 1.0, 1.0) * self.rtol }
+    }
+}
+
+/// What went wrong while simulating.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    Param(ParamError),
+    Solver(SolverError),
+    /// Inputs that are not finite numbers.
+    BadInput(String),
+    /// Asked to go back in time.
+    BackInTime { now: f64, requested: f64 },
+    /// Too many switches at one instant (a Zeno or chattering configuration).
+    Chattering { t: f64 },
+    BadState(String),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Param(e) => write!(f, "{e}"),
+            SimError::Solver(e) => write!(f, "integrator: {e}"),
+            SimError::BadInput(s) => write!(f, "input {s}"),
+            SimError::BackInTime { now, requested } => {
+                write!(f, "cannot advance to t = {requested} s: the simulation is already at {now} s")
+            }
+            SimError::Chattering { t } => {
+                write!(f, "more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = {t} s (chattering)")
+            }
+            SimError::BadState(s) => write!(f, "state: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+impl From<SolverError> for SimError {
+    fn from(e: SolverError) -> Self {
+        SimError::Solver(e)
+    }
+}
+
+/// One located event.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventRecord {
+    pub time: f64,
+    pub kind: EventKind,
+    /// The mode after the switch.
+    pub mode: Mode,
+    /// δ at the event [rad] (on the boundary ±b for contact switches).
+    pub delta: f64,
+}
+
+/// The outputs at the current time (the FMU's output variables).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    pub time: f64,
+    /// Shaft torque [N·m], positive while braking.
+    pub t: f64,
+    /// T / Tr.
+    pub t_norm: f64,
+    pub theta1: f64,
+    pub omega1: f64,
+    pub theta2: f64,
+    pub omega2: f64,
+    pub delta: f64,
+    /// Contact side −1 / 0 / +1.
+    pub contact: i32,
+    /// Contact switches so far.
+    pub events: u64,
+    /// Friction torque on the rotor [N·m].
+    pub tf: f64,
+    /// Pad pressure [Pa].
+    pub p: f64,
+    /// Distortion at the pads [m].
+    pub dtv: f64,
+    /// The rotor is held at standstill.
+    pub stuck: bool,
+}
+
+/// The piece of the current step that the outputs are read from: [dense.t0, t_end], with the
+/// switch that ends it (if an event cut the step there).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Segment {
+    pub(crate) dense: Dense<4>,
+    pub(crate) t_end: f64,
+    pub(crate) y_end: State,
+    pub(crate) pending: Option<EventKind>,
+}
+
+/// The brake corner in time.
+#[derive(Clone, Debug)]
+pub struct Simulation<M: Method<4> = EngineMethod> {
+    pub(crate) model: Model,
+    pub(crate) options: SolverOptions,
+    pub(crate) inputs: Inputs,
+    pub(crate) mode: Mode,
+    /// The time the outputs are at.
+    pub(crate) time: f64,
+    pub(crate) integrator: Integrator<M, 4>,
+    pub(crate) segment: Option<Segment>,
+    pub(crate) contact_switches: u64,
+    pub(crate) all_events: u64,
+    pub(crate) standstill_time: Option<f64>,
+    pub(crate) log: VecDeque<EventRecord>,
+    /// Work of integrators already replaced by restarts.
+    pub(crate) past_stats: Stats,
+}
+
+fn check_inputs(inputs: &Inputs) -> Result<(), SimError> {
+    if !inputs.p_r.is_finite() {
+        return Err(SimError::BadInput(format!("p_r = {} is not a finite number", inputs.p_r)));
+    }
+    if !inputs.t_ext.is_finite() {
+        return Err(SimError::BadInput(format!("T_ext = {} is not a finite number", inputs.t_ext)));
+    }
+    if inputs.p_r < 0.0 {
+        return Err(SimError::BadInput(format!("p_r = {} Pa is negative", inputs.p_r)));
+    }
+    Ok(())
+}
+
+impl<M: Method<4>> Simulation<M> {
+    /// A simulation of the paper's stop from t = 0 with these parameters and the nominal
+    /// pressure as input.
+    pub fn new(params: Params, options: SolverOptions) -> Result<Self, SimError> {
+        let inputs = Inputs { p_r: params.p_nom, t_ext: 0.0 };
+        Self::with_inputs(params, inputs, options)
+    }
+
+    pub fn with_inputs(params: Params, inputs: Inputs, options: SolverOptions) -> Result<Self, SimError> {
+        check_inputs(&inputs)?;
+        if !(options.rtol > 0.0 && options.rtol < 1e-2) || !(options.max_step > 0.0) {
+            return Err(SimError::BadInput(format!(
+                "solver options: rtol must be in (0, 1e-2) and max_step > 0 (got {options:?})"
+            )));
+        }
+        let model = Model::new(params)?;
+        let y0 = model.initial_state();
+        let mode = model.initial_mode(&inputs, &y0);
+        let integrator = Self::start_integrator(&model, &mode, &inputs, &options, 0.0, y0, None);
+        Ok(Simulation {
+            model,
+            options,
+            inputs,
+            mode,
+            time: 0.0,
+            integrator,
+            segment: None,
+            contact_switches: 0,
+            all_events: 0,
+            standstill_time: None,
+            log: VecDeque::new(),
+            past_stats: Stats::default(),
+        })
+    }
+
+    fn start_integrator(
+        model: &Model,
+        mode: &Mode,
+        inputs: &Inputs,
+        options: &SolverOptions,
+        t: f64,
+        y: State,
+        h_guess: Option<f64>,
+    ) -> Integrator<M, 4> {
+        let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
+        let control = Control { max_step: options.max_step, ..Control::default() };
+        Integrator::new(&mut rhs, t, y, h_guess, options.tolerances(), control)
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    pub fn params(&self) -> &Params {
+        &self.model.params
+    }
+    pub fn options(&self) -> SolverOptions {
+        self.options
+    }
+    pub fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Contact switches (crossings of |δ| = b) so far.
+    pub fn contact_switches(&self) -> u64 {
+        self.contact_switches
+    }
+    /// All mode switches so far (contact, stick and slip).
+    pub fn all_events(&self) -> u64 {
+        self.all_events
+    }
+    /// When the rotor first came to rest and stuck (the end of a stop).
+    pub fn standstill_time(&self) -> Option<f64> {
+        self.standstill_time
+    }
+    /// The most recent events, oldest first (at most [`EVENT_LOG_CAPACITY`]).
+    pub fn event_log(&self) -> &VecDeque<EventRecord> {
+        &self.log
+    }
+    /// Integrator work so far.
+    pub fn stats(&self) -> Stats {
+        let s = self.integrator.stats;
+        Stats {
+            accepted: self.past_stats.accepted + s.accepted,
+            rejected: self.past_stats.rejected + s.rejected,
+            rhs_evals: self.past_stats.rhs_evals + s.rhs_evals,
+        }
+    }
+
+    /// The state [θ1, δ, ω1, ω2] at the current time.
+    pub fn state(&self) -> State {
+        match &self.segment {
+            Some(seg) => seg.dense.at(self.time),
+            None => self.integrator.y,
+        }
+    }
+
+    pub fn outputs(&self) -> Outputs {
+        let y = self.state();
+        let obs = self.model.observables(&self.mode, &self.inputs, &y);
+        Outputs {
+            time: self.time,
+            t: obs.shaft_torque,
+            t_norm: obs.shaft_torque / self.model.derived.tr,
+            theta1: y[THETA1],
+            omega1: y[OMEGA1],
+            theta2: y[THETA1] - y[DELTA],
+            omega2: y[OMEGA2],
+            delta: y[DELTA],
+            contact: self.mode.contact as i32,
+            events: self.contact_switches,
+            tf: obs.friction_torque,
+            p: obs.pad_pressure,
+            dtv: obs.distortion,
+            stuck: self.mode.rotor == Motion::Stuck,
+        }
+    }
+
+    /// Advances to time `t` (≥ the current time), switching at every event on the way.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
+        if !t.is_finite() {
+            return Err(SimError::BadInput(format!("time {t} is not finite")));
+        }
+        if t < self.time {
+            return Err(SimError::BackInTime { now: self.time, requested: t });
+        }
+        loop {
+            if let Some(seg) = &self.segment {
+                if t <= seg.t_end {
+                    self.time = t;
+                    return Ok(());
+                }
+                if let Some(kind) = seg.pending {
+                    let (t_event, y_event) = (seg.t_end, seg.y_end);
+                    self.switch_and_restart(t_event, y_event, kind)?;
+                }
+            }
+            self.next_segment()?;
+        }
+    }
+
+    /// Sets the inputs; a change restarts the integrator at the current time (an unchanged
+    /// value changes nothing, so constant inputs keep the step sequence).
+    pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), SimError> {
+        check_inputs(&inputs)?;
+        if inputs == self.inputs {
+            return Ok(());
+        }
+        let (t, y) = self.collapse_to_now()?;
+        self.inputs = inputs;
+        self.settle(t, y)?;
+        Ok(())
+    }
+
+    /// Ends the current segment at the current time (applying a switch due exactly now) and
+    /// returns the state there.
+    fn collapse_to_now(&mut self) -> Result<(f64, State), SimError> {
+        let t = self.time;
+        if let Some(seg) = self.segment {
+            if let (Some(kind), true) = (seg.pending, t == seg.t_end) {
+                self.switch_and_restart(seg.t_end, seg.y_end, kind)?;
+                return Ok((t, self.integrator.y));
+            }
+            return Ok((t, seg.dense.at(t)));
+        }
+        Ok((t, self.integrator.y))
+    }
+
+    /// One accepted step, cut at its first event.
+    fn next_segment(&mut self) -> Result<(), SimError> {
+        let Simulation { model, mode, inputs, integrator, .. } = self;
+        let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
+        let step = integrator.step(&mut rhs)?;
+        let dense = step.dense;
+        let events = model.event_set(mode, inputs, &dense.coef[0]);
+        let mut first: Option<(f64, EventKind)> = None;
+        for f in events.as_slice() {
+            if let Some(theta) = self.first_crossing(f, &dense) {
+                if first.is_none_or(|(best, _)| theta < best) {
+                    first = Some((theta, f.kind));
+                }
+            }
+        }
+        self.segment = Some(match first {
+            Some((theta, kind)) => {
+                Segment { dense, t_end: dense.t0 + theta * dense.h, y_end: dense.at_theta(theta), pending: Some(kind) }
+            }
+            None => Segment { dense, t_end: dense.t1(), y_end: step.y1, pending: None },
+        });
+        Ok(())
+    }
+
+    /// Where event function `f` first goes negative inside the step (θ ∈ [0, 1]).
+    fn first_crossing(&self, f: &EventFn, dense: &Dense<4>) -> Option<f64> {
+        match f.affine {
+            Some((coef, offset)) => {
+                let (poly, degree) = dense.affine_poly(&coef, offset);
+                let (lo, hi) = first_negative_polynomial(&poly, degree)?;
+                let eval = |x: f64| (0..=degree).rev().fold(0.0, |acc, j| acc * x + poly[j]);
+                Some(locate_crossing(eval, lo, hi))
+            }
+            None => {
+                let g = |x: f64| self.model.event_value(f, &self.mode, &self.inputs, &dense.at_theta(x));
+                let (lo, hi) = first_negative_sampled(g, NONLINEAR_EVENT_SAMPLES)?;
+                Some(locate_crossing(g, lo, hi))
+            }
+        }
+    }
+
+    /// Applies the switch of an event at (t, y) and restarts the integrator there.
+    fn switch_and_restart(&mut self, t: f64, y: State, kind: EventKind) -> Result<(), SimError> {
+        let mut y = y;
+        self.apply_switch(t, &mut y, kind);
+        self.settle(t, y)
+    }
+
+    fn apply_switch(&mut self, t: f64, y: &mut State, kind: EventKind) {
+        let before = self.mode;
+        self.mode = self.model.switch(&before, kind, &self.inputs, y);
+        self.all_events += 1;
+        if kind.is_contact_switch() {
+            self.contact_switches += 1;
+        }
+        if self.mode.rotor == Motion::Stuck && before.rotor != Motion::Stuck && self.standstill_time.is_none() {
+            self.standstill_time = Some(t);
+        }
+        if self.log.len() == EVENT_LOG_CAPACITY {
+            self.log.pop_front();
+        }
+        self.log.push_back(EventRecord { time: t, kind, mode: self.mode, delta: y[DELTA] });
+    }
+
+    /// Applies every switch whose event function is already negative at (t, y) (a switch can
+    /// make another due at once, e.g. the damper torque jump at a contact switch exceeding a
+    /// holding torque), then restarts the integrator at (t, y).
+    fn settle(&mut self, t: f64, mut y: State) -> Result<(), SimError> {
+        for _ in 0..MAX_SWITCHES_AT_ONE_INSTANT {
+            let events = self.model.event_set(&self.mode, &self.inputs, &y);
+            let due = events
+                .as_slice()
+                .iter()
+                .find(|f| self.model.event_value(f, &self.mode, &self.inputs, &y) < 0.0)
+                .map(|f| f.kind);
+            match due {
+                Some(kind) => self.apply_switch(t, &mut y, kind),
+                None => {
+                    self.restart(t, y);
+                    return Ok(());
+                }
+            }
+        }
+        Err(SimError::Chattering { t })
+    }
+
+    fn restart(&mut self, t: f64, y: State) {
+        let h_guess = Some(self.integrator.h);
+        let s = self.integrator.stats;
+        self.past_stats.accepted += s.accepted;
+        self.past_stats.rejected += s.rejected;
+        self.past_stats.rhs_evals += s.rhs_evals;
+        self.integrator = Self::start_integrator(&self.model, &self.mode, &self.inputs, &self.options, t, y, h_guess);
+        self.segment = None;
+    }
+
+    /// Runs until the rotor sticks at standstill or `max_time` passes, returning the stop time.
+    pub fn run_to_standstill(&mut self, max_time: f64) -> Result<Option<f64>, SimError> {
+        while self.standstill_time.is_none() && self.time < max_time {
+            let next = match &self.segment {
+                Some(seg) if seg.t_end > self.time => seg.t_end.min(max_time),
+                _ => {
+                    self.next_segment_or_switch()?;
+                    continue;
+                }
+            };
+            self.advance_to(next)?;
+        }
+        Ok(self.standstill_time)
+    }
+
+    fn next_segment_or_switch(&mut self) -> Result<(), SimError> {
+        if let Some(seg) = self.segment {
+            if let Some(kind) = seg.pending {
+                return self.switch_and_restart(seg.t_end, seg.y_end, kind);
+            }
+        }
+        self.next_segment()
+    }
+}
