@@ -7,5 +7,6 @@
 pub mod analysis;
 pub mod analytic;
 pub mod model;
+pub mod record;
 pub mod sim;
 pub mod solver;

@@ -158,6 +158,8 @@ pub struct Simulation<M: Method<4> = EngineMethod> {
     pub(crate) contact_switches: u64,
     pub(crate) all_events: u64,
     pub(crate) standstill_time: Option<f64>,
+    /// Contact switches counted when the rotor first stuck.
+    pub(crate) standstill_switches: Option<u64>,
     pub(crate) log: VecDeque<EventRecord>,
     /// Work of integrators already replaced by restarts.
     pub(crate) past_stats: Stats,
@@ -206,6 +208,7 @@ impl<M: Method<4>> Simulation<M> {
             contact_switches: 0,
             all_events: 0,
             standstill_time: None,
+            standstill_switches: None,
             log: VecDeque::new(),
             past_stats: Stats::default(),
         })
@@ -254,6 +257,10 @@ impl<M: Method<4>> Simulation<M> {
     /// When the rotor first came to rest and stuck (the end of a stop).
     pub fn standstill_time(&self) -> Option<f64> {
         self.standstill_time
+    }
+    /// Contact switches up to the rotor's first standstill (the paper's count "over the stop").
+    pub fn standstill_switches(&self) -> Option<u64> {
+        self.standstill_switches
     }
     /// The most recent events, oldest first (at most [`EVENT_LOG_CAPACITY`]).
     pub fn event_log(&self) -> &VecDeque<EventRecord> {
@@ -405,6 +412,7 @@ impl<M: Method<4>> Simulation<M> {
         }
         if self.mode.rotor == Motion::Stuck && before.rotor != Motion::Stuck && self.standstill_time.is_none() {
             self.standstill_time = Some(t);
+            self.standstill_switches = Some(self.contact_switches);
         }
         if self.log.len() == EVENT_LOG_CAPACITY {
             self.log.pop_front();

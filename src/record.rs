@@ -1,0 +1,138 @@
+//! Sampled runs: a `Simulation` read at a fixed rate, as named columns (the CLI's CSV, the
+//! report's figures and tables, the tests).
+
+use crate::analysis::regimes::{regime_table, RegimeTable};
+use crate::model::Params;
+use crate::sim::{Outputs, SimError, Simulation, SolverOptions};
+
+/// The output columns, in CSV order, under the FMU's variable names.
+pub const OUTPUT_NAMES: [&str; 13] =
+    ["T", "T_norm", "theta1", "omega1", "theta2", "omega2", "delta", "contact", "events", "Tf", "p", "dtv", "stuck"];
+
+impl Outputs {
+    /// The outputs as numbers in [`OUTPUT_NAMES`] order.
+    pub fn values(&self) -> [f64; 13] {
+        [
+            self.t,
+            self.t_norm,
+            self.theta1,
+            self.omega1,
+            self.theta2,
+            self.omega2,
+            self.delta,
+            self.contact as f64,
+            self.events as f64,
+            self.tf,
+            self.p,
+            self.dtv,
+            if self.stuck { 1.0 } else { 0.0 },
+        ]
+    }
+}
+
+/// Where a recorded run ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopAt {
+    /// At the first sample at or after the rotor's standstill (at most `max_time`).
+    Standstill { max_time: f64 },
+    /// At this time.
+    Time(f64),
+}
+
+/// A run sampled at `rate` per second from t = 0.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    pub rate: f64,
+    pub samples: Vec<Outputs>,
+    /// Rotor standstill time, if reached.
+    pub standstill_time: Option<f64>,
+    /// Contact switches located by the engine up to standstill (or the end of the run).
+    pub contact_switches: u64,
+    /// The engine's work.
+    pub steps: u64,
+    pub rhs_evals: u64,
+    /// The clearance, for finding the contact state of the samples again.
+    pub b: f64,
+}
+
+impl Recording {
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        if name == "time" {
+            return Some(self.samples.iter().map(|o| o.time).collect());
+        }
+        let index = OUTPUT_NAMES.iter().position(|&n| n == name)?;
+        Some(self.samples.iter().map(|o| o.values()[index]).collect())
+    }
+
+    pub fn time(&self) -> Vec<f64> {
+        self.column("time").unwrap_or_default()
+    }
+
+    /// The regime table (SPEC §6a) of the samples.
+    pub fn regime_table(&self) -> Result<RegimeTable, String> {
+        let col = |n: &str| self.column(n).unwrap_or_default();
+        regime_table(&self.time(), &col("T_norm"), &col("omega1"), &col("delta"), self.b)
+    }
+
+    /// CSV text: `time,<every output>` with shortest round-trip numbers.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::with_capacity(self.samples.len() * 200);
+        out.push_str("time");
+        for name in OUTPUT_NAMES {
+            out.push(',');
+            out.push_str(name);
+        }
+        out.push('\n');
+        for o in &self.samples {
+            out.push_str(&format!("{}", o.time));
+            for v in o.values() {
+                out.push(',');
+                out.push_str(&format!("{v}"));
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// Runs `sim` from its current state, sampling at k/rate (k = 0, 1, …) until `stop`.
+pub fn record(sim: &mut Simulation, rate: f64, stop: StopAt) -> Result<Recording, SimError> {
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(SimError::BadInput(format!("sample rate {rate} Hz must be a positive number")));
+    }
+    let max_time = match stop {
+        StopAt::Standstill { max_time } => max_time,
+        StopAt::Time(t) => t,
+    };
+    let mut samples = Vec::with_capacity((max_time * rate) as usize + 2);
+    // Sample times from an integer counter: t = k/rate never drifts.
+    let mut k: u64 = 0;
+    loop {
+        let t = k as f64 / rate;
+        if t > max_time * (1.0 + 1e-12) {
+            break;
+        }
+        sim.advance_to(t)?;
+        samples.push(sim.outputs());
+        if matches!(stop, StopAt::Standstill { .. }) && sim.standstill_time().is_some_and(|ts| t >= ts) {
+            break;
+        }
+        k += 1;
+    }
+    let stats = sim.stats();
+    Ok(Recording {
+        rate,
+        samples,
+        standstill_time: sim.standstill_time(),
+        contact_switches: sim.standstill_switches().unwrap_or(sim.contact_switches()),
+        steps: stats.accepted + stats.rejected,
+        rhs_evals: stats.rhs_evals,
+        b: sim.params().b,
+    })
+}
+
+/// The paper's stop with these parameters, sampled to standstill.
+pub fn record_stop(params: Params, options: SolverOptions, rate: f64) -> Result<Recording, SimError> {
+    let mut sim = Simulation::new(params, options)?;
+    record(&mut sim, rate, StopAt::Standstill { max_time: 60.0 })
+}
