@@ -167,7 +167,7 @@ def shaft_torque_norm(p: Params, c: np.ndarray, delta: np.ndarray, ddelta: np.nd
     """T/Tr with T = -(K12 h + C12 g delta'), the regime's own g and h (vectorized)."""
     g = (c != 0).astype(float)
     h = g * (delta - c * p.b)
-    return -(p.K12 * h + p.C12 * g * ddelta) / p.Tr
+    return -(p.K12 * h + p.C12 * g * ddelta) / p.Tr + 0.0  # + 0.0: no "-0" in files
 
 
 # event table: for each contact state, (delta level, direction, next state)
