@@ -9,4 +9,5 @@ pub mod analytic;
 pub mod model;
 pub mod record;
 pub mod sim;
+pub mod snapshot;
 pub mod solver;

@@ -44,7 +44,7 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
-    fn tolerances(&self) -> Tolerances<4> {
+    pub(crate) fn tolerances(&self) -> Tolerances<4> {
         // Absolute floors per component [θ1 rad, δ rad, ω1 rad/s, ω2 rad/s]: δ lives on the scale
         // of the clearance (1e-2 rad), the others on the scale of one unit.
         Tolerances { rtol: self.rtol, atol: State::new(1.0, 1e-2, 1.0, 1.0) * self.rtol }
@@ -103,7 +103,8 @@ pub struct EventRecord {
     pub kind: EventKind,
     /// The mode after the switch.
     pub mode: Mode,
-    /// δ at the event [rad] (on the boundary ±b for contact switches).
+    /// δ at the located event, before the boundary coordinate is pinned [rad]: for contact
+    /// switches it differs from ±b only by the location error.
     pub delta: f64,
 }
 
@@ -187,6 +188,17 @@ impl<M: Method<4>> Simulation<M> {
     }
 
     pub fn with_inputs(params: Params, inputs: Inputs, options: SolverOptions) -> Result<Self, SimError> {
+        Self::from_state(params, inputs, options, None)
+    }
+
+    /// A simulation from a chosen start state [θ1, δ, ω1, ω2] (`None`: the paper's start,
+    /// mid-clearance at Ω0); the mode follows from the state.
+    pub fn from_state(
+        params: Params,
+        inputs: Inputs,
+        options: SolverOptions,
+        start: Option<State>,
+    ) -> Result<Self, SimError> {
         check_inputs(&inputs)?;
         if !(options.rtol > 0.0 && options.rtol < 1e-2) || !(options.max_step > 0.0) {
             return Err(SimError::BadInput(format!(
@@ -194,7 +206,10 @@ impl<M: Method<4>> Simulation<M> {
             )));
         }
         let model = Model::new(params)?;
-        let y0 = model.initial_state();
+        let y0 = start.unwrap_or_else(|| model.initial_state());
+        if !y0.iter().all(|v| v.is_finite()) {
+            return Err(SimError::BadInput(format!("start state {:?} is not finite", y0.as_slice())));
+        }
         let mode = model.initial_mode(&inputs, &y0);
         let integrator = Self::start_integrator(&model, &mode, &inputs, &options, 0.0, y0, None);
         Ok(Simulation {
@@ -405,6 +420,7 @@ impl<M: Method<4>> Simulation<M> {
 
     fn apply_switch(&mut self, t: f64, y: &mut State, kind: EventKind) {
         let before = self.mode;
+        let located_delta = y[DELTA];
         self.mode = self.model.switch(&before, kind, &self.inputs, y);
         self.all_events += 1;
         if kind.is_contact_switch() {
@@ -417,7 +433,7 @@ impl<M: Method<4>> Simulation<M> {
         if self.log.len() == EVENT_LOG_CAPACITY {
             self.log.pop_front();
         }
-        self.log.push_back(EventRecord { time: t, kind, mode: self.mode, delta: y[DELTA] });
+        self.log.push_back(EventRecord { time: t, kind, mode: self.mode, delta: located_delta });
     }
 
     /// Applies every switch whose event function is already negative at (t, y) (a switch can

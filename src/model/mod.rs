@@ -170,9 +170,13 @@ impl Model {
         self.derived.c12 * g * delta_rate + self.derived.k12 * h
     }
 
-    /// Sum of both pads' normal forces, each clipped at zero (a pad never pulls).
+    /// Sum of both pads' normal forces, each clipped at zero (a pad never pulls). With the
+    /// brake released (p_r = 0) the pads are retracted and touch nothing: no force at all.
     #[inline]
     fn pad_normal_force(&self, inputs: &Inputs, theta1: f64, omega1: f64) -> f64 {
+        if inputs.p_r <= 0.0 {
+            return 0.0;
+        }
         let base = inputs.p_r * self.derived.area;
         let (xf, dxf) = self.finger.value_and_slope(theta1);
         let (xq, dxq) = self.piston.value_and_slope(theta1);

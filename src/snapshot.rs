@@ -1,0 +1,274 @@
+//! A simulation's complete state as portable bytes: plain little-endian numbers behind a magic
+//! word and a version, closed by a checksum — never a memory image (a struct with pointers
+//! would crash when restored in another process). Restoring gives a simulation that continues
+//! bit-identically: parameters, inputs, mode, integrator, the current step's dense output,
+//! counters and the event log are all inside.
+
+use std::collections::VecDeque;
+
+use crate::model::{EventKind, Inputs, Mode, Model, Motion, Params, State};
+use crate::sim::{EventRecord, Segment, SimError, Simulation, SolverOptions};
+use crate::solver::{Control, Dense, Integrator, Method, Stats, MAX_DEGREE};
+
+const MAGIC: &[u8; 8] = b"BRKCORN\0";
+/// Bump when the layout changes; older bytes are then rejected, not misread.
+pub const STATE_VERSION: u32 = 1;
+
+/// FNV-1a, 64 bit: enough to catch truncation and corruption (not an adversary).
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn f64(&mut self, v: f64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn i64(&mut self, v: i64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn state(&mut self, y: &State) {
+        y.iter().for_each(|&v| self.f64(v));
+    }
+    fn option_f64(&mut self, v: Option<f64>) {
+        self.u64(v.is_some() as u64);
+        self.f64(v.unwrap_or(0.0));
+    }
+    fn mode(&mut self, m: &Mode) {
+        self.i64(m.contact as i64);
+        self.i64(m.rotor.code() as i64);
+        self.i64(m.flywheel.code() as i64);
+    }
+    fn stats(&mut self, s: &Stats) {
+        self.u64(s.accepted);
+        self.u64(s.rejected);
+        self.u64(s.rhs_evals);
+    }
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+fn bad(what: &str) -> SimError {
+    SimError::BadState(what.to_string())
+}
+
+impl<'a> Reader<'a> {
+    fn take8(&mut self) -> Result<[u8; 8], SimError> {
+        let slice = self.bytes.get(self.at..self.at + 8).ok_or_else(|| bad("truncated"))?;
+        self.at += 8;
+        Ok(slice.try_into().expect("8 bytes"))
+    }
+    fn f64(&mut self) -> Result<f64, SimError> {
+        Ok(f64::from_le_bytes(self.take8()?))
+    }
+    fn u64(&mut self) -> Result<u64, SimError> {
+        Ok(u64::from_le_bytes(self.take8()?))
+    }
+    fn i64(&mut self) -> Result<i64, SimError> {
+        Ok(i64::from_le_bytes(self.take8()?))
+    }
+    fn state(&mut self) -> Result<State, SimError> {
+        Ok(State::new(self.f64()?, self.f64()?, self.f64()?, self.f64()?))
+    }
+    fn option_f64(&mut self) -> Result<Option<f64>, SimError> {
+        let present = self.u64()?;
+        let v = self.f64()?;
+        match present {
+            0 => Ok(None),
+            1 => Ok(Some(v)),
+            _ => Err(bad("corrupt optional value")),
+        }
+    }
+    fn mode(&mut self) -> Result<Mode, SimError> {
+        let contact = self.i64()?;
+        let rotor = Motion::from_code(self.i64()?).ok_or_else(|| bad("corrupt rotor motion"))?;
+        let flywheel = Motion::from_code(self.i64()?).ok_or_else(|| bad("corrupt flywheel motion"))?;
+        if !(-1..=1).contains(&contact) {
+            return Err(bad("corrupt contact side"));
+        }
+        Ok(Mode { contact: contact as i8, rotor, flywheel })
+    }
+    fn stats(&mut self) -> Result<Stats, SimError> {
+        Ok(Stats { accepted: self.u64()?, rejected: self.u64()?, rhs_evals: self.u64()? })
+    }
+}
+
+fn kind_code(kind: Option<EventKind>) -> u64 {
+    match kind {
+        None => 0,
+        Some(EventKind::EnterNegativeContact) => 1,
+        Some(EventKind::EnterPositiveContact) => 2,
+        Some(EventKind::LeaveContact) => 3,
+        Some(EventKind::RotorStops) => 4,
+        Some(EventKind::RotorBreaksAway(true)) => 5,
+        Some(EventKind::RotorBreaksAway(false)) => 6,
+        Some(EventKind::FlywheelStops) => 7,
+        Some(EventKind::FlywheelBreaksAway(true)) => 8,
+        Some(EventKind::FlywheelBreaksAway(false)) => 9,
+    }
+}
+
+fn kind_of(code: u64) -> Result<Option<EventKind>, SimError> {
+    Ok(match code {
+        0 => None,
+        1 => Some(EventKind::EnterNegativeContact),
+        2 => Some(EventKind::EnterPositiveContact),
+        3 => Some(EventKind::LeaveContact),
+        4 => Some(EventKind::RotorStops),
+        5 => Some(EventKind::RotorBreaksAway(true)),
+        6 => Some(EventKind::RotorBreaksAway(false)),
+        7 => Some(EventKind::FlywheelStops),
+        8 => Some(EventKind::FlywheelBreaksAway(true)),
+        9 => Some(EventKind::FlywheelBreaksAway(false)),
+        _ => return Err(bad("corrupt event kind")),
+    })
+}
+
+impl<M: Method<4>> Simulation<M> {
+    /// The whole state as versioned, checksummed bytes.
+    pub fn save_state(&self) -> Vec<u8> {
+        let mut w = Writer(Vec::with_capacity(1024 + 64 * self.log.len()));
+        w.0.extend_from_slice(MAGIC);
+        w.u64(STATE_VERSION as u64);
+        let names = Params::names();
+        w.u64(names.len() as u64);
+        for name in &names {
+            w.f64(self.model.params.get(name).unwrap_or(f64::NAN));
+        }
+        w.f64(self.options.rtol);
+        w.f64(self.options.max_step);
+        w.f64(self.inputs.p_r);
+        w.f64(self.inputs.t_ext);
+        w.mode(&self.mode);
+        w.f64(self.time);
+        let it = &self.integrator;
+        w.f64(it.t);
+        w.state(&it.y);
+        w.state(&it.f);
+        w.f64(it.h);
+        w.stats(&it.stats);
+        match &self.segment {
+            None => w.u64(0),
+            Some(seg) => {
+                w.u64(1);
+                w.f64(seg.dense.t0);
+                w.f64(seg.dense.h);
+                w.u64(seg.dense.degree as u64);
+                seg.dense.coef.iter().for_each(|c| w.state(c));
+                w.f64(seg.t_end);
+                w.state(&seg.y_end);
+                w.u64(kind_code(seg.pending));
+            }
+        }
+        w.u64(self.contact_switches);
+        w.u64(self.all_events);
+        w.option_f64(self.standstill_time);
+        w.option_f64(self.standstill_switches.map(|n| n as f64));
+        w.stats(&self.past_stats);
+        w.u64(self.log.len() as u64);
+        for e in &self.log {
+            w.f64(e.time);
+            w.u64(kind_code(Some(e.kind)));
+            w.mode(&e.mode);
+            w.f64(e.delta);
+        }
+        let sum = checksum(&w.0);
+        w.u64(sum);
+        w.0
+    }
+
+    /// A simulation from bytes of [`Simulation::save_state`]; wrong magic, version, size or
+    /// checksum, or values the model rejects, give an error and no simulation.
+    pub fn restore_state(bytes: &[u8]) -> Result<Simulation<M>, SimError> {
+        if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(bad("not a BrakeCorner state (bad magic or too short)"));
+        }
+        let (body, tail) = bytes.split_at(bytes.len() - 8);
+        if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
+            return Err(bad("checksum mismatch (truncated or corrupted)"));
+        }
+        let mut r = Reader { bytes: body, at: MAGIC.len() };
+        let version = r.u64()?;
+        if version != STATE_VERSION as u64 {
+            return Err(bad(&format!("version {version}, this build reads version {STATE_VERSION}")));
+        }
+        let names = Params::names();
+        if r.u64()? != names.len() as u64 {
+            return Err(bad("parameter count differs from this build"));
+        }
+        let mut params = Params::paper();
+        for name in &names {
+            params.set(name, r.f64()?)?;
+        }
+        let options = SolverOptions { rtol: r.f64()?, max_step: r.f64()? };
+        let inputs = Inputs { p_r: r.f64()?, t_ext: r.f64()? };
+        let mode = r.mode()?;
+        let time = r.f64()?;
+        let model = Model::new(params)?;
+        let (t, y, f, h, stats) = (r.f64()?, r.state()?, r.state()?, r.f64()?, r.stats()?);
+        let control = Control { max_step: options.max_step, ..Control::default() };
+        let tol = options.tolerances();
+        let integrator = Integrator { method: M::default(), tol, control, t, y, f, h, stats };
+        let segment = match r.u64()? {
+            0 => None,
+            1 => {
+                let (t0, h) = (r.f64()?, r.f64()?);
+                let degree = r.u64()? as usize;
+                if degree > MAX_DEGREE {
+                    return Err(bad("corrupt dense output degree"));
+                }
+                let mut coef = [State::zeros(); MAX_DEGREE + 1];
+                for c in coef.iter_mut() {
+                    *c = r.state()?;
+                }
+                let dense = Dense { t0, h, degree, coef };
+                Some(Segment { dense, t_end: r.f64()?, y_end: r.state()?, pending: kind_of(r.u64()?)? })
+            }
+            _ => return Err(bad("corrupt segment flag")),
+        };
+        let contact_switches = r.u64()?;
+        let all_events = r.u64()?;
+        let standstill_time = r.option_f64()?;
+        let standstill_switches = r.option_f64()?.map(|n| n as u64);
+        let past_stats = r.stats()?;
+        let log_len = r.u64()? as usize;
+        if log_len > crate::sim::EVENT_LOG_CAPACITY {
+            return Err(bad("event log longer than its capacity"));
+        }
+        let mut log = VecDeque::with_capacity(log_len);
+        for _ in 0..log_len {
+            let time = r.f64()?;
+            let kind = kind_of(r.u64()?)?.ok_or_else(|| bad("corrupt event record"))?;
+            log.push_back(EventRecord { time, kind, mode: r.mode()?, delta: r.f64()? });
+        }
+        if r.at != body.len() {
+            return Err(bad("size differs from the layout of this version"));
+        }
+        let finite = time.is_finite() && t.is_finite() && h > 0.0 && y.iter().chain(f.iter()).all(|v| v.is_finite());
+        if !finite || !(options.rtol > 0.0) || !(options.max_step > 0.0) {
+            return Err(bad("non-finite or non-physical values"));
+        }
+        Ok(Simulation {
+            model,
+            options,
+            inputs,
+            mode,
+            time,
+            integrator,
+            segment,
+            contact_switches,
+            all_events,
+            standstill_time,
+            standstill_switches,
+            log,
+            past_stats,
+        })
+    }
+}
