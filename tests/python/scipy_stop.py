@@ -62,13 +62,8 @@ def default_params_path() -> Path:
     env = os.environ.get("BRAKECORNER_PARAMS")
     if env:
         return Path(env)
-    here = Path(__file__).resolve()
-    for cand in (here.parents[2] / "paper-params.json",
-                 here.parents[2] / "shared" / "paper-params.json",
-                 Path("/work/shared/paper-params.json")):
-        if cand.is_file():
-            return cand
-    return Path("/work/shared/paper-params.json")
+    # The repository's copy, the one the Rust engine builds in.
+    return Path(__file__).resolve().parents[2] / "data" / "paper-params.json"
 
 
 @dataclass(frozen=True)
