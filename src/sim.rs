@@ -12,12 +12,12 @@ use std::collections::VecDeque;
 use crate::model::{
     EventFn, EventKind, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA, OMEGA1, OMEGA2, THETA1,
 };
-use crate::solver::dopri5::Dopri5;
+use crate::solver::dop853::Dop853;
 use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
 use crate::solver::{Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
 
 /// The integration method of the engine.
-pub type EngineMethod = Dopri5<4>;
+pub type EngineMethod = Dop853<4>;
 
 /// How many events the log keeps (the oldest are dropped; the counters keep counting).
 pub const EVENT_LOG_CAPACITY: usize = 4096;
@@ -459,7 +459,9 @@ impl<M: Method<4>> Simulation<M> {
     }
 
     fn restart(&mut self, t: f64, y: State) {
-        let h_guess = Some(self.integrator.h);
+        // Seed with the size of the step that held the switch, not the (up to 6× larger)
+        // proposal that followed it: the new mode's first steps would be rejected otherwise.
+        let h_guess = Some(self.segment.map_or(self.integrator.h, |seg| seg.dense.h.min(self.integrator.h)));
         let s = self.integrator.stats;
         self.past_stats.accepted += s.accepted;
         self.past_stats.rejected += s.rejected;

@@ -254,6 +254,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
     const ERROR_EXPONENT: f64 = 1.0 / 8.0;
     const NAME: &'static str = "Dormand-Prince 8(5,3)";
     const STAGES_PER_STEP: usize = 12;
+    const DENSE_STAGES: usize = DENSE_EXTRA_STAGES;
 
     fn attempt<F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>>(
         &mut self,
@@ -751,7 +752,7 @@ mod tests {
             s5.rhs_evals,
         );
         assert!(rel8 < 1e-8, "DOP853 relative error {rel8:e}");
-        assert_eq!(calls8, s8.rhs_evals + DENSE_EXTRA_STAGES as u64 * s8.accepted);
+        assert_eq!(calls8, s8.rhs_evals);
         assert!(4 * s8.accepted < s5.accepted, "DOP853 {} steps vs Dopri5 {}", s8.accepted, s5.accepted);
         assert!(calls8 < calls5, "DOP853 made {calls8} RHS calls vs Dopri5 {calls5}");
     }

@@ -59,6 +59,7 @@ impl<const N: usize> Method<N> for Dopri5<N> {
     const ERROR_EXPONENT: f64 = 1.0 / 5.0;
     const NAME: &'static str = "Dormand-Prince 5(4)";
     const STAGES_PER_STEP: usize = 6;
+    const DENSE_STAGES: usize = 0;
 
     fn attempt<F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>>(
         &mut self,

@@ -13,19 +13,40 @@ use super::MAX_DEGREE;
 /// Depth at which subdivision stops: an interval of 2^-40 of a step (≈ 1e-15 s for a 1 ms step).
 const MAX_DEPTH: u32 = 40;
 
-fn binomial(n: usize, k: usize) -> f64 {
+const fn binomial(n: usize, k: usize) -> f64 {
     let mut c = 1.0;
-    for i in 0..k {
+    let mut i = 0;
+    while i < k {
         c = c * (n - i) as f64 / (i + 1) as f64;
+        i += 1;
     }
     c
 }
+
+/// BASIS_CHANGE[n][k][j] = C(k, j) / C(n, j): power to Bernstein coefficients of degree n.
+const BASIS_CHANGE: [[[f64; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1] = {
+    let mut table = [[[0.0; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1];
+    let mut n = 0;
+    while n <= MAX_DEGREE {
+        let mut k = 0;
+        while k <= n {
+            let mut j = 0;
+            while j <= k {
+                table[n][k][j] = binomial(k, j) / binomial(n, j);
+                j += 1;
+            }
+            k += 1;
+        }
+        n += 1;
+    }
+    table
+};
 
 /// Bernstein coefficients on [0, 1] of the polynomial Σ a_j θ^j of the given degree.
 pub fn bernstein(power: &[f64; MAX_DEGREE + 1], degree: usize) -> [f64; MAX_DEGREE + 1] {
     let mut b = [0.0; MAX_DEGREE + 1];
     for (k, bk) in b.iter_mut().enumerate().take(degree + 1) {
-        *bk = (0..=k).map(|j| binomial(k, j) / binomial(degree, j) * power[j]).sum();
+        *bk = (0..=k).map(|j| BASIS_CHANGE[degree][k][j] * power[j]).sum();
     }
     b
 }
@@ -91,6 +112,11 @@ fn earliest_in(b: &[f64; MAX_DEGREE + 1], degree: usize, lo: f64, hi: f64, depth
 /// point where the polynomial goes negative, or `None` if it stays ≥ 0 on [0, 1].
 /// `lo == hi == 0` means it is already negative at the start.
 pub fn first_negative_polynomial(power: &[f64; MAX_DEGREE + 1], degree: usize) -> Option<(f64, f64)> {
+    // Most steps are far from any boundary: p(θ) ≥ a0 − Σ|a_j| on [0, 1] settles them cheaply.
+    let spread: f64 = power[1..=degree].iter().map(|a| a.abs()).sum();
+    if power[0] - spread >= 0.0 {
+        return None;
+    }
     earliest_in(&bernstein(power, degree), degree, 0.0, 1.0, 0)
 }
 

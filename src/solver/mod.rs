@@ -28,26 +28,23 @@ impl<const N: usize> Dense<N> {
     /// y(θ) = r0 + θ(r1 + (1−θ)(r2 + θ(r3 + (1−θ)(r4 + …)))), alternating θ and (1 − θ).
     pub fn from_nested(t0: f64, h: f64, nested: &[SVector<f64, N>]) -> Dense<N> {
         assert!(!nested.is_empty() && nested.len() <= MAX_DEGREE + 1);
-        let zero = SVector::<f64, N>::zeros();
-        let mut poly = [zero; MAX_DEGREE + 1];
+        let mut poly = [SVector::<f64, N>::zeros(); MAX_DEGREE + 1];
         let mut degree = 0;
         poly[0] = nested[nested.len() - 1];
-        // Innermost factor first: the multiplier in front of r_k (k ≥ 1) is θ for odd k and
-        // (1 − θ) for even k.
+        // Innermost factor first, in place: the multiplier in front of r_k (k ≥ 1) is θ for
+        // odd k (shift every coefficient up) and (1 − θ) for even k (then also subtract each
+        // coefficient's lower neighbour, top down).
         for k in (0..nested.len() - 1).rev() {
             let multiplier_is_theta = (k + 1) % 2 == 1;
-            let mut next = [zero; MAX_DEGREE + 1];
-            for j in 0..=degree {
-                if multiplier_is_theta {
-                    next[j + 1] += poly[j];
-                } else {
-                    next[j] += poly[j];
-                    next[j + 1] -= poly[j];
-                }
+            for j in (0..=degree).rev() {
+                poly[j + 1] = if multiplier_is_theta { poly[j] } else { poly[j + 1] - poly[j] };
+            }
+            if multiplier_is_theta {
+                poly[0] = nested[k];
+            } else {
+                poly[0] += nested[k];
             }
             degree += 1;
-            next[0] += nested[k];
-            poly = next;
         }
         Dense { t0, h, degree, coef: poly }
     }
@@ -123,6 +120,8 @@ pub trait Method<const N: usize>: Default + Clone {
     const NAME: &'static str;
     /// Right-hand side evaluations of one attempt (for counting work).
     const STAGES_PER_STEP: usize;
+    /// Further evaluations that the dense output of an accepted step makes.
+    const DENSE_STAGES: usize;
 
     /// Attempts a step of size h from (t0, y0) with f0 = f(t0, y0); keeps its stages.
     fn attempt<F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>>(
@@ -241,6 +240,9 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
         f: &mut F,
     ) -> Result<Step<N>, SolverError> {
         let min_step = 1e-14 * self.t.abs().max(1.0);
+        // After a rejection the next step may not grow (Hairer's DOP853 rule): the error
+        // estimate just showed the step size is at its limit.
+        let mut rejected_here = false;
         loop {
             let h = self.h.min(self.control.max_step);
             if h < min_step {
@@ -265,7 +267,9 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                     .clamp(self.control.min_factor, self.control.max_factor)
             };
             if error <= 1.0 {
+                let factor = if rejected_here { factor.min(1.0) } else { factor };
                 let dense = self.method.dense(f, self.t, &self.y, h, &attempt);
+                self.stats.rhs_evals += M::DENSE_STAGES as u64;
                 let step = Step { dense, y1: attempt.y1, f1: attempt.f1 };
                 self.stats.accepted += 1;
                 self.t += h;
@@ -275,6 +279,7 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                 return Ok(step);
             }
             self.stats.rejected += 1;
+            rejected_here = true;
             self.h = h * factor.min(1.0);
         }
     }
