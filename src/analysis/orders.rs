@@ -67,6 +67,17 @@ impl Default for OrderConfig {
 }
 
 impl OrderConfig {
+    /// The speed [rev/min] above which the bands of neighbouring orders no longer overlap
+    /// (f1 at least the band width; for a band in percent of the order, at least its floor).
+    pub fn separated_above_rpm(&self) -> f64 {
+        match self.bandwidth {
+            Bandwidth::Constant(width) => 60.0 * width,
+            // The top order's band is at least f1 wide at any speed: never separated.
+            Bandwidth::PercentOfOrder { percent, .. } if percent * self.orders as f64 >= 100.0 => f64::INFINITY,
+            Bandwidth::PercentOfOrder { min_hz, .. } => 60.0 * min_hz,
+        }
+    }
+
     pub fn validate(&self) -> Result<(), AnalysisError> {
         self.stft.validate()?;
         if self.orders == 0 {
@@ -289,13 +300,16 @@ impl OrderTracks {
         n.checked_sub(1).and_then(|i| self.amp.get(i)).map(Vec::as_slice)
     }
 
-    /// Speed [rev/min] and amplitude of order n's largest value.
-    pub fn peak(&self, n: usize) -> Option<(f64, f64)> {
+    /// Speed [rev/min] and amplitude of order n's largest value at speeds of at least
+    /// `min_rpm`. Below the speed where f1 equals the band width the bands of neighbouring
+    /// orders overlap and every track reads their sum, so leave that out (see
+    /// [`OrderConfig::separated_above_rpm`]).
+    pub fn peak(&self, n: usize, min_rpm: f64) -> Option<(f64, f64)> {
         let track = self.order(n)?;
         track
             .iter()
             .enumerate()
-            .filter(|(_, a)| a.is_finite())
+            .filter(|(i, a)| a.is_finite() && self.rpm[*i] >= min_rpm)
             .max_by(|a, b| a.1.total_cmp(b.1))
             .map(|(i, a)| (self.rpm[i], *a))
     }
@@ -377,7 +391,8 @@ mod tests {
         assert_eq!(tracks.amplitudes_at(975.0), Some(vec![1.5]));
         assert!((tracks.amplitudes_at(910.0).unwrap()[0] - 3.6).abs() < 1e-12);
         assert_eq!(tracks.amplitudes_at(1100.0), None);
-        assert_eq!(tracks.peak(1), Some((900.0, 4.0)));
-        assert_eq!(tracks.peak(2), None);
+        assert_eq!(tracks.peak(1, 0.0), Some((900.0, 4.0)));
+        assert_eq!(tracks.peak(1, 920.0), Some((950.0, 2.0)));
+        assert_eq!(tracks.peak(2, 0.0), None);
     }
 }
