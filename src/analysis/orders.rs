@@ -29,7 +29,7 @@
 use rustfft::num_complex::Complex;
 
 use super::signals::rad_per_s_to_rpm;
-use super::stft::{check_signal, AnalysisError, FrameClock, FrameRing, FrameTransform, StftConfig, UniformSampling};
+use super::stft::{check_signal, sum, AnalysisError, FrameClock, FrameRing, FrameTransform, StftConfig, UniformSampling};
 
 /// Width of the band that collects an order's energy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -196,7 +196,7 @@ impl OrderTracker {
     fn measure(&mut self) -> Result<OrderFrame, AnalysisError> {
         let n = self.config.stft.window_len;
         let mid = self.config.stft.centre_offset();
-        let mean_speed = self.speed.window().iter().sum::<f64>() / n as f64;
+        let mean_speed = sum(self.speed.window()) / n as f64;
         let bands = BandGeometry {
             fundamental: mean_speed / (2.0 * std::f64::consts::PI),
             bin_hz: self.sample_rate / n as f64,

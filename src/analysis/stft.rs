@@ -209,7 +209,7 @@ impl FrameTransform {
         if frame.len() != n {
             return Err(AnalysisError::LengthMismatch { what: "frame", expected: n, found: frame.len() });
         }
-        let mean = if remove_mean { frame.iter().sum::<f64>() / n as f64 } else { 0.0 };
+        let mean = if remove_mean { sum(frame) / n as f64 } else { 0.0 };
         // Rolling by N/2 (sample `mid` goes to index 0) puts the phase reference at the centre.
         let mid = n / 2;
         let (early, late) = frame.split_at(mid);
@@ -248,6 +248,21 @@ impl SpectrumScale {
     }
 }
 
+/// The sum of `values` in eight interleaved partial sums: a single running sum is one long
+/// chain of dependent additions (≈ 4 cycles each), which made the per-frame means cost as much
+/// as the FFT.
+pub fn sum(values: &[f64]) -> f64 {
+    let mut lanes = [0.0; 8];
+    let chunks = values.chunks_exact(8);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for chunk in chunks {
+        for (lane, v) in lanes.iter_mut().zip(chunk) {
+            *lane += v;
+        }
+    }
+    lanes.iter().sum::<f64>() + tail
+}
+
 /// A length-N window over a stream, stored twice over (`data[i] == data[i + N]`) so that the
 /// newest N samples are always one contiguous slice, oldest first, without copying.
 #[derive(Debug, Clone)]
@@ -265,7 +280,10 @@ impl FrameRing {
         let len = self.data.len() / 2;
         self.data[self.next] = value;
         self.data[self.next + len] = value;
-        self.next = (self.next + 1) % len;
+        self.next += 1;
+        if self.next == len {
+            self.next = 0;
+        }
     }
 
     /// The last N samples pushed, oldest first (zeros before N have been pushed).
