@@ -144,6 +144,23 @@ fn measured_angle_gives_the_integrated_phases() {
 }
 
 #[test]
+fn peaks_are_taken_where_the_orders_are_separated() {
+    let config = OrderConfig::default();
+    // 5 Hz band, Hamming main lobe 4 Hz at 4096 points / 4096 Hz: f1 >= 2.5 + 2 Hz.
+    assert!((config.separated_above_rpm(4096.0) - 270.0).abs() < 1e-9);
+    let tracks = tracks_of(&run_down(4096.0, 60.0, 30.0), &config);
+    // Below the separation speed the bands sum neighbouring orders and the tracks rise.
+    let (rpm, _) = tracks.peak(1, 0.0).unwrap();
+    assert!(rpm < 270.0, "{rpm}");
+    for (k, truth) in AMPLITUDES.iter().enumerate() {
+        let (_, peak) = tracks.peak(k + 1, config.separated_above_rpm(4096.0)).unwrap();
+        assert!((peak / truth - 1.0).abs() < 0.02, "order {}: {peak}", k + 1);
+    }
+    let wide = OrderConfig { bandwidth: Bandwidth::PercentOfOrder { percent: 40.0, min_hz: 5.0 }, ..config };
+    assert_eq!(wide.separated_above_rpm(4096.0), f64::INFINITY);
+}
+
+#[test]
 fn order_proportional_band_is_an_option() {
     let config = OrderConfig { bandwidth: Bandwidth::PercentOfOrder { percent: 30.0, min_hz: 5.0 }, ..OrderConfig::default() };
     let errors = worst_errors(&tracks_of(&run_down(4096.0, 60.0, 30.0), &config), 600.0);

@@ -67,15 +67,23 @@ impl Default for OrderConfig {
 }
 
 impl OrderConfig {
-    /// The speed [rev/min] above which the bands of neighbouring orders no longer overlap
-    /// (f1 at least the band width; for a band in percent of the order, at least its floor).
-    pub fn separated_above_rpm(&self) -> f64 {
-        match self.bandwidth {
-            Bandwidth::Constant(width) => 60.0 * width,
-            // The top order's band is at least f1 wide at any speed: never separated.
-            Bandwidth::PercentOfOrder { percent, .. } if percent * self.orders as f64 >= 100.0 => f64::INFINITY,
-            Bandwidth::PercentOfOrder { min_hz, .. } => 60.0 * min_hz,
-        }
+    /// The speed [rev/min] above which no band reaches the main lobe of a neighbouring order
+    /// (half band + half main lobe ≤ f1, the order spacing; the sweep within the window is
+    /// ignored). Below it the tracks read sums of orders.
+    pub fn separated_above_rpm(&self, sample_rate: f64) -> f64 {
+        let half_lobe = 0.5 * self.stft.window.main_lobe_bins() * sample_rate / self.stft.window_len as f64;
+        let min_f1 = match self.bandwidth {
+            Bandwidth::Constant(width) => 0.5 * width + half_lobe,
+            Bandwidth::PercentOfOrder { percent, min_hz } => {
+                // The top order's half band is percent/100 · N/2 of f1.
+                let spare = 1.0 - 0.5 * percent / 100.0 * self.orders as f64;
+                if spare <= 0.0 {
+                    return f64::INFINITY;
+                }
+                (half_lobe / spare).max(0.5 * min_hz + half_lobe)
+            }
+        };
+        60.0 * min_f1
     }
 
     pub fn validate(&self) -> Result<(), AnalysisError> {

@@ -21,6 +21,7 @@ REPO = Path(__file__).resolve().parents[2]
 SAMPLE_RATE = 4096.0
 
 
+@pytest.fixture(scope="module")
 def binary() -> Path:
     target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
     exe = target / "release" / "brake-corner"
@@ -48,12 +49,12 @@ def run_down_csv(path: Path, seconds: float) -> np.ndarray:
     "window_len, hop, shape",
     [(4096, 98, "hamming"), (1001, 37, "hann"), (256, 256, "boxcar")],
 )
-def test_stft_matches_scipy(tmp_path, window_len, hop, shape):
+def test_stft_matches_scipy(binary, tmp_path, window_len, hop, shape):
     x = run_down_csv(tmp_path / "signal.csv", 5.0)
     out = tmp_path / "stft.csv"
     names = {"hamming": "hamming", "hann": "hann", "boxcar": "rectangular"}
     subprocess.run(
-        [binary(), "analyze", tmp_path / "signal.csv", "--window", str(window_len), "--hop", str(hop),
+        [binary, "analyze", tmp_path / "signal.csv", "--window", str(window_len), "--hop", str(hop),
          "--window-shape", names[shape], "--stft", out],
         check=True, capture_output=True,
     )

@@ -95,7 +95,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             centred_mean(speed, (0.25 * sample_rate).round() as usize).into_iter().map(rad_per_s_to_rpm).collect();
         write_csv(out, &["time", "rpm", &options.signal], &[time, &rpm, signal]).map_err(|e| e.to_string())?;
     }
-    print!("{}", order_table(&options, &config, &tracks));
+    print!("{}", order_table(&options, &config, sample_rate, &tracks));
     Ok(())
 }
 
@@ -222,7 +222,7 @@ fn write_stft(
     written.and_then(|()| out.finish()).map_err(io)
 }
 
-fn order_table(options: &Options, config: &OrderConfig, tracks: &OrderTracks) -> String {
+fn order_table(options: &Options, config: &OrderConfig, sample_rate: f64, tracks: &OrderTracks) -> String {
     let band = match options.bandwidth {
         BandwidthArg::Hz(width) => format!("{width} Hz"),
         BandwidthArg::Percent(percent) => format!("{percent} % of the order"),
@@ -252,9 +252,9 @@ fn order_table(options: &Options, config: &OrderConfig, tracks: &OrderTracks) ->
         }
         text += "\n";
     }
-    let separated = config.separated_above_rpm();
+    let separated = config.separated_above_rpm(sample_rate);
     let peaks: Vec<Option<(f64, f64)>> = (1..=tracks.orders()).map(|n| tracks.peak(n, separated)).collect();
-    text += &format!("peaks above {separated:.0} rev/min (below it the order bands overlap):\n");
+    text += &format!("peaks above {separated:.0} rev/min (below it the bands take in neighbouring orders):\n");
     text += &format!("{:>10}", "peak");
     peaks.iter().for_each(|p| text += &format!(" {:>10.4}", p.map_or(f64::NAN, |p| p.1)));
     text += &format!("\n{:>10}", "at rev/min");
