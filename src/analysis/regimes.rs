@@ -281,31 +281,73 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
     Ok(RegimeTable { rows, matches_paper, t_end: time[end - 1], contact_switches: switches })
 }
 
+/// Which of the paper's Table 4 columns a run is compared with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PaperColumn {
+    Measured,
+    MethodAS1e6,
+    MethodAS100,
+    MethodB,
+}
+
+impl PaperColumn {
+    /// The column of the paper's model closest to this clearance model and tanh factor.
+    pub fn for_model(clearance: crate::model::ClearanceModel, s: f64) -> PaperColumn {
+        use crate::model::ClearanceModel;
+        match clearance {
+            ClearanceModel::Tanh if s == 100.0 => PaperColumn::MethodAS100,
+            ClearanceModel::Tanh if s == 1e6 => PaperColumn::MethodAS1e6,
+            _ => PaperColumn::MethodB,
+        }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            PaperColumn::Measured => "measured",
+            PaperColumn::MethodAS1e6 => "paper A 1e6",
+            PaperColumn::MethodAS100 => "paper A 100",
+            PaperColumn::MethodB => "paper B",
+        }
+    }
+    pub fn value(self, row: &PaperRow) -> f64 {
+        match self {
+            PaperColumn::Measured => row.measured,
+            PaperColumn::MethodAS1e6 => row.method_a_s1e6,
+            PaperColumn::MethodAS100 => row.method_a_s100,
+            PaperColumn::MethodB => row.method_b,
+        }
+    }
+}
+
 impl RegimeTable {
     /// The paper's six regimes' peak-to-peak values, in order (when the sequence matches).
     pub fn paper_regime_pp(&self) -> Option<Vec<f64>> {
         self.matches_paper.then(|| self.rows.iter().filter(|r| !r.startup).map(|r| r.t_norm_pp).collect())
     }
 
-    /// The table as aligned text.
+    /// The table as aligned text, compared with the paper's method-B column.
     pub fn to_text(&self) -> String {
+        self.to_text_against(PaperColumn::MethodB)
+    }
+
+    /// The table as aligned text, compared with one of the paper's columns.
+    pub fn to_text_against(&self, column: PaperColumn) -> String {
         let mut out = String::new();
         out.push_str(&format!(
-            "{:<2} {:<10} {:<21} {:>16} {:>9} {:>8} {:>9} {:>9} {:>7}\n",
-            "#", "regime", "contact", "speed [rev/min]", "T̄pp", "impacts", "paper B", "measured", "Δ vs B"
+            "{:<2} {:<10} {:<21} {:>16} {:>9} {:>8} {:>11} {:>9} {:>7}\n",
+            "#", "regime", "contact", "speed [rev/min]", "T̄pp", "impacts", column.label(), "measured", "Δ"
         ));
         for (i, r) in self.rows.iter().enumerate() {
             let label = if r.startup { "start-up" } else { r.paper.map_or("-", |p| p.label) };
             let (paper_b, measured, diff) = match r.paper {
                 Some(p) => (
-                    format!("{:.2}", p.method_b),
+                    format!("{:.2}", column.value(&p)),
                     format!("{:.2}", p.measured),
-                    format!("{:+.1}%", 100.0 * (r.t_norm_pp / p.method_b - 1.0)),
+                    format!("{:+.1}%", 100.0 * (r.t_norm_pp / column.value(&p) - 1.0)),
                 ),
                 None => ("-".into(), "-".into(), "-".into()),
             };
             out.push_str(&format!(
-                "{:<2} {:<10} {:<21} {:>7.0} → {:>5.0} {:>9.2} {:>8} {:>9} {:>9} {:>7}\n",
+                "{:<2} {:<10} {:<21} {:>7.0} → {:>5.0} {:>9.2} {:>8} {:>11} {:>9} {:>7}\n",
                 i,
                 label,
                 r.kind.label(),

@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+use brake_corner::analysis::regimes::PaperColumn;
 use brake_corner::model::{Inputs, Params};
 use brake_corner::record::{record, StopAt};
 use brake_corner::sim::{Simulation, SolverOptions};
@@ -76,7 +77,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 recording.samples.last().map_or(0.0, |o| o.time), recording.contact_switches),
         }
         println!("{} samples at {rate} Hz, {} steps, {:.1} ms\n", recording.samples.len(), recording.steps, wall * 1e3);
-        print!("{}", table.to_text());
+        print!("{}", table.to_text_against(PaperColumn::for_model(p.clearance, p.s)));
     }
     Ok(())
 }
