@@ -12,7 +12,8 @@ const MAGIC: &[u8; 8] = b"BCFMU2S\0";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
 pub const FORMAT_VERSION: u32 = 1;
 const HEADER_LEN: usize = MAGIC.len() + 4;
-const META_LEN: usize = 1 + 1 + 7 * 8;
+/// Phase, flags and six numbers.
+const META_LEN: usize = 1 + 1 + 6 * 8;
 
 /// The phases an FMU state can be taken in (and is restored to).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
