@@ -8,7 +8,7 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Instance, LogSink, Rejection, Status, StatusKind};
+use crate::instance::{Function, Instance, LogSink, Rejection, Status, StatusKind};
 use crate::variables::{Kind, GUID};
 
 pub type fmi2Component = *mut c_void;
@@ -104,24 +104,27 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// error phase.
 unsafe fn with_instance(
     c: fmi2Component,
-    function: &str,
+    function: Function,
     body: impl FnOnce(&mut Instance) -> Result<Status, Rejection>,
 ) -> fmi2Status {
     // Without an instance there is no logger to tell.
     let Some(component) = component(c) else { return Status::Error as fmi2Status };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let instance = &mut component.instance;
-        instance.log(Status::Ok, "logCalls", function);
+        if instance.logs("logCalls") {
+            instance.log(Status::Ok, "logCalls", &function.name());
+        }
         instance.check_phase(function)?;
         body(instance)
     }));
     let instance = &mut component.instance;
     let (status, message) = match outcome {
         Ok(Ok(status)) => return status as fmi2Status,
-        Ok(Err(reason)) => (Status::Error, format!("{function}: {reason}")),
+        Ok(Err(reason)) => (Status::Error, format!("{}: {reason}", function.name())),
         Err(payload) => {
             instance.enter_error_phase();
-            (Status::Error, format!("{function}: internal error ({}); the instance is in the error phase", panic_message(&*payload)))
+            let why = panic_message(&*payload);
+            (Status::Error, format!("{}: internal error ({why}); the instance is in the error phase", function.name()))
         }
     };
     instance.log(status, "logStatusError", &message);
@@ -222,7 +225,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let status = with_instance(c, "fmi2FreeInstance", |_| Ok(Status::Ok));
+    let status = with_instance(c, Function::FreeInstance, |_| Ok(Status::Ok));
     if status == Status::Ok as fmi2Status {
         let component = c as *mut Component;
         // Untagged first, so that a second free of the same pointer is refused.
@@ -240,7 +243,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetDebugLogging", |inst| {
+    with_instance(c, Function::SetDebugLogging, |inst| {
         let pointers = input_slice(categories, nCategories, "categories[]")?;
         let names: Vec<&str> = pointers.iter().map(|&p| text(p, "a category")).collect::<Result<_, _>>()?;
         inst.set_debug_logging(loggingOn != FMI2_FALSE, &names)
@@ -256,7 +259,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetupExperiment", |inst| {
+    with_instance(c, Function::SetupExperiment, |inst| {
         let tolerance = (toleranceDefined != FMI2_FALSE).then_some(tolerance);
         let stop_time = (stopTimeDefined != FMI2_FALSE).then_some(stopTime);
         inst.setup_experiment(tolerance, startTime, stop_time)
@@ -265,29 +268,29 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2EnterInitializationMode", Instance::enter_initialization_mode)
+    with_instance(c, Function::EnterInitializationMode, Instance::enter_initialization_mode)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2ExitInitializationMode", Instance::exit_initialization_mode)
+    with_instance(c, Function::ExitInitializationMode, Instance::exit_initialization_mode)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2Terminate", Instance::terminate)
+    with_instance(c, Function::Terminate, Instance::terminate)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2Reset", Instance::reset)
+    with_instance(c, Function::Reset, Instance::reset)
 }
 
 // ---- getting and setting variables ----------------------------------------------------------
 
 unsafe fn get_variables<T>(
     c: fmi2Component,
-    function: &str,
+    function: Function,
     kind: Kind,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -303,7 +306,7 @@ unsafe fn get_variables<T>(
 
 unsafe fn set_variables<T: Copy>(
     c: fmi2Component,
-    function: &str,
+    function: Function,
     kind: Kind,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -319,51 +322,51 @@ unsafe fn set_variables<T: Copy>(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
-    get_variables(c, "fmi2GetReal", Kind::Real, vr, nvr, value, |v| v)
+    get_variables(c, Function::GetReal, Kind::Real, vr, nvr, value, |v| v)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
     // Saturating: the switch counter is a u64 in the engine.
-    get_variables(c, "fmi2GetInteger", Kind::Integer, vr, nvr, value, |v| v as fmi2Integer)
+    get_variables(c, Function::GetInteger, Kind::Integer, vr, nvr, value, |v| v as fmi2Integer)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
-    get_variables(c, "fmi2GetBoolean", Kind::Boolean, vr, nvr, value, |v| if v != 0.0 { FMI2_TRUE } else { FMI2_FALSE })
+    get_variables(c, Function::GetBoolean, Kind::Boolean, vr, nvr, value, |v| if v != 0.0 { FMI2_TRUE } else { FMI2_FALSE })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
     // No String variables: any value reference is refused before a conversion is needed.
-    get_variables(c, "fmi2GetString", Kind::String, vr, nvr, value, |_| std::ptr::null())
+    get_variables(c, Function::GetString, Kind::String, vr, nvr, value, |_| std::ptr::null())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    set_variables(c, "fmi2SetReal", Kind::Real, vr, nvr, value, Some)
+    set_variables(c, Function::SetReal, Kind::Real, vr, nvr, value, Some)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
-    set_variables(c, "fmi2SetInteger", Kind::Integer, vr, nvr, value, |v| Some(f64::from(v)))
+    set_variables(c, Function::SetInteger, Kind::Integer, vr, nvr, value, |v| Some(f64::from(v)))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
-    set_variables(c, "fmi2SetBoolean", Kind::Boolean, vr, nvr, value, |v| Some(if v != FMI2_FALSE { 1.0 } else { 0.0 }))
+    set_variables(c, Function::SetBoolean, Kind::Boolean, vr, nvr, value, |v| Some(if v != FMI2_FALSE { 1.0 } else { 0.0 }))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
-    set_variables(c, "fmi2SetString", Kind::String, vr, nvr, value, |_| None)
+    set_variables(c, Function::SetString, Kind::String, vr, nvr, value, |_| None)
 }
 
 // ---- FMU states -----------------------------------------------------------------------------
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2GetFMUstate", |inst| {
+    with_instance(c, Function::GetFMUstate, |inst| {
         let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
         *slot = inst.get_state(handle(*slot))? as fmi2FMUstate;
         Ok(Status::Ok)
@@ -372,12 +375,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2SetFMUstate", |inst| inst.set_state(handle(FMUstate).ok_or("FMUstate is NULL")?))
+    with_instance(c, Function::SetFMUstate, |inst| inst.set_state(handle(FMUstate).ok_or("FMUstate is NULL")?))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2FreeFMUstate", |inst| {
+    with_instance(c, Function::FreeFMUstate, |inst| {
         let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
         let Some(state) = handle(*slot) else { return Ok(Status::Ok) };
         inst.free_state(state)?;
@@ -388,7 +391,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
+    with_instance(c, Function::SerializedFMUstateSize, |inst| {
         let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
         write_out(size, "size", bytes.len())?;
         Ok(Status::Ok)
@@ -402,7 +405,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializeFMUstate", |inst| {
+    with_instance(c, Function::SerializeFMUstate, |inst| {
         let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
         if size < bytes.len() {
             return Err(format!("size {size} is less than the {} bytes of fmi2SerializedFMUstateSize", bytes.len()));
@@ -420,7 +423,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
+    with_instance(c, Function::DeSerializeFMUstate, |inst| {
         let bytes = input_slice(serializedState as *const u8, size, "serializedState")?;
         let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
         *slot = inst.deserialize_state(bytes, handle(*slot))? as fmi2FMUstate;
@@ -440,7 +443,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvKnown: *const fmi2Real,
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetDirectionalDerivative", |_| Err("not provided (providesDirectionalDerivative=\"false\")".into()))
+    with_instance(c, Function::GetDirectionalDerivative, |_| Err("not provided (providesDirectionalDerivative=\"false\")".into()))
 }
 
 #[no_mangle]
@@ -451,7 +454,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetRealInputDerivatives", |_| Err("not supported (canInterpolateInputs=\"false\")".into()))
+    with_instance(c, Function::SetRealInputDerivatives, |_| Err("not supported (canInterpolateInputs=\"false\")".into()))
 }
 
 #[no_mangle]
@@ -462,7 +465,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetRealOutputDerivatives", |_| Err("not provided (maxOutputDerivativeOrder is 0)".into()))
+    with_instance(c, Function::GetRealOutputDerivatives, |_| Err("not provided (maxOutputDerivativeOrder is 0)".into()))
 }
 
 // ---- co-simulation --------------------------------------------------------------------------
@@ -474,17 +477,17 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DoStep", |inst| inst.do_step(currentCommunicationPoint, communicationStepSize))
+    with_instance(c, Function::DoStep, |inst| inst.do_step(currentCommunicationPoint, communicationStepSize))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2CancelStep", |_| Err("no step is in progress: fmi2DoStep is synchronous".into()))
+    with_instance(c, Function::CancelStep, |_| Err("no step is in progress: fmi2DoStep is synchronous".into()))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
-    with_instance(c, "fmi2GetStatus", |inst| {
+    with_instance(c, Function::GetStatus, |inst| {
         write_out(value, "value", inst.status(status_kind(s)?)? as fmi2Status)?;
         Ok(Status::Ok)
     })
@@ -492,7 +495,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
-    with_instance(c, "fmi2GetRealStatus", |inst| {
+    with_instance(c, Function::GetRealStatus, |inst| {
         write_out(value, "value", inst.real_status(status_kind(s)?)?)?;
         Ok(Status::Ok)
     })
@@ -500,12 +503,12 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
-    with_instance(c, "fmi2GetIntegerStatus", |_| Err(format!("{:?} is not an Integer status (FMI 2.0 defines none)", status_kind(s)?)))
+    with_instance(c, Function::GetIntegerStatus, |_| Err(format!("{:?} is not an Integer status (FMI 2.0 defines none)", status_kind(s)?)))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
-    with_instance(c, "fmi2GetBooleanStatus", |inst| {
+    with_instance(c, Function::GetBooleanStatus, |inst| {
         let terminated = inst.boolean_status(status_kind(s)?)?;
         write_out(value, "value", if terminated { FMI2_TRUE } else { FMI2_FALSE })?;
         Ok(Status::Ok)
@@ -514,7 +517,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
-    with_instance(c, "fmi2GetStringStatus", |_| {
+    with_instance(c, Function::GetStringStatus, |_| {
         Err(format!("{:?}: there is no pending step to describe (fmi2DoStep never returns fmi2Pending)", status_kind(s)?))
     })
 }

@@ -1,6 +1,6 @@
 //! One FMU instance: the FMI 2.0 Co-Simulation state machine over a `Simulation`, in safe
 //! Rust. The C layer (`ffi`) converts pointers to slices and strings, checks the phase against
-//! [`allowed_phases`] and catches panics; everything here sees plain values.
+//! [`Function::allowed_phases`] and catches panics; everything here sees plain values.
 //!
 //! Conventions (the documented behaviour of bad calls):
 //! - a call that is rejected (wrong phase, bad argument, unknown value reference, a value the
@@ -67,24 +67,72 @@ const READABLE: Phases = Phases::of(&[InitializationMode, StepComplete, StepFail
 const SETTABLE: Phases = Phases::of(&[Instantiated, InitializationMode, StepComplete]);
 const SAVABLE: Phases = Phases::of(&[Instantiated, InitializationMode, StepComplete, Terminated]);
 const STATUS: Phases = Phases::of(&[StepComplete, StepFailed, Terminated]);
+const ONLY_INSTANTIATED: Phases = Phases::of(&[Instantiated]);
+const ONLY_INITIALIZATION: Phases = Phases::of(&[InitializationMode]);
+const ONLY_STEP_COMPLETE: Phases = Phases::of(&[StepComplete]);
+const STEPPED: Phases = Phases::of(&[StepComplete, StepFailed]);
+const AFTER_STEPS: Phases = Phases::of(&[StepComplete, StepFailed, Terminated, ErrorPhase]);
+const NONE: Phases = Phases(0);
 
-/// The allowed-phase set of every FMI function that takes an instance (FMI 2.0 §4.2.4).
-pub fn allowed_phases(function: &str) -> Phases {
-    match function {
-        "fmi2SetDebugLogging" | "fmi2FreeInstance" | "fmi2Reset" | "fmi2SetFMUstate" | "fmi2FreeFMUstate"
-        | "fmi2SerializedFMUstateSize" | "fmi2SerializeFMUstate" | "fmi2DeSerializeFMUstate" => ANY,
-        "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => Phases::of(&[Instantiated]),
-        "fmi2ExitInitializationMode" => Phases::of(&[InitializationMode]),
-        "fmi2Terminate" => Phases::of(&[StepComplete, StepFailed]),
-        "fmi2GetReal" | "fmi2GetInteger" | "fmi2GetBoolean" | "fmi2GetString" | "fmi2GetDirectionalDerivative" => READABLE,
-        "fmi2SetReal" | "fmi2SetInteger" | "fmi2SetBoolean" | "fmi2SetString" | "fmi2SetRealInputDerivatives" => SETTABLE,
-        "fmi2GetFMUstate" => SAVABLE,
-        "fmi2GetRealOutputDerivatives" => Phases::of(&[StepComplete, StepFailed, Terminated, ErrorPhase]),
-        "fmi2DoStep" => Phases::of(&[StepComplete]),
-        "fmi2GetStatus" | "fmi2GetRealStatus" | "fmi2GetIntegerStatus" | "fmi2GetBooleanStatus"
-        | "fmi2GetStringStatus" => STATUS,
-        // fmi2CancelStep: no step is ever in progress.
-        _ => Phases(0),
+/// The FMI functions that take an instance, named as in the standard without the "fmi2".
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Function {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+impl Function {
+    /// The allowed-phase set (FMI 2.0 §4.2.4, the Co-Simulation state machine).
+    pub fn allowed_phases(self) -> Phases {
+        use Function::*;
+        match self {
+            SetDebugLogging | FreeInstance | Reset | SetFMUstate | FreeFMUstate | SerializedFMUstateSize
+            | SerializeFMUstate | DeSerializeFMUstate => ANY,
+            SetupExperiment | EnterInitializationMode => ONLY_INSTANTIATED,
+            ExitInitializationMode => ONLY_INITIALIZATION,
+            Terminate => STEPPED,
+            GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => READABLE,
+            SetReal | SetInteger | SetBoolean | SetString | SetRealInputDerivatives => SETTABLE,
+            GetFMUstate => SAVABLE,
+            GetRealOutputDerivatives => AFTER_STEPS,
+            DoStep => ONLY_STEP_COMPLETE,
+            GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => STATUS,
+            // No step is ever in progress.
+            CancelStep => NONE,
+        }
+    }
+
+    pub fn name(self) -> String {
+        format!("fmi2{self:?}")
     }
 }
 
@@ -127,10 +175,14 @@ pub struct Instance {
     sink: Box<dyn LogSink>,
     /// Which debug categories are switched on.
     categories: [bool; LOG_CATEGORIES.len()],
+    /// Any of them (one test on the hot path of every call).
+    debug_logging: bool,
     phase: Phase,
     params: Params,
     /// Inputs as set by the importer; applied to the simulation at the next doStep.
     inputs: Inputs,
+    /// The inputs were set since the simulation last took them (so doStep passes them on).
+    inputs_pending: bool,
     experiment: Experiment,
     /// The engine: built at exitInitializationMode (earlier on demand, and dropped again
     /// whenever a parameter or input changes before then).
@@ -158,9 +210,11 @@ impl Instance {
             name: name.to_string(),
             sink,
             categories: [logging_on; LOG_CATEGORIES.len()],
+            debug_logging: logging_on,
             phase: Instantiated,
             params: Params::paper(),
             inputs: variables::start_inputs(),
+            inputs_pending: false,
             experiment: NO_EXPERIMENT,
             sim: None,
             outputs: None,
@@ -188,12 +242,13 @@ impl Instance {
     }
 
     pub fn logs(&self, category: &str) -> bool {
-        LOG_CATEGORIES.iter().position(|c| *c == category).is_some_and(|i| self.categories[i])
+        self.debug_logging
+            && LOG_CATEGORIES.iter().position(|c| *c == category).is_some_and(|i| self.categories[i])
     }
 
     /// Checks the phase for `function`.
-    pub fn check_phase(&self, function: &str) -> Result<(), Rejection> {
-        if allowed_phases(function).contains(self.phase) {
+    pub fn check_phase(&self, function: Function) -> Result<(), Rejection> {
+        if function.allowed_phases().contains(self.phase) {
             return Ok(());
         }
         Err(format!("illegal call sequence: not allowed in phase {:?}", self.phase))
@@ -219,6 +274,7 @@ impl Instance {
             enabled[i] = on;
         }
         self.categories = enabled;
+        self.debug_logging = enabled.contains(&true);
         Ok(Status::Ok)
     }
 
@@ -264,6 +320,7 @@ impl Instance {
         self.phase = Instantiated;
         self.params = Params::paper();
         self.inputs = variables::start_inputs();
+        self.inputs_pending = false;
         self.experiment = NO_EXPERIMENT;
         self.sim = None;
         self.outputs = None;
@@ -279,11 +336,13 @@ impl Instance {
     }
 
     /// The simulation, built from the current parameters and inputs if there is none yet.
+    #[inline]
     fn simulation(&mut self) -> Result<&mut Simulation, Rejection> {
         if self.sim.is_none() {
             let sim = Simulation::with_inputs(self.params.clone(), self.inputs, self.options())
                 .map_err(|e| format!("cannot start the simulation: {e}"))?;
             self.sim = Some(sim);
+            self.inputs_pending = false;
         }
         Ok(self.sim.as_mut().expect("just built"))
     }
@@ -292,9 +351,9 @@ impl Instance {
         if let Some(outputs) = self.outputs {
             return Ok(outputs);
         }
-        let inputs = self.inputs;
+        let (inputs, pending) = (self.inputs, self.inputs_pending);
         let sim = self.simulation()?;
-        let outputs = if sim.inputs() == inputs {
+        let outputs = if !pending || sim.inputs() == inputs {
             sim.outputs()
         } else {
             // Inputs set since the last step act on the outputs at once (Tf and p feed
@@ -317,11 +376,16 @@ impl Instance {
 
     /// Reads variables of one type; `convert` turns the engine's number into the C value.
     pub fn get_values<T>(&mut self, kind: Kind, vrs: &[u32], out: &mut [T], convert: fn(f64) -> T) -> Outcome {
-        let rows: Vec<&Variable> = vrs.iter().map(|&vr| Self::variable(vr, kind)).collect::<Result<_, _>>()?;
-        let needs_outputs = rows.iter().any(|v| matches!(v.binding, Binding::Output(_)));
+        // Checked first, so that a bad reference writes nothing (and without allocating: this
+        // runs after every step).
+        let mut needs_outputs = false;
+        for &vr in vrs {
+            needs_outputs |= matches!(Self::variable(vr, kind)?.binding, Binding::Output(_));
+        }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
         let derived = self.params.derived();
-        for (slot, v) in out.iter_mut().zip(&rows) {
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let v = Self::variable(vr, kind)?;
             let value = match v.binding {
                 Binding::Input(input) => input.get(&self.inputs),
                 Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
@@ -361,6 +425,7 @@ impl Instance {
         let params_changed = params != self.params;
         if params_changed || inputs != self.inputs {
             self.outputs = None;
+            self.inputs_pending = true;
             if before_init {
                 // Before initialization the simulation is rebuilt from the new values.
                 self.sim = None;
@@ -371,6 +436,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    #[inline]
     pub fn do_step(&mut self, point: f64, h: f64) -> Outcome {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("communication step size h = {h} must be a finite number > 0"));
@@ -379,7 +445,12 @@ impl Instance {
             return Err(format!("communication point {point} is not a finite number"));
         }
         let start = self.experiment.start_time;
-        let now = start + self.simulation()?.time();
+        let (inputs, pending) = (self.inputs, self.inputs_pending);
+        let (events_logged, stop_time) = (self.logs("logEvents"), self.experiment.stop_time);
+        self.simulation()?;
+        // The field itself, so that the other fields stay assignable while it is borrowed.
+        let sim = self.sim.as_mut().expect("built above");
+        let now = start + sim.time();
         if (point - now).abs() > TIME_SLACK * now.abs().max(h) {
             return Err(format!(
                 "communication point {point} s does not continue the last step, which ended at {now} s \
@@ -387,19 +458,21 @@ impl Instance {
             ));
         }
         let end = point + h;
-        if let Some(stop) = self.experiment.stop_time {
+        if let Some(stop) = stop_time {
             if end > stop + TIME_SLACK * stop.abs() {
                 return Err(format!("a step to {end} s passes stopTime {stop} s"));
             }
         }
-        let inputs = self.inputs;
-        let events_logged = self.logs("logEvents");
-        let sim = self.simulation()?;
-        if let Err(e) = sim.set_inputs(inputs) {
-            // Nothing changed in the simulation: the inputs fall back to those it runs with.
-            self.inputs = sim.inputs();
-            self.outputs = None;
-            return Err(e.to_string());
+        if pending {
+            // Restarts the integrator only if a value really changed.
+            let applied = sim.set_inputs(inputs);
+            self.inputs_pending = false;
+            if let Err(e) = applied {
+                // Nothing changed in the simulation: the inputs fall back to those it runs with.
+                self.inputs = sim.inputs();
+                self.outputs = None;
+                return Err(e.to_string());
+            }
         }
         let events_before = sim.all_events();
         let advanced = sim.advance_to(end - start);
@@ -511,6 +584,7 @@ impl Instance {
         };
         self.params = sim.params().clone();
         self.inputs = meta.inputs;
+        self.inputs_pending = true;
         self.experiment = Experiment { start_time: meta.start_time, stop_time: meta.stop_time, tolerance: meta.tolerance };
         self.sim = Some(sim);
         self.outputs = None;

@@ -1,0 +1,94 @@
+//! What the FMI layer costs: the paper's stop to 21 s in communication steps of 2^-11 s,
+//! once through fmi2DoStep (in-process, the exported functions called directly) and once
+//! through `Simulation::advance_to` in the same increments. Prints both and their ratio
+//! (goal: the FMI layer adds under 5 %); a second line adds reading every output per step,
+//! which an importer like fmpy does.
+//!
+//! `cargo bench -p fmu --bench do_step`
+
+use std::ffi::CString;
+
+use brake_corner::model::{Inputs, Params};
+use brake_corner::sim::{Simulation, SolverOptions};
+use BrakeCorner::ffi::*;
+use BrakeCorner::variables::{Binding, GUID, VARIABLES};
+
+const H: f64 = 0.00048828125;
+const STEPS: u32 = 43008; // 21 s
+const REPEATS: usize = 25;
+
+/// CPU time of this thread: on a machine shared with other jobs, wall time mostly measures
+/// them.
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+fn seconds(run: &mut dyn FnMut()) -> f64 {
+    let started = thread_cpu_seconds();
+    run();
+    thread_cpu_seconds() - started
+}
+
+/// The best time of each run, the runs interleaved so that a busy machine slows all alike.
+fn best_of<const N: usize>(mut runs: [&mut dyn FnMut(); N]) -> [f64; N] {
+    let mut best = [f64::INFINITY; N];
+    for _ in 0..REPEATS {
+        for (b, run) in best.iter_mut().zip(runs.iter_mut()) {
+            *b = b.min(seconds(*run));
+        }
+    }
+    best
+}
+
+fn engine_stop() {
+    let params = Params::paper();
+    let inputs = Inputs { p_r: params.p_nom, t_ext: 0.0 };
+    let mut sim: Simulation = Simulation::with_inputs(params, inputs, SolverOptions::default()).expect("engine");
+    for k in 0..STEPS {
+        sim.advance_to(f64::from(k + 1) * H).expect("advance");
+    }
+    assert_eq!(sim.standstill_switches(), Some(225));
+}
+
+fn fmu_stop(read_outputs: bool) {
+    let name = CString::new("bench").unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let real_outputs: Vec<u32> =
+        VARIABLES.iter().filter(|v| matches!(v.binding, Binding::Output(_)) && v.kind == BrakeCorner::variables::Kind::Real).map(|v| v.vr).collect();
+    let mut values = vec![0.0; real_outputs.len()];
+    unsafe {
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 21.0), 0);
+        assert_eq!(fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        for k in 0..STEPS {
+            assert_eq!(fmi2DoStep(c, f64::from(k) * H, H, 1), 0);
+            if read_outputs {
+                assert_eq!(fmi2GetReal(c, real_outputs.as_ptr(), real_outputs.len(), values.as_mut_ptr()), 0);
+            }
+        }
+        fmi2FreeInstance(c);
+    }
+    std::hint::black_box(&values);
+}
+
+fn main() {
+    // Warm up caches and the allocator once.
+    engine_stop();
+    fmu_stop(true);
+    let [engine, fmu, fmu_read] = best_of([&mut engine_stop, &mut || fmu_stop(false), &mut || fmu_stop(true)]);
+    println!("paper stop, {STEPS} communication steps of 2^-11 s, best thread CPU time of {REPEATS}:");
+    println!("  Simulation::advance_to          {:8.2} ms", engine * 1e3);
+    println!("  fmi2DoStep                      {:8.2} ms   ratio {:.3} (FMI layer {:+.1} %)", fmu * 1e3, fmu / engine, (fmu / engine - 1.0) * 1e2);
+    println!("  fmi2DoStep + fmi2GetReal(all)   {:8.2} ms   ratio {:.3}", fmu_read * 1e3, fmu_read / engine);
+}
