@@ -44,7 +44,7 @@
     <Category name="logStatusWarning" description="calls that succeed with a remark"/>
     <Category name="logStatusDiscard" description="steps the engine could not complete (the simulation ends there)"/>
     <Category name="logEvents" description="every contact switch, stick and slip located inside a step"/>
-    <Category name="logCalls" description="every FMI call with its arguments"/>
+    <Category name="logCalls" description="the name of every FMI call"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="21" tolerance="1e-9" stepSize="0.00048828125"/>
   <ModelVariables>

@@ -20,9 +20,10 @@ pub type fmi2Integer = c_int;
 pub type fmi2Boolean = c_int;
 pub type fmi2String = *const c_char;
 pub type fmi2Byte = c_char;
-pub type fmi2Status = c_int;
-pub type fmi2Type = c_int;
-pub type fmi2StatusKind = c_int;
+// C enums: unsigned int, as the standard's headers compile on Linux x86-64.
+pub type fmi2Status = c_uint;
+pub type fmi2Type = c_uint;
+pub type fmi2StatusKind = c_uint;
 
 const FMI2_CO_SIMULATION: fmi2Type = 1;
 const FMI2_TRUE: fmi2Boolean = 1;
@@ -520,4 +521,50 @@ pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind
     with_instance(c, Function::GetStringStatus, |_| {
         Err(format!("{:?}: there is no pending step to describe (fmi2DoStep never returns fmi2Pending)", status_kind(s)?))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::Phase;
+
+    fn instantiate() -> fmi2Component {
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let guid = CString::new(GUID).unwrap();
+        let c = unsafe { fmi2Instantiate(c"unit".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0) };
+        assert!(!c.is_null());
+        c
+    }
+
+    #[test]
+    fn a_panic_is_caught_and_leaves_the_instance_in_the_error_phase() {
+        let c = instantiate();
+        unsafe {
+            let status = with_instance(c, Function::SetDebugLogging, |_| panic!("deliberate"));
+            assert_eq!(status, Status::Error as fmi2Status);
+            assert_eq!(component(c).unwrap().instance.phase(), Phase::Error);
+            // Only what the error phase allows: no setup, but a reset.
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Error as fmi2Status);
+            assert_eq!(fmi2Reset(c), Status::Ok as fmi2Status);
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok as fmi2Status);
+            fmi2FreeInstance(c);
+        }
+    }
+
+    #[test]
+    fn pointers_that_are_not_instances_are_refused() {
+        let mut not_an_instance = [0u64; 64];
+        let c = not_an_instance.as_mut_ptr() as fmi2Component;
+        unsafe {
+            assert_eq!(fmi2Reset(c), Status::Error as fmi2Status);
+            fmi2FreeInstance(c);
+        }
+        assert_eq!(not_an_instance, [0; 64], "nothing was written");
+    }
 }

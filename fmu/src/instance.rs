@@ -151,7 +151,7 @@ pub enum StatusKind {
 }
 
 impl StatusKind {
-    pub fn from_code(code: i32) -> Option<Self> {
+    pub fn from_code(code: u32) -> Option<Self> {
         [Self::DoStepStatus, Self::PendingStatus, Self::LastSuccessfulTime, Self::Terminated].get(code as usize).copied()
     }
 }
@@ -193,6 +193,8 @@ pub struct Instance {
     terminated: bool,
     last_step_status: Status,
     /// FMU states handed out to the importer, by handle (the address of the boxed bytes).
+    // Boxed: the box's address stays put while the map grows, so it can serve as the handle.
+    #[allow(clippy::box_collection)]
     saved: HashMap<usize, Box<Vec<u8>>>,
 }
 

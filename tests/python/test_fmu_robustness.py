@@ -320,3 +320,26 @@ def test_repeated_load_and_unload_of_the_library():
         assert np.array_equal(load_run_unload(), first)
     grown = rss_bytes() - before
     assert grown < 4 * 2**20, f"RSS grew by {grown / 2**20:.2f} MiB over 100 load/unload cycles"
+
+
+def test_debug_logging_by_category():
+    with slave(logging_on=False) as s:
+        s.start()
+        s.run(H, 768, 768)  # to 6 s, where the single-sided impacts begin
+        assert not s.messages, "nothing is logged while debug logging is off"
+        s.fmu.setDebugLogging(True, ["logEvents"])
+        before = s.fmu.getInteger([s.vr["events"]])[0]
+        s.run(H, 128, 128, first_step=768)
+        switches = s.fmu.getInteger([s.vr["events"]])[0] - before
+        events = [m for _, cat, m in s.messages if cat == "logEvents"]
+        assert switches > 0 and len(events) >= switches, (switches, events[:3])
+        assert all(st == FMI_OK for st, _, _ in s.messages)
+        assert not [m for _, cat, m in s.messages if cat == "logCalls"], "logCalls stays off"
+        s.messages.clear()
+        s.fmu.setDebugLogging(True, [])  # all categories
+        s.run(H, 1, 1, first_step=896)
+        assert any(cat == "logCalls" and m == "fmi2DoStep" for _, cat, m in s.messages)
+        s.fmu.setDebugLogging(False, [])
+        s.messages.clear()
+        s.run(H, 64, 64, first_step=897)
+        assert not s.messages
