@@ -47,6 +47,19 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
+/// No callbacks at all (the FMU then logs nothing): for callers inside Rust.
+impl Default for fmi2CallbackFunctions {
+    fn default() -> Self {
+        fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        }
+    }
+}
+
 /// The importer's logger. The message goes as the argument of a "%s" format, so a '%' in it
 /// is never read as a conversion.
 struct CallbackSink {
@@ -529,13 +542,7 @@ mod tests {
     use crate::instance::Phase;
 
     fn instantiate() -> fmi2Component {
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        };
+        let callbacks = fmi2CallbackFunctions::default();
         let guid = CString::new(GUID).unwrap();
         let c = unsafe { fmi2Instantiate(c"unit".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0) };
         assert!(!c.is_null());
