@@ -154,6 +154,7 @@ impl<M: Method<4>> Simulation<M> {
         w.state(&it.f);
         w.f64(it.h);
         w.stats(&it.stats);
+        w.f64(it.last_error);
         match &self.segment {
             None => w.u64(0),
             Some(seg) => {
@@ -215,7 +216,8 @@ impl<M: Method<4>> Simulation<M> {
         let (t, y, f, h, stats) = (r.f64()?, r.state()?, r.state()?, r.f64()?, r.stats()?);
         let control = Control { max_step: options.max_step, ..Control::default() };
         let tol = options.tolerances();
-        let integrator = Integrator { method: M::default(), tol, control, t, y, f, h, stats };
+        let last_error = r.f64()?;
+        let integrator = Integrator { method: M::default(), tol, control, t, y, f, h, stats, last_error };
         let segment = match r.u64()? {
             0 => None,
             1 => {

@@ -161,11 +161,13 @@ pub struct Control {
     pub max_factor: f64,
     /// Largest step [s]: also what bounds how long a step may be on the event locator's side.
     pub max_step: f64,
+    /// Weight of the previous error in the PI controller (0: plain I control).
+    pub pi_beta: f64,
 }
 
 impl Default for Control {
     fn default() -> Self {
-        Control { safety: 0.9, min_factor: 0.2, max_factor: 6.0, max_step: f64::INFINITY }
+        Control { safety: 0.9, min_factor: 0.2, max_factor: 6.0, max_step: f64::INFINITY, pi_beta: 0.02 }
     }
 }
 
@@ -209,6 +211,8 @@ pub struct Integrator<M, const N: usize> {
     /// Step size to try next.
     pub h: f64,
     pub stats: Stats,
+    /// Error norm of the last accepted step (the PI controller's memory).
+    pub last_error: f64,
 }
 
 impl<M: Method<N>, const N: usize> Integrator<M, N> {
@@ -231,7 +235,7 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                 initial_step::<M, F, N>(f, t, &y, &f0, &tol)
             }
         };
-        Integrator { method: M::default(), tol, control, t, y, f: f0, h: h.min(control.max_step), stats }
+        Integrator { method: M::default(), tol, control, t, y, f: f0, h: h.min(control.max_step), stats, last_error: 1e-4 }
     }
 
     /// Takes one accepted step (retrying with smaller steps as needed).
@@ -260,10 +264,13 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                 }
                 continue;
             }
+            // PI step-size control (Gustafsson; Hairer's β): the memory of the last accepted
+            // error damps the growth-rejection cycles a pure I controller falls into.
+            let beta = self.control.pi_beta;
             let factor = if error == 0.0 {
                 self.control.max_factor
             } else {
-                (self.control.safety * error.powf(-M::ERROR_EXPONENT))
+                (self.control.safety * error.powf(-(M::ERROR_EXPONENT - 0.75 * beta)) * self.last_error.powf(beta))
                     .clamp(self.control.min_factor, self.control.max_factor)
             };
             if error <= 1.0 {
@@ -276,6 +283,7 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                 self.y = attempt.y1;
                 self.f = attempt.f1;
                 self.h = h * factor;
+                self.last_error = error.max(1e-4);
                 return Ok(step);
             }
             self.stats.rejected += 1;
