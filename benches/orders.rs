@@ -17,7 +17,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
 
-use brake_corner::analysis::orders::{order_tracks, Bandwidth, OrderConfig, OrderFrame, OrderTracker};
+use brake_corner::analysis::orders::{
+    order_tracks, Bandwidth, OrderConfig, OrderFrame, OrderTracker,
+};
 use brake_corner::analysis::signals::RunDown;
 
 const SAMPLES: usize = 4 << 20;
@@ -60,7 +62,9 @@ fn compare() -> Result<(), String> {
     let signal_path = dir.join("signal.f64");
     write_signal(&signal_path).map_err(|e| format!("{}: {e}", signal_path.display()))?;
     let config = OrderConfig::default();
-    let Bandwidth::Constant(bandwidth) = config.bandwidth else { unreachable!("the default band is constant") };
+    let Bandwidth::Constant(bandwidth) = config.bandwidth else {
+        return Err("the script takes a constant band only".into());
+    };
     println!(
         "order tracks of a {SAMPLES}-sample run-down ({} s at {SAMPLE_RATE} Hz), window {}, hop {}, {} orders, {bandwidth} Hz band",
         SAMPLES as f64 / SAMPLE_RATE,
@@ -73,11 +77,17 @@ fn compare() -> Result<(), String> {
     let rust_tracks = dir.join("tracks-rust.f64");
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let child = Command::new(exe)
-        .env(CHILD_ENV, format!("{}\n{}", signal_path.display(), rust_tracks.display()))
+        .env(
+            CHILD_ENV,
+            format!("{}\n{}", signal_path.display(), rust_tracks.display()),
+        )
         .output()
         .map_err(|e| format!("cannot start the streaming child: {e}"))?;
     if !child.status.success() {
-        return Err(format!("streaming child failed: {}", String::from_utf8_lossy(&child.stderr)));
+        return Err(format!(
+            "streaming child failed: {}",
+            String::from_utf8_lossy(&child.stderr)
+        ));
     }
     let report = String::from_utf8_lossy(&child.stdout).to_string();
     let stream_seconds = field(&report, "seconds")?;
@@ -90,11 +100,16 @@ fn compare() -> Result<(), String> {
     let start = Instant::now();
     let batch = order_tracks(&time, &signal, &speed, &config).map_err(|e| e.to_string())?;
     let batch_seconds = start.elapsed().as_secs_f64();
-    println!("rust batch     : {batch_seconds:8.3} s ({} frames)", batch.time.len());
+    println!(
+        "rust batch     : {batch_seconds:8.3} s ({} frames)",
+        batch.time.len()
+    );
     drop((signal, speed, time));
 
     // Python: scipy ShortTimeFFT + numpy bands.
-    let python = std::env::var_os("BRAKE_PYTHON").map(PathBuf::from).unwrap_or_else(|| repo.join(".venv/bin/python"));
+    let python = std::env::var_os("BRAKE_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo.join(".venv/bin/python"));
     let python_tracks = dir.join("tracks-scipy.f64");
     let script = repo.join("benches").join("orders_scipy.py");
     let wall = Instant::now();
@@ -102,12 +117,25 @@ fn compare() -> Result<(), String> {
         .arg(&script)
         .arg(&signal_path)
         .arg(&python_tracks)
-        .args([SAMPLE_RATE, config.stft.window_len as f64, config.stft.hop as f64, config.orders as f64, bandwidth].map(|v| v.to_string()))
+        .args(
+            [
+                SAMPLE_RATE,
+                config.stft.window_len as f64,
+                config.stft.hop as f64,
+                config.orders as f64,
+                bandwidth,
+            ]
+            .map(|v| v.to_string()),
+        )
         .output()
         .map_err(|e| format!("cannot run {} (set BRAKE_PYTHON): {e}", python.display()))?;
     let wall = wall.elapsed().as_secs_f64();
     if !output.status.success() {
-        return Err(format!("{} failed: {}", script.display(), String::from_utf8_lossy(&output.stderr)));
+        return Err(format!(
+            "{} failed: {}",
+            script.display(),
+            String::from_utf8_lossy(&output.stderr)
+        ));
     }
     let report = String::from_utf8_lossy(&output.stdout).to_string();
     let scipy_seconds = field(&report, "seconds")?;
@@ -117,10 +145,19 @@ fn compare() -> Result<(), String> {
         "scipy + numpy  : {scipy_seconds:8.3} s ({wall:.2} s with start-up), peak RSS {scipy_mb:6.1} MB ({loaded_mb:.1} MB after import and load)"
     );
 
-    let difference = max_difference(&read_f64(&rust_tracks)?, &read_f64(&python_tracks)?, config.orders)?;
-    println!("largest track difference rust vs scipy: amplitude {:.2e}, phase {:.2e} rad", difference.0, difference.1);
+    let difference = max_difference(
+        &read_f64(&rust_tracks)?,
+        &read_f64(&python_tracks)?,
+        config.orders,
+    )?;
+    println!(
+        "largest track difference rust vs scipy: amplitude {:.2e}, phase {:.2e} rad",
+        difference.0, difference.1
+    );
     if difference.0 > 1e-9 || difference.1 > 1e-6 {
-        return Err("the Rust and the scipy tracks disagree: the comparison is not like for like".into());
+        return Err(
+            "the Rust and the scipy tracks disagree: the comparison is not like for like".into(),
+        );
     }
     println!(
         "speed-up over scipy: streaming {:.1}x, batch {:.1}x (goal >= 5x); streaming memory {stream_hwm_mb:.1} MB (goal < 50 MB)",
@@ -136,7 +173,8 @@ fn stream_child(paths: &str) -> Result<(), String> {
     let start = Instant::now();
     let mut input = BufReader::new(File::open(signal_path).map_err(|e| e.to_string())?);
     let mut output = BufWriter::new(File::create(tracks_path).map_err(|e| e.to_string())?);
-    let mut tracker = OrderTracker::new(&OrderConfig::default(), SAMPLE_RATE).map_err(|e| e.to_string())?;
+    let mut tracker =
+        OrderTracker::new(&OrderConfig::default(), SAMPLE_RATE).map_err(|e| e.to_string())?;
     let mut bytes = vec![0u8; CHUNK * 16];
     let mut index = 0usize;
     let mut frames = 0usize;
@@ -145,7 +183,10 @@ fn stream_child(paths: &str) -> Result<(), String> {
         for pair in bytes[..read].chunks_exact(16) {
             let signal = f64::from_le_bytes(pair[..8].try_into().unwrap_or_default());
             let speed = f64::from_le_bytes(pair[8..].try_into().unwrap_or_default());
-            if let Some(frame) = tracker.push(index as f64 / SAMPLE_RATE, signal, speed).map_err(|e| e.to_string())? {
+            if let Some(frame) = tracker
+                .push(index as f64 / SAMPLE_RATE, signal, speed)
+                .map_err(|e| e.to_string())?
+            {
                 write_frame(&mut output, &frame).map_err(|e| e.to_string())?;
                 frames += 1;
             }
@@ -157,12 +198,19 @@ fn stream_child(paths: &str) -> Result<(), String> {
     }
     output.flush().map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
-    println!("{}", serde_json::json!({ "seconds": seconds, "vmhwm_mb": vm_hwm_mb()?, "frames": frames }));
+    println!(
+        "{}",
+        serde_json::json!({ "seconds": seconds, "vmhwm_mb": vm_hwm_mb()?, "frames": frames })
+    );
     Ok(())
 }
 
 fn write_frame(out: &mut impl Write, frame: &OrderFrame) -> std::io::Result<()> {
-    for value in [frame.time, frame.rpm].iter().chain(&frame.amplitude).chain(&frame.phase) {
+    for value in [frame.time, frame.rpm]
+        .iter()
+        .chain(&frame.amplitude)
+        .chain(&frame.phase)
+    {
         out.write_all(&value.to_le_bytes())?;
     }
     Ok(())
@@ -179,12 +227,18 @@ fn write_signal(path: &Path) -> std::io::Result<()> {
 
 fn read_signal(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
     let values = read_f64(path)?;
-    Ok(values.chunks_exact(2).map(|pair| (pair[0], pair[1])).unzip())
+    Ok(values
+        .chunks_exact(2)
+        .map(|pair| (pair[0], pair[1]))
+        .unzip())
 }
 
 fn read_f64(path: &Path) -> Result<Vec<f64>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap_or_default())).collect())
+    Ok(bytes
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap_or_default()))
+        .collect())
 }
 
 /// Fills `buffer` as far as the input goes; returns the bytes read.
@@ -202,26 +256,39 @@ fn read_full(input: &mut impl Read, buffer: &mut [u8]) -> std::io::Result<usize>
 /// Largest |amplitude| and |phase| difference (phase only where the order is not tiny).
 fn max_difference(rust: &[f64], scipy: &[f64], orders: usize) -> Result<(f64, f64), String> {
     let width = 2 + 2 * orders;
-    if rust.len() != scipy.len() || rust.len() % width != 0 {
-        return Err(format!("track files differ in size: {} vs {} values", rust.len(), scipy.len()));
+    if rust.len() != scipy.len() || !rust.len().is_multiple_of(width) {
+        return Err(format!(
+            "track files differ in size: {} vs {} values",
+            rust.len(),
+            scipy.len()
+        ));
     }
     let mut worst: (f64, f64) = (0.0, 0.0);
     for (r, s) in rust.chunks_exact(width).zip(scipy.chunks_exact(width)) {
         for n in 0..orders {
             let (ra, sa) = (r[2 + n], s[2 + n]);
             if ra.is_nan() != sa.is_nan() {
-                return Err(format!("at t = {} s order {} is NaN in one only", r[0], n + 1));
+                return Err(format!(
+                    "at t = {} s order {} is NaN in one only",
+                    r[0],
+                    n + 1
+                ));
             }
             if ra.is_nan() {
                 continue;
             }
             worst.0 = worst.0.max((ra - sa).abs());
             if ra > 1e-3 {
-                let phase = brake_corner::analysis::orders::wrap_phase(r[2 + orders + n] - s[2 + orders + n]);
+                let phase = brake_corner::analysis::orders::wrap_phase(
+                    r[2 + orders + n] - s[2 + orders + n],
+                );
                 worst.1 = worst.1.max(phase.abs());
             }
         }
-        worst.0 = worst.0.max((r[0] - s[0]).abs()).max((r[1] - s[1]).abs() * 1e-3);
+        worst.0 = worst
+            .0
+            .max((r[0] - s[0]).abs())
+            .max((r[1] - s[1]).abs() * 1e-3);
     }
     Ok(worst)
 }

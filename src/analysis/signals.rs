@@ -13,14 +13,44 @@ use std::path::{Path, PathBuf};
 /// What went wrong while reading, writing or querying a [`Table`].
 #[derive(Debug)]
 pub enum SignalError {
-    Io { path: PathBuf, message: String },
-    EmptyFile { path: PathBuf },
-    BadHeader { path: PathBuf, message: String },
-    FieldCount { path: PathBuf, line: usize, expected: usize, found: usize },
-    BadNumber { path: PathBuf, line: usize, column: String, text: String },
-    TimeNotIncreasing { path: PathBuf, line: usize, previous: f64, value: f64 },
-    MissingColumn { name: String, available: Vec<String> },
-    ColumnLength { name: String, expected: usize, found: usize },
+    Io {
+        path: PathBuf,
+        message: String,
+    },
+    EmptyFile {
+        path: PathBuf,
+    },
+    BadHeader {
+        path: PathBuf,
+        message: String,
+    },
+    FieldCount {
+        path: PathBuf,
+        line: usize,
+        expected: usize,
+        found: usize,
+    },
+    BadNumber {
+        path: PathBuf,
+        line: usize,
+        column: String,
+        text: String,
+    },
+    TimeNotIncreasing {
+        path: PathBuf,
+        line: usize,
+        previous: f64,
+        value: f64,
+    },
+    MissingColumn {
+        name: String,
+        available: Vec<String>,
+    },
+    ColumnLength {
+        name: String,
+        expected: usize,
+        found: usize,
+    },
 }
 
 impl fmt::Display for SignalError {
@@ -28,35 +58,53 @@ impl fmt::Display for SignalError {
         match self {
             SignalError::Io { path, message } => write!(f, "{}: {message}", path.display()),
             SignalError::EmptyFile { path } => {
-                write!(f, "{}: empty file (expected a header line such as `time,T_norm`)", path.display())
+                write!(
+                    f,
+                    "{}: empty file (expected a header line such as `time,T_norm`)",
+                    path.display()
+                )
             }
             SignalError::BadHeader { path, message } => {
                 write!(f, "{}:1: bad header: {message}", path.display())
             }
-            SignalError::FieldCount { path, line, expected, found } => write!(
+            SignalError::FieldCount {
+                path,
+                line,
+                expected,
+                found,
+            } => write!(
                 f,
                 "{}:{line}: {found} fields, the header has {expected}",
                 path.display()
             ),
-            SignalError::BadNumber { path, line, column, text } => write!(
+            SignalError::BadNumber {
+                path,
+                line,
+                column,
+                text,
+            } => write!(
                 f,
                 "{}:{line}: column `{column}`: `{text}` is not a finite number",
                 path.display()
             ),
-            SignalError::TimeNotIncreasing { path, line, previous, value } => write!(
+            SignalError::TimeNotIncreasing {
+                path,
+                line,
+                previous,
+                value,
+            } => write!(
                 f,
                 "{}:{line}: time {value} does not increase (previous line {previous})",
                 path.display()
             ),
-            SignalError::MissingColumn { name, available } => write!(
-                f,
-                "no column `{name}`; available: {}",
-                available.join(", ")
-            ),
-            SignalError::ColumnLength { name, expected, found } => write!(
-                f,
-                "column `{name}` has {found} values, expected {expected}"
-            ),
+            SignalError::MissingColumn { name, available } => {
+                write!(f, "no column `{name}`; available: {}", available.join(", "))
+            }
+            SignalError::ColumnLength {
+                name,
+                expected,
+                found,
+            } => write!(f, "column `{name}` has {found} values, expected {expected}"),
         }
     }
 }
@@ -94,7 +142,11 @@ impl Table {
         }
         // Header on line 1, one row per line after it.
         let lines = (2..rows + 2).collect();
-        Ok(Table { names, columns, lines })
+        Ok(Table {
+            names,
+            columns,
+            lines,
+        })
     }
 
     /// Reads a CSV file; if it has a `time` column, checks that time strictly increases.
@@ -107,7 +159,11 @@ impl Table {
         let mut lines = reader.lines().enumerate();
         let names = loop {
             match lines.next() {
-                None => return Err(SignalError::EmptyFile { path: path.to_path_buf() }),
+                None => {
+                    return Err(SignalError::EmptyFile {
+                        path: path.to_path_buf(),
+                    })
+                }
                 Some((_, text)) => {
                     let text = text.map_err(io_error)?;
                     if !text.trim().is_empty() {
@@ -149,13 +205,19 @@ impl Table {
             }
             row_lines.push(line);
         }
-        let table = Table { names, columns, lines: row_lines };
+        let table = Table {
+            names,
+            columns,
+            lines: row_lines,
+        };
         table.check_time_increasing(path)?;
         Ok(table)
     }
 
     fn check_time_increasing(&self, path: &Path) -> Result<(), SignalError> {
-        let Ok(time) = self.column("time") else { return Ok(()) };
+        let Ok(time) = self.column("time") else {
+            return Ok(());
+        };
         for (row, pair) in time.windows(2).enumerate() {
             if pair[1] <= pair[0] {
                 return Err(SignalError::TimeNotIncreasing {
@@ -213,13 +275,18 @@ fn parse_header(path: &Path, text: &str) -> Result<Vec<String>, SignalError> {
         .split(',')
         .map(|field| field.trim().trim_matches('"').to_string())
         .collect();
-    let bad = |message: String| SignalError::BadHeader { path: path.to_path_buf(), message };
+    let bad = |message: String| SignalError::BadHeader {
+        path: path.to_path_buf(),
+        message,
+    };
     for (i, name) in names.iter().enumerate() {
         if name.is_empty() {
             return Err(bad(format!("column {} has no name", i + 1)));
         }
         if name.parse::<f64>().is_ok() {
-            return Err(bad(format!("`{name}` is a number, not a column name (is the header missing?)")));
+            return Err(bad(format!(
+                "`{name}` is a number, not a column name (is the header missing?)"
+            )));
         }
         if names[..i].contains(name) {
             return Err(bad(format!("column `{name}` appears twice")));
@@ -374,7 +441,12 @@ impl RunDown {
                 .map(|(k, (a, phi))| a * ((k + 1) as f64 * angle + phi).sin())
                 .sum();
             let signal = self.offset + orders + self.noise_sigma * noise.next_value();
-            Sample { time, signal, speed: self.speed_at(time), angle }
+            Sample {
+                time,
+                signal,
+                speed: self.speed_at(time),
+                angle,
+            }
         })
     }
 
@@ -407,7 +479,10 @@ struct GaussianNoise {
 
 impl GaussianNoise {
     fn new(seed: u64) -> Self {
-        GaussianNoise { state: seed, spare: None }
+        GaussianNoise {
+            state: seed,
+            spare: None,
+        }
     }
 
     fn next_uniform(&mut self) -> f64 {
@@ -436,14 +511,18 @@ mod tests {
     use super::*;
 
     fn temp_file(name: &str, text: &str) -> PathBuf {
-        let path = std::env::temp_dir().join(format!("brake-signals-{}-{name}", std::process::id()));
+        let path =
+            std::env::temp_dir().join(format!("brake-signals-{}-{name}", std::process::id()));
         std::fs::write(&path, text).unwrap();
         path
     }
 
     #[test]
     fn reads_columns_and_round_trips() {
-        let path = temp_file("ok.csv", "# time, T_norm ,\"omega1\"\n0,2.5,110\n\n0.5,1e-3,109.5\n");
+        let path = temp_file(
+            "ok.csv",
+            "# time, T_norm ,\"omega1\"\n0,2.5,110\n\n0.5,1e-3,109.5\n",
+        );
         let table = Table::read_csv(&path).unwrap();
         assert_eq!(table.names(), ["time", "T_norm", "omega1"]);
         assert_eq!(table.column("T_norm").unwrap(), [2.5, 1e-3]);
@@ -451,24 +530,41 @@ mod tests {
         let copy = temp_file("copy.csv", "");
         table.write_csv(&copy).unwrap();
         let again = Table::read_csv(&copy).unwrap();
-        assert_eq!(again.column("omega1").unwrap(), table.column("omega1").unwrap());
-        assert_eq!(again.column("T_norm").unwrap(), table.column("T_norm").unwrap());
+        assert_eq!(
+            again.column("omega1").unwrap(),
+            table.column("omega1").unwrap()
+        );
+        assert_eq!(
+            again.column("T_norm").unwrap(),
+            table.column("T_norm").unwrap()
+        );
     }
 
     fn error_of(name: &str, text: &str) -> String {
-        Table::read_csv(&temp_file(name, text)).unwrap_err().to_string()
+        Table::read_csv(&temp_file(name, text))
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn errors_name_file_line_and_column() {
         let e = error_of("num.csv", "time,T_norm\n0,1\n1,x1\n");
-        assert!(e.contains("num.csv:3:") && e.contains("`T_norm`") && e.contains("`x1`"), "{e}");
+        assert!(
+            e.contains("num.csv:3:") && e.contains("`T_norm`") && e.contains("`x1`"),
+            "{e}"
+        );
         let e = error_of("nan.csv", "time,T_norm\n0,NaN\n");
         assert!(e.contains("nan.csv:2:") && e.contains("`NaN`"), "{e}");
         let e = error_of("count.csv", "time,T_norm\n0,1\n1,2,3\n");
-        assert!(e.contains("count.csv:3:") && e.contains("3 fields") && e.contains("has 2"), "{e}");
+        assert!(
+            e.contains("count.csv:3:") && e.contains("3 fields") && e.contains("has 2"),
+            "{e}"
+        );
         let e = error_of("time.csv", "time,T_norm\n0,1\n1,2\n1,3\n");
-        assert!(e.contains("time.csv:4:") && e.contains("does not increase"), "{e}");
+        assert!(
+            e.contains("time.csv:4:") && e.contains("does not increase"),
+            "{e}"
+        );
         let e = error_of("empty.csv", "\n");
         assert!(e.contains("empty.csv") && e.contains("empty"), "{e}");
         let e = error_of("dup.csv", "time,a,a\n");
@@ -482,7 +578,11 @@ mod tests {
 
     #[test]
     fn missing_column_lists_the_available_ones() {
-        let table = Table::new(vec!["time".into(), "T_norm".into()], vec![vec![0.0], vec![1.0]]).unwrap();
+        let table = Table::new(
+            vec!["time".into(), "T_norm".into()],
+            vec![vec![0.0], vec![1.0]],
+        )
+        .unwrap();
         let e = table.column("omega1").unwrap_err().to_string();
         assert_eq!(e, "no column `omega1`; available: time, T_norm");
     }
@@ -511,6 +611,9 @@ mod tests {
         let values: Vec<f64> = (0..200_000).map(|_| noise.next_value()).collect();
         let mean = values.iter().sum::<f64>() / values.len() as f64;
         let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64;
-        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.01,
+            "{mean} {var}"
+        );
     }
 }

@@ -3,9 +3,15 @@
 
 use std::path::{Path, PathBuf};
 
-use brake_corner::analysis::orders::{order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM};
-use brake_corner::analysis::signals::{centred_mean, rad_per_s_to_rpm, write_csv, CsvWriter, Table};
-use brake_corner::analysis::stft::{check_signal, for_each_frame, kept_bins, to_db, AnalysisError, StftConfig, Window};
+use brake_corner::analysis::orders::{
+    order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM,
+};
+use brake_corner::analysis::signals::{
+    centred_mean, rad_per_s_to_rpm, write_csv, CsvWriter, Table,
+};
+use brake_corner::analysis::stft::{
+    check_signal, for_each_frame, kept_bins, to_db, AnalysisError, StftConfig, Window,
+};
 
 const USAGE: &str = "\
 usage: brake-corner analyze FILE.csv [options]
@@ -60,7 +66,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
     let options = parse(args)?;
     let table = Table::read_csv(&options.file).map_err(|e| e.to_string())?;
-    let column = |name: &str| table.column(name).map_err(|e| format!("{}: {e}", options.file.display()));
+    let column = |name: &str| {
+        table
+            .column(name)
+            .map_err(|e| format!("{}: {e}", options.file.display()))
+    };
     let time = column("time")?;
     let signal = column(&options.signal)?;
     let speed = column(&options.speed)?;
@@ -73,7 +83,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
             BandwidthArg::Hz(width) => Bandwidth::Constant(width),
             BandwidthArg::Percent(percent) => Bandwidth::PercentOfOrder {
                 percent,
-                min_hz: options.stft.window.main_lobe_bins() * sample_rate / options.stft.window_len as f64,
+                min_hz: options.stft.window.main_lobe_bins() * sample_rate
+                    / options.stft.window_len as f64,
             },
         },
         remove_mean: options.remove_mean,
@@ -88,12 +99,27 @@ pub fn run(args: &[String]) -> Result<(), String> {
         write_tracks(out, &tracks, options.phases)?;
     }
     if let Some(out) = &options.stft_out {
-        write_stft(out, time, signal, &options.stft, sample_rate, options.max_frequency).map_err(in_file)?;
+        write_stft(
+            out,
+            time,
+            signal,
+            &options.stft,
+            sample_rate,
+            options.max_frequency,
+        )
+        .map_err(in_file)?;
     }
     if let Some(out) = &options.speed_diagram {
-        let rpm: Vec<f64> =
-            centred_mean(speed, (0.25 * sample_rate).round() as usize).into_iter().map(rad_per_s_to_rpm).collect();
-        write_csv(out, &["time", "rpm", &options.signal], &[time, &rpm, signal]).map_err(|e| e.to_string())?;
+        let rpm: Vec<f64> = centred_mean(speed, (0.25 * sample_rate).round() as usize)
+            .into_iter()
+            .map(rad_per_s_to_rpm)
+            .collect();
+        write_csv(
+            out,
+            &["time", "rpm", &options.signal],
+            &[time, &rpm, signal],
+        )
+        .map_err(|e| e.to_string())?;
     }
     print!("{}", order_table(&options, &config, sample_rate, &tracks));
     Ok(())
@@ -127,7 +153,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
     };
     let mut rest = args.iter();
     while let Some(arg) = rest.next() {
-        let mut value = || rest.next().ok_or_else(|| format!("{arg} needs a value\n{USAGE}"));
+        let mut value = || {
+            rest.next()
+                .ok_or_else(|| format!("{arg} needs a value\n{USAGE}"))
+        };
         match arg.as_str() {
             "--signal" => options.signal = value()?.clone(),
             "--speed" => options.speed = value()?.clone(),
@@ -149,11 +178,20 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--max-frequency" => options.max_frequency = Some(positive(arg, value()?)?),
             "--speed-diagram" => options.speed_diagram = Some(value()?.into()),
             "--at" => {
-                options.at = value()?.split(',').map(|s| positive(arg, s)).collect::<Result<_, _>>()?;
+                options.at = value()?
+                    .split(',')
+                    .map(|s| positive(arg, s))
+                    .collect::<Result<_, _>>()?;
             }
-            flag if flag.starts_with("--") => return Err(format!("unknown option {flag}\n{USAGE}")),
+            flag if flag.starts_with("--") => {
+                return Err(format!("unknown option {flag}\n{USAGE}"))
+            }
             path if file.is_none() => file = Some(PathBuf::from(path)),
-            extra => return Err(format!("unexpected argument `{extra}` (one FILE.csv only)\n{USAGE}")),
+            extra => {
+                return Err(format!(
+                    "unexpected argument `{extra}` (one FILE.csv only)\n{USAGE}"
+                ))
+            }
         }
     }
     options.file = file.ok_or_else(|| format!("no FILE.csv given\n{USAGE}"))?;
@@ -165,7 +203,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
 }
 
 fn number<T: std::str::FromStr>(option: &str, text: &str) -> Result<T, String> {
-    text.trim().parse().map_err(|_| format!("{option} {text}: not a valid number"))
+    text.trim()
+        .parse()
+        .map_err(|_| format!("{option} {text}: not a valid number"))
 }
 
 fn positive(option: &str, text: &str) -> Result<f64, String> {
@@ -205,8 +245,11 @@ fn write_stft(
     sample_rate: f64,
     max_frequency: Option<f64>,
 ) -> Result<(), AnalysisError> {
-    let io = |e: std::io::Error| AnalysisError::BadConfig(format!("cannot write {}: {e}", path.display()));
-    let mut out = CsvWriter::create(path, &["time", "frequency", "magnitude", "magnitude_db"]).map_err(io)?;
+    let io = |e: std::io::Error| {
+        AnalysisError::BadConfig(format!("cannot write {}: {e}", path.display()))
+    };
+    let mut out =
+        CsvWriter::create(path, &["time", "frequency", "magnitude", "magnitude_db"]).map_err(io)?;
     let kept = kept_bins(config, sample_rate, max_frequency);
     let bin_hz = sample_rate / config.window_len as f64;
     let mut written = Ok(());
@@ -215,19 +258,30 @@ fn write_stft(
         for (bin, value) in spectrum[..kept].iter().enumerate() {
             let amplitude = scale.amplitude(bin, *value);
             if written.is_ok() {
-                written = out.write_row(&[frame_time, bin as f64 * bin_hz, amplitude, to_db(amplitude)]);
+                written =
+                    out.write_row(&[frame_time, bin as f64 * bin_hz, amplitude, to_db(amplitude)]);
             }
         }
     })?;
     written.and_then(|()| out.finish()).map_err(io)
 }
 
-fn order_table(options: &Options, config: &OrderConfig, sample_rate: f64, tracks: &OrderTracks) -> String {
+fn order_table(
+    options: &Options,
+    config: &OrderConfig,
+    sample_rate: f64,
+    tracks: &OrderTracks,
+) -> String {
     let band = match options.bandwidth {
         BandwidthArg::Hz(width) => format!("{width} Hz"),
         BandwidthArg::Percent(percent) => format!("{percent} % of the order"),
     };
-    let (slowest, fastest) = tracks.rpm.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(*r), hi.max(*r)));
+    let (slowest, fastest) = tracks
+        .rpm
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(*r), hi.max(*r))
+        });
     let mut text = format!(
         "{}: {} order amplitudes ({} frames of {} samples, {:?} window, hop {}, band {band}; {:.1}-{:.1} rev/min)\n",
         options.file.display(),
@@ -247,18 +301,28 @@ fn order_table(options: &Options, config: &OrderConfig, sample_rate: f64, tracks
     for rpm in &options.at {
         text += &format!("{rpm:>10.1}");
         match tracks.amplitudes_at(*rpm) {
-            Some(amplitudes) => amplitudes.iter().for_each(|a| text += &format!(" {a:>10.4}")),
+            Some(amplitudes) => amplitudes
+                .iter()
+                .for_each(|a| text += &format!(" {a:>10.4}")),
             None => text += "  (speed not reached)",
         }
         text += "\n";
     }
     let separated = config.separated_above_rpm(sample_rate);
-    let peaks: Vec<Option<(f64, f64)>> = (1..=tracks.orders()).map(|n| tracks.peak(n, separated)).collect();
-    text += &format!("peaks above {separated:.0} rev/min (below it the bands take in neighbouring orders):\n");
+    let peaks: Vec<Option<(f64, f64)>> = (1..=tracks.orders())
+        .map(|n| tracks.peak(n, separated))
+        .collect();
+    text += &format!(
+        "peaks above {separated:.0} rev/min (below it the bands take in neighbouring orders):\n"
+    );
     text += &format!("{:>10}", "peak");
-    peaks.iter().for_each(|p| text += &format!(" {:>10.4}", p.map_or(f64::NAN, |p| p.1)));
+    peaks
+        .iter()
+        .for_each(|p| text += &format!(" {:>10.4}", p.map_or(f64::NAN, |p| p.1)));
     text += &format!("\n{:>10}", "at rev/min");
-    peaks.iter().for_each(|p| text += &format!(" {:>10.1}", p.map_or(f64::NAN, |p| p.0)));
+    peaks
+        .iter()
+        .for_each(|p| text += &format!(" {:>10.1}", p.map_or(f64::NAN, |p| p.0)));
     text += "\n";
     text
 }
