@@ -139,6 +139,25 @@ pub struct OrderFrame {
 
 /// Order tracking of a stream, sample by sample, in bounded memory (four rings of one
 /// window: signal, speed, angle, time).
+///
+/// ```
+/// use brake_corner::analysis::orders::{OrderConfig, OrderTracker};
+/// use brake_corner::analysis::stft::StftConfig;
+/// // A dashboard at 2048 Hz: 1 s window, a frame every 1/32 s, stamped 0.5 s behind.
+/// let stft = StftConfig { window_len: 2048, hop: 64, ..StftConfig::default() };
+/// let mut tracker = OrderTracker::new(&OrderConfig { stft, ..OrderConfig::default() }, 2048.0)?;
+/// let mut last = None;
+/// for i in 0..4096 {
+///     let t = i as f64 / 2048.0;
+///     // 100 rad/s, order 2 of amplitude 0.5
+///     last = tracker.push(t, 2.0 + 0.5 * (200.0 * t).sin(), 100.0)?.or(last);
+/// }
+/// let frame = last.unwrap();
+/// // Order 1 reads only order 2's leakage through the window's side lobes (≈ 0.4 %).
+/// assert!((frame.amplitude[1] - 0.5).abs() < 1e-3 && frame.amplitude[0] < 5e-3);
+/// assert_eq!(tracker.lag_seconds(), 0.5);
+/// # Ok::<(), brake_corner::analysis::stft::AnalysisError>(())
+/// ```
 pub struct OrderTracker {
     config: OrderConfig,
     sample_rate: f64,
