@@ -12,8 +12,8 @@
 //! A band must hold the window's main lobe (4 bins for Hamming: 4·fs/N) plus the order's
 //! sweep within the window (n·ḟ1·N/fs). The paper's setting (4096 points, 5 Hz) at 4096 Hz is
 //! a 1 s window: on a 60 s run-down from 1050 rev/min order 5 sweeps 1.4 Hz, well inside the
-//! band (every order within 0.4 % and 0.02 rad above 480 rev/min, test `known_answer_run_down_4096_hz`). On the paper's own
-//! stop, sampled at 2048 Hz, 4096 points are 2 s and order 5 sweeps ≈ 9 Hz within the window:
+//! band (every order within 0.4 % and 0.02 rad above 480 rev/min, test
+//! `known_answer_run_down_4096_hz`). On the paper's own stop, sampled at 2048 Hz, 4096 points are 2 s and order 5 sweeps ≈ 9 Hz within the window:
 //! the 5 Hz band then reads order 5 ≈ 3.6 % low with a phase error of ≈ 0.13 rad and order 4
 //! ≈ 1.2 % low (the Hamming taper keeps it from being worse); a 2048-point (1 s) window with
 //! the same 5 Hz band brings every order back within 0.7 % and 0.03 rad (test
