@@ -2,6 +2,7 @@
 //! report's figures and tables, the tests).
 
 use crate::analysis::regimes::{regime_table, RegimeTable};
+use crate::analysis::signals::{CsvWriter, SignalError};
 use crate::model::Params;
 use crate::sim::{Outputs, SimError, Simulation, SolverOptions};
 
@@ -74,24 +75,19 @@ impl Recording {
         regime_table(&self.time(), &col("T_norm"), &col("omega1"), &col("delta"), self.b)
     }
 
-    /// CSV text: `time,<every output>` with shortest round-trip numbers.
-    pub fn to_csv(&self) -> String {
-        let mut out = String::with_capacity(self.samples.len() * 200);
-        out.push_str("time");
-        for name in OUTPUT_NAMES {
-            out.push(',');
-            out.push_str(name);
-        }
-        out.push('\n');
+    /// Writes `time,<every output>` as CSV (numbers round-trip exactly).
+    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), SignalError> {
+        let io = |e: std::io::Error| SignalError::Io { path: path.to_path_buf(), message: e.to_string() };
+        let mut names = vec!["time"];
+        names.extend(OUTPUT_NAMES);
+        let mut out = CsvWriter::create(path, &names).map_err(io)?;
+        let mut row = [0.0; OUTPUT_NAMES.len() + 1];
         for o in &self.samples {
-            out.push_str(&format!("{}", o.time));
-            for v in o.values() {
-                out.push(',');
-                out.push_str(&format!("{v}"));
-            }
-            out.push('\n');
+            row[0] = o.time;
+            row[1..].copy_from_slice(&o.values());
+            out.write_row(&row).map_err(io)?;
         }
-        out
+        out.finish().map_err(io)
     }
 }
 

@@ -28,7 +28,7 @@
 
 use rustfft::num_complex::Complex;
 
-use super::signals::rad_per_s_to_rpm;
+use crate::model::rad_s_to_rpm;
 use super::stft::{
     check_signal, sum, AnalysisError, FrameClock, FrameRing, FrameTransform, StftConfig,
     UniformSampling,
@@ -263,7 +263,7 @@ impl OrderTracker {
             .unzip();
         Ok(OrderFrame {
             time: self.time.window()[mid],
-            rpm: rad_per_s_to_rpm(mean_speed),
+            rpm: rad_s_to_rpm(mean_speed),
             amplitude,
             phase,
         })

@@ -358,25 +358,6 @@ fn write_number(out: &mut impl Write, value: f64) -> std::io::Result<()> {
     }
 }
 
-/// Centred moving average over `width` samples (shortened at the ends), e.g. SPEC §6a's speed
-/// axis: Ω1 averaged over a centred 0.25 s window is `centred_mean(omega1, 0.25 * rate)`.
-pub fn centred_mean(values: &[f64], width: usize) -> Vec<f64> {
-    let half = width / 2;
-    // Prefix sums make every window O(1); they are exact enough in f64 for signals of
-    // millions of samples of speed-like magnitude.
-    let mut prefix = Vec::with_capacity(values.len() + 1);
-    prefix.push(0.0);
-    for v in values {
-        prefix.push(prefix[prefix.len() - 1] + v);
-    }
-    (0..values.len())
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half + 1).min(values.len());
-            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
-        })
-        .collect()
-}
 
 /// A synthetic run-down: the rotor speed falls linearly from `rpm_start` to `rpm_end` over
 /// `duration`, and the signal carries orders n = 1..N with `amplitudes[n-1]` and
@@ -415,12 +396,12 @@ impl RunDown {
 
     /// Rotor speed [rad/s] at time t.
     pub fn speed_at(&self, time: f64) -> f64 {
-        rpm_to_rad_per_s(self.rpm_start + self.rpm_slope() * time)
+        crate::model::rpm_to_rad_s(self.rpm_start + self.rpm_slope() * time)
     }
 
     /// Rotor angle [rad] at time t (θ1(0) = 0), the exact integral of the speed.
     pub fn angle_at(&self, time: f64) -> f64 {
-        rpm_to_rad_per_s(self.rpm_start * time + 0.5 * self.rpm_slope() * time * time)
+        crate::model::rpm_to_rad_s(self.rpm_start * time + 0.5 * self.rpm_slope() * time * time)
     }
 
     fn rpm_slope(&self) -> f64 {
@@ -460,14 +441,6 @@ impl RunDown {
         }
         columns
     }
-}
-
-pub fn rpm_to_rad_per_s(rpm: f64) -> f64 {
-    rpm * std::f64::consts::PI / 30.0
-}
-
-pub fn rad_per_s_to_rpm(rad_per_s: f64) -> f64 {
-    rad_per_s * 30.0 / std::f64::consts::PI
 }
 
 /// Standard normal deviates from splitmix64 and the Box–Muller transform: enough for a
@@ -595,14 +568,6 @@ mod tests {
             let back: f64 = String::from_utf8(text).unwrap().parse().unwrap();
             assert_eq!(back, value);
         }
-    }
-
-    #[test]
-    fn centred_mean_of_a_ramp_is_the_ramp_inside() {
-        let ramp: Vec<f64> = (0..20).map(f64::from).collect();
-        let mean = centred_mean(&ramp, 5);
-        assert_eq!(mean[10], 10.0);
-        assert_eq!(mean[0], 1.0);
     }
 
     #[test]

@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use brake_corner::analysis::orders::{
     order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM,
 };
+use brake_corner::analysis::regimes::centred_average;
+use brake_corner::model::rad_s_to_rpm;
 use brake_corner::analysis::signals::{
-    centred_mean, rad_per_s_to_rpm, write_csv, CsvWriter, Table,
+    write_csv, CsvWriter, Table,
 };
 use brake_corner::analysis::stft::{
     check_signal, for_each_frame, kept_bins, to_db, AnalysisError, StftConfig, Window,
@@ -61,7 +63,7 @@ struct Options {
 /// Runs `analyze` with the arguments after the word `analyze`.
 pub fn run(args: &[String]) -> Result<(), String> {
     if args.iter().any(|a| a == "--help" || a == "-h") {
-        println!("{USAGE}");
+        crate::outln!("{USAGE}");
         return Ok(());
     }
     let options = parse(args)?;
@@ -110,10 +112,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         .map_err(in_file)?;
     }
     if let Some(out) = &options.speed_diagram {
-        let rpm: Vec<f64> = centred_mean(speed, (0.25 * sample_rate).round() as usize)
-            .into_iter()
-            .map(rad_per_s_to_rpm)
-            .collect();
+        // The regime table's speed axis (SPEC §6a): Ω1 averaged over a centred 0.25 s.
+        let rpm: Vec<f64> = centred_average(time, speed, 0.125).into_iter().map(rad_s_to_rpm).collect();
         write_csv(
             out,
             &["time", "rpm", &options.signal],
@@ -121,7 +121,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         )
         .map_err(|e| e.to_string())?;
     }
-    print!("{}", order_table(&options, &config, sample_rate, &tracks));
+    crate::cli::emit(&order_table(&options, &config, sample_rate, &tracks));
     Ok(())
 }
 

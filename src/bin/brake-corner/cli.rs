@@ -59,3 +59,23 @@ pub fn parse_number(text: &str) -> Result<f64, String> {
     }
     Ok(v)
 }
+
+/// Writes to stdout; a closed pipe (`brake-corner simulate | head`) ends the program quietly
+/// instead of panicking inside `print!`.
+pub fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("brake-corner: cannot write to stdout: {e}");
+        std::process::exit(2);
+    }
+}
+
+/// `emit` with a newline, like `println!`.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => { $crate::cli::emit(&format!("{}\n", format_args!($($arg)*))) };
+}

@@ -28,7 +28,7 @@ fn main() {
         Some("analyze") => analyze::run(&args[1..]),
         Some("params") => simulate::list_params(),
         Some("-h") | Some("--help") | Some("help") => {
-            println!("{USAGE}");
+            crate::outln!("{USAGE}");
             Ok(())
         }
         Some(other) => Err(format!("unknown command `{other}`\n\n{USAGE}")),

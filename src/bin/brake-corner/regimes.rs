@@ -24,9 +24,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let regimes = regime_table(column("time")?, column("T_norm")?, column("omega1")?, column("delta")?, b)
         .map_err(|e| format!("{path}: {e}"))?;
     if parsed.has("--json") {
-        println!("{}", serde_json::to_string_pretty(&regimes).map_err(|e| e.to_string())?);
+        crate::outln!("{}", serde_json::to_string_pretty(&regimes).map_err(|e| e.to_string())?);
     } else {
-        print!("{}", regimes.to_text());
+        crate::cli::emit(&regimes.to_text());
     }
     Ok(())
 }

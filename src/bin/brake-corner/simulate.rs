@@ -52,7 +52,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let recording = record(&mut sim, rate, stop).map_err(|e| e.to_string())?;
     let wall = started.elapsed().as_secs_f64();
     if let Some(path) = parsed.last("--csv") {
-        std::fs::write(path, recording.to_csv()).map_err(|e| format!("cannot write {path}: {e}"))?;
+        recording.write_csv(std::path::Path::new(path)).map_err(|e| e.to_string())?;
     }
     let table = recording.regime_table()?;
     if parsed.has("--json") {
@@ -66,18 +66,18 @@ pub fn run(args: &[String]) -> Result<(), String> {
             "wall_s": wall,
             "table": table,
         });
-        println!("{}", serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?);
+        crate::outln!("{}", serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?);
     } else {
         let p = sim.params();
-        println!("BrakeCorner stop: {}, Ω0 = {:.0} rev/min, b = {:.3}°, p_r = {} Pa", p.clearance.label(),
+        crate::outln!("BrakeCorner stop: {}, Ω0 = {:.0} rev/min, b = {:.3}°, p_r = {} Pa", p.clearance.label(),
             brake_corner::model::rad_s_to_rpm(p.omega0), p.b.to_degrees(), inputs.p_r);
         match recording.standstill_time {
-            Some(t) => println!("rotor standstill at t = {t:.6} s after {} contact switches", recording.contact_switches),
-            None => println!("no standstill up to t = {:.3} s ({} contact switches)",
+            Some(t) => crate::outln!("rotor standstill at t = {t:.6} s after {} contact switches", recording.contact_switches),
+            None => crate::outln!("no standstill up to t = {:.3} s ({} contact switches)",
                 recording.samples.last().map_or(0.0, |o| o.time), recording.contact_switches),
         }
-        println!("{} samples at {rate} Hz, {} steps, {:.1} ms\n", recording.samples.len(), recording.steps, wall * 1e3);
-        print!("{}", table.to_text_against(PaperColumn::for_model(p.clearance, p.s)));
+        crate::outln!("{} samples at {rate} Hz, {} steps, {:.1} ms\n", recording.samples.len(), recording.steps, wall * 1e3);
+        crate::cli::emit(&table.to_text_against(PaperColumn::for_model(p.clearance, p.s)));
     }
     Ok(())
 }
@@ -85,8 +85,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
 pub fn list_params() -> Result<(), String> {
     let p = Params::paper();
     for name in Params::names() {
-        println!("{name} = {}", p.get(&name).unwrap_or(f64::NAN));
+        crate::outln!("{name} = {}", p.get(&name).unwrap_or(f64::NAN));
     }
-    println!("p_r = {} (input)\nT_ext = 0 (input)", p.p_nom);
+    crate::outln!("p_r = {} (input)\nT_ext = 0 (input)", p.p_nom);
     Ok(())
 }
