@@ -138,6 +138,9 @@ pub struct Model {
     piston: Distortion,
     /// μ·R, the friction lever on every pad force.
     mu_r: f64,
+    /// 1/I1 and 1/I2: the right-hand side multiplies instead of dividing.
+    inv_i1: f64,
+    inv_i2: f64,
 }
 
 impl Model {
@@ -148,6 +151,8 @@ impl Model {
             finger: Distortion::new(&params.x, &params.phi),
             piston: Distortion::new(&params.xp, &params.phip),
             mu_r: params.mu * params.r_eff,
+            inv_i1: 1.0 / derived.i1,
+            inv_i2: 1.0 / derived.i2,
             derived,
             params,
         })
@@ -199,12 +204,12 @@ impl Model {
             Motion::Stuck => 0.0,
             slide => {
                 let friction = slide.sign() * self.mu_r * self.pad_normal_force(inputs, y[THETA1], omega1);
-                (-shaft - friction) / self.derived.i1
+                (-shaft - friction) * self.inv_i1
             }
         };
         let flywheel_accel = match mode.flywheel {
             Motion::Stuck => 0.0,
-            slide => (shaft + inputs.t_ext - slide.sign() * self.params.td) / self.derived.i2,
+            slide => (shaft + inputs.t_ext - slide.sign() * self.params.td) * self.inv_i2,
         };
         State::new(omega1, omega1 - omega2, rotor_accel, flywheel_accel)
     }
