@@ -21,7 +21,7 @@ use crate::variables::{self, Binding, Causality, Kind, Variable, LOG_CATEGORIES}
 
 /// fmi2Status (fmi2Pending is never returned: every step is synchronous).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-#[repr(i32)]
+#[repr(u32)]
 pub enum Status {
     Ok = 0,
     Warning = 1,

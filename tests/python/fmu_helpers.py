@@ -122,6 +122,11 @@ class Slave:
         values["stuck"] = self.fmu.getBoolean([self.vr["stuck"]])[0]
         return [float(values[n]) for n in OUTPUTS]
 
+    def run_step(self, t, h):
+        """One doStep from t; the outputs after it."""
+        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        return self.outputs()
+
     def run(self, h, steps, sample_every, first_step=0):
         """doSteps k = first_step .. first_step+steps-1 of size h at t = k*h; the outputs after
         every `sample_every`-th step, as rows [time, outputs...]."""

@@ -49,6 +49,20 @@ def test_decimal_steps_give_the_same_outputs():
 H = 1 / 256
 
 
+def test_a_start_time_shifts_the_experiment_and_nothing_else():
+    with slave() as s:
+        s.start(stop_time=STOP)
+        from_zero = s.run(H, 512, 8)
+    start = 1000.0  # a multiple of H: the communication points stay exact
+    with slave() as s:
+        s.fmu.setupExperiment(startTime=start, stopTime=start + STOP)
+        s.fmu.enterInitializationMode()
+        s.fmu.exitInitializationMode()
+        shifted = np.array([[(k + 1) * H + start] + s.run_step(start + k * H, H) for k in range(512)])[7::8]
+    np.testing.assert_array_equal(shifted[:, 1:], from_zero[:, 1:])
+    np.testing.assert_array_equal(shifted[:, 0] - start, from_zero[:, 0])
+
+
 def test_rollback_is_bit_identical():
     with slave() as s:
         s.start(stop_time=STOP)
