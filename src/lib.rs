@@ -8,6 +8,7 @@ pub mod analysis;
 pub mod analytic;
 pub mod model;
 pub mod record;
+pub mod report;
 pub mod sim;
 pub mod snapshot;
 pub mod solver;

@@ -3,6 +3,7 @@
 mod analyze;
 mod cli;
 mod regimes;
+mod report;
 mod simulate;
 
 const USAGE: &str = "\
@@ -14,6 +15,7 @@ usage:
   brake-corner analyze FILE.csv [--signal T_norm] [--speed omega1] [--orders 5] [--bandwidth 5] [--csv OUT]
                                 (see brake-corner analyze --help)
   brake-corner params            list every parameter name with its value
+  brake-corner report [--out DIR]  the paper's Tables 2-4 and figures (PNG) into DIR (default report-out)
 
 simulate runs the paper's stop (to the rotor's standstill unless --stop-time is given),
 writes `time,<every output>` at HZ samples per second (default 2048) to FILE and prints the
@@ -27,6 +29,7 @@ fn main() {
         Some("regimes") => regimes::run(&args[1..]),
         Some("analyze") => analyze::run(&args[1..]),
         Some("params") => simulate::list_params(),
+        Some("report") => report::run(&args[1..]),
         Some("-h") | Some("--help") | Some("help") => {
             println!("{USAGE}");
             Ok(())

@@ -1,0 +1,137 @@
+//! Plotting helpers shared by the figures: the font, the regime shading and the speed axis.
+
+use std::sync::OnceLock;
+
+use plotters::coord::ranged1d::Ranged;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use crate::analysis::regimes::{ContactKind, RegimeTable};
+
+/// The TTF the figures' text is drawn with (Debian's fonts-dejavu-core, installed by scripts/setup.sh).
+pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+/// The family name the font is registered under.
+pub const FONT: &str = "sans-serif";
+
+/// Registers [`FONT_PATH`] once per process (plotters keeps fonts in a global table and needs
+/// the bytes for the life of the program, so they are leaked once).
+pub fn register_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let bytes = std::fs::read(FONT_PATH).map_err(|e| {
+                format!("the report's figures need the font {FONT_PATH} ({e}); install Debian's fonts-dejavu-core (scripts/setup.sh does)")
+            })?;
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font(FONT, FontStyle::Normal, bytes)
+                .map_err(|_| format!("{FONT_PATH} is not a usable TrueType font"))
+        })
+        .clone()
+}
+
+/// Any plotters error as text.
+pub fn plot_error<E: std::fmt::Display>(e: E) -> String {
+    format!("plotting: {e}")
+}
+
+pub fn text(size: u32) -> TextStyle<'static> {
+    (FONT, size).into_font().into()
+}
+
+pub const SIZE_WIDE: (u32, u32) = (1200, 650);
+
+/// Fill colours of the contact kinds (light, so the curves stay readable on top).
+pub fn kind_colour(kind: ContactKind) -> RGBAColor {
+    match kind {
+        ContactKind::FullContact => RGBColor(200, 230, 200).mix(0.45),
+        ContactKind::SingleSided => RGBColor(255, 190, 90).mix(0.45),
+        ContactKind::DoubleSided => RGBColor(240, 110, 110).mix(0.45),
+    }
+}
+
+/// A regime as a speed interval [rev/min] (low, high), with its kind and label.
+#[derive(Clone, Debug)]
+pub struct Band {
+    pub rpm_low: f64,
+    pub rpm_high: f64,
+    pub kind: ContactKind,
+    pub startup: bool,
+}
+
+/// The regime bands of a table and the named boundaries ΩA…ΩF (speed where each of the paper's
+/// six regimes starts; ΩA is the start of the first).
+pub struct RegimeBands {
+    pub bands: Vec<Band>,
+    pub boundaries: Vec<(&'static str, f64)>,
+}
+
+impl RegimeBands {
+    pub fn of(table: &RegimeTable) -> RegimeBands {
+        let bands = table
+            .rows
+            .iter()
+            .map(|r| Band { rpm_low: r.rpm_end.min(r.rpm_start), rpm_high: r.rpm_end.max(r.rpm_start), kind: r.kind, startup: r.startup })
+            .collect();
+        let names = ["ΩA", "ΩB", "ΩC", "ΩD", "ΩE", "ΩF"];
+        let boundaries = if table.matches_paper {
+            names.iter().zip(table.rows.iter().filter(|r| !r.startup)).map(|(&n, r)| (n, r.rpm_start)).collect()
+        } else {
+            Vec::new()
+        };
+        RegimeBands { bands, boundaries }
+    }
+
+    /// Shades every regime over the chart's height `y_range`, with one legend entry per
+    /// contact kind, and marks ΩA…ΩF with dashed lines, their names at height `label_y`.
+    pub fn draw<Y: Ranged<ValueType = f64>>(
+        &self,
+        chart: &mut ChartContext<BitMapBackend, Cartesian2d<RangedCoordf64, Y>>,
+        y_range: (f64, f64),
+        label_y: f64,
+    ) -> Result<(), String> {
+        let (y0, y1) = y_range;
+        for kind in [ContactKind::FullContact, ContactKind::SingleSided, ContactKind::DoubleSided] {
+            let colour = kind_colour(kind);
+            let bands = self.bands.iter().filter(move |b| b.kind == kind);
+            chart
+                .draw_series(bands.map(|b| Rectangle::new([(b.rpm_low, y0), (b.rpm_high, y1)], colour.filled())))
+                .map_err(plot_error)?
+                .label(kind.label())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], colour.filled()));
+        }
+        for &(name, rpm) in &self.boundaries {
+            chart
+                .draw_series(DashedLineSeries::new([(rpm, y0), (rpm, y1)], 4, 4, BLACK.mix(0.5).stroke_width(1)))
+                .map_err(plot_error)?;
+            chart
+                .draw_series(std::iter::once(Text::new(name, (rpm, label_y), text(16).color(&BLACK))))
+                .map_err(plot_error)?;
+        }
+        Ok(())
+    }
+}
+
+/// Min and max of finite values, widened by `margin` of the span on both sides.
+pub fn padded_range(values: impl IntoIterator<Item = f64>, margin: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = margin * (hi - lo).max(1e-12);
+    (lo - pad, hi + pad)
+}
+
+/// The legend box in the upper right, readable over the curves.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(chart: &mut ChartContext<'a, DB, CT>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(text(16))
+        .draw()
+        .map_err(|e| plot_error(format!("{e:?}")))
+}

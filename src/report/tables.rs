@@ -1,0 +1,551 @@
+//! The paper's Tables 2, 3 and 4 beside this model's numbers, as data and as Markdown.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::{Run, Runs, DAMPED_ZETA1, SHARP_TANH, SMOOTH_TANH};
+use crate::analysis::orders::{order_tracks, OrderConfig, OrderTracks, TABLE_2_RPM};
+use crate::analysis::regimes::{ContactKind, RegimeRow, RegimeTable, PAPER_TABLE_4};
+use crate::analytic::QuasiLinear;
+use crate::model::{rpm_to_rad_s, ClearanceModel, Params};
+
+/// Full-contact regimes are read over their core, this far from either end [s] (SPEC §6a:
+/// 2/(ζ1·ωn), past the decay and before the build-up), or over their central
+/// `SHORT_CORE_S` when shorter. Table 3 reads its bands over the same windows as Table 4.
+const CORE_MARGIN_S: f64 = 1.7;
+const SHORT_CORE_S: f64 = 0.5;
+
+// ---------------------------------------------------------------------------------------------
+// Table 2: order amplitudes at 975 and 635 rev/min
+// ---------------------------------------------------------------------------------------------
+
+/// The paper's Table 2, `[order − 1][speed]` at TABLE_2_RPM (975, 635 rev/min).
+pub const PAPER_TABLE_2_TORQUE: [[f64; 2]; 5] =
+    [[0.237, 0.310], [0.114, 3.659], [0.012, 0.229], [0.002, 0.085], [0.001, 0.104]];
+pub const PAPER_TABLE_2_PRESSURE: [[f64; 2]; 5] =
+    [[0.140, 0.163], [0.092, 0.103], [0.024, 0.032], [0.003, 0.007], [0.002, 0.011]];
+pub const PAPER_TABLE_2_DISTORTION: [[f64; 2]; 5] =
+    [[0.036, 0.018], [0.157, 0.142], [0.081, 0.082], [0.003, 0.019], [0.001, 0.020]];
+
+/// One normalized signal's order amplitudes at the Table 2 speeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SignalOrders {
+    /// T̄, p̄ or Δx̄.
+    pub symbol: &'static str,
+    /// How the signal is normalized, in words.
+    pub normalization: String,
+    /// `model[order − 1][speed]`; NaN where the run does not pass the speed.
+    pub model: Vec<[f64; 2]>,
+    pub paper: [[f64; 2]; 5],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Table2 {
+    pub speeds_rpm: [f64; 2],
+    pub torque: SignalOrders,
+    pub pressure: SignalOrders,
+    pub distortion: SignalOrders,
+    /// The speed below which neighbouring orders share a band [rev/min].
+    pub separated_above_rpm: f64,
+}
+
+fn orders_at_table_2_speeds(run: &Run, signal: &[f64]) -> Result<Vec<[f64; 2]>, String> {
+    let tracks = tracks_of(run, signal)?;
+    let at = |rpm: f64| tracks.amplitudes_at(rpm).unwrap_or_else(|| vec![f64::NAN; tracks.orders()]);
+    let (high, low) = (at(TABLE_2_RPM[0]), at(TABLE_2_RPM[1]));
+    Ok(high.into_iter().zip(low).map(|(h, l)| [h, l]).collect())
+}
+
+/// Order tracks (the paper's settings, SPEC §6) of a signal of the run, on its rotor speed.
+pub fn tracks_of(run: &Run, signal: &[f64]) -> Result<OrderTracks, String> {
+    order_tracks(&run.column("time"), signal, &run.column("omega1"), &OrderConfig::default()).map_err(|e| e.to_string())
+}
+
+/// Table 2 from the method-B stop: T̄ = T_norm, p̄ = p/p_nom, Δx̄ = dtv / mean|dtv|.
+pub fn table_2(run: &Run, params: &Params) -> Result<Table2, String> {
+    let torque = run.column("T_norm");
+    let pressure: Vec<f64> = run.column("p").iter().map(|p| p / params.p_nom).collect();
+    let dtv = run.column("dtv");
+    let mean_abs_dtv = dtv.iter().map(|x| x.abs()).sum::<f64>() / dtv.len().max(1) as f64;
+    if !(mean_abs_dtv > 0.0) {
+        return Err("the distortion at the pads is zero over the stop: Δx̄ is undefined".into());
+    }
+    let distortion: Vec<f64> = dtv.iter().map(|x| x / mean_abs_dtv).collect();
+    let signal = |symbol, normalization: String, values: &[f64], paper| -> Result<SignalOrders, String> {
+        Ok(SignalOrders { symbol, normalization, model: orders_at_table_2_speeds(run, values)?, paper })
+    };
+    Ok(Table2 {
+        speeds_rpm: TABLE_2_RPM,
+        torque: signal("T̄", "T / Tr (Tr = μ·R·p_nom·A)".into(), &torque, PAPER_TABLE_2_TORQUE)?,
+        pressure: signal("p̄", format!("p / p_nom (p_nom = {} Pa)", params.p_nom), &pressure, PAPER_TABLE_2_PRESSURE)?,
+        distortion: signal(
+            "Δx̄",
+            format!("dtv / mean|dtv| (mean|dtv| = {:.3e} m over the stop)", mean_abs_dtv),
+            &distortion,
+            PAPER_TABLE_2_DISTORTION,
+        )?,
+        separated_above_rpm: OrderConfig::default().separated_above_rpm(run.recording.rate),
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Table 4: the nonlinear model by method A (s = 1e6, 100) and method B
+// ---------------------------------------------------------------------------------------------
+
+/// One method's regime table.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MethodTable {
+    pub method: String,
+    pub table: RegimeTable,
+    /// The paper's value for this method, per paper regime.
+    pub paper: [f64; 6],
+}
+
+impl MethodTable {
+    /// The six paper regimes (after the start-up bounce), if the sequence is the paper's.
+    pub fn paper_rows(&self) -> Option<Vec<&RegimeRow>> {
+        self.table.matches_paper.then(|| self.table.rows.iter().filter(|r| !r.startup).collect())
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Table4 {
+    pub method_a_sharp: MethodTable,
+    pub method_a_smooth: MethodTable,
+    pub method_b: MethodTable,
+}
+
+impl Table4 {
+    pub fn methods(&self) -> [&MethodTable; 3] {
+        [&self.method_a_sharp, &self.method_a_smooth, &self.method_b]
+    }
+}
+
+fn method_table(method: String, run: &Run, paper: [f64; 6]) -> Result<MethodTable, String> {
+    Ok(MethodTable { method, table: run.recording.regime_table()?, paper })
+}
+
+pub fn table_4(runs: &Runs) -> Result<Table4, String> {
+    let column = |pick: fn(&crate::analysis::regimes::PaperRow) -> f64| {
+        let mut values = [0.0; 6];
+        for (value, row) in values.iter_mut().zip(&PAPER_TABLE_4) {
+            *value = pick(row);
+        }
+        values
+    };
+    Ok(Table4 {
+        method_a_sharp: method_table(format!("method A, s = {SHARP_TANH:e}"), &runs.method_a_sharp, column(|r| r.method_a_s1e6))?,
+        method_a_smooth: method_table(format!("method A, s = {SMOOTH_TANH}"), &runs.method_a_smooth, column(|r| r.method_a_s100))?,
+        method_b: method_table("method B (exact events)".into(), &runs.method_b, column(|r| r.method_b))?,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Table 3: the quasi-linear model over the nonlinear run's bands
+// ---------------------------------------------------------------------------------------------
+
+/// The paper's Table 3 row: measured, analytical, numerical ζ1 = 0, numerical ζ1 = 0.008.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PaperQuasiLinearRow {
+    pub label: &'static str,
+    pub measured: f64,
+    pub analytical: f64,
+    pub numerical_undamped: f64,
+    pub numerical_damped: f64,
+}
+
+pub const PAPER_TABLE_3: [PaperQuasiLinearRow; 4] = [
+    PaperQuasiLinearRow { label: "ΩB<Ω1<ΩA", measured: 1.37, analytical: 1.55, numerical_undamped: 1.46, numerical_damped: 0.59 },
+    PaperQuasiLinearRow { label: "ΩD<Ω1<ΩB", measured: 15.92, analytical: 26.51, numerical_undamped: 24.61, numerical_damped: 11.15 },
+    PaperQuasiLinearRow { label: "ΩE<Ω1<ΩD", measured: 2.33, analytical: 23.54, numerical_undamped: 21.53, numerical_damped: 0.84 },
+    PaperQuasiLinearRow { label: "ΩF<Ω1<ΩE", measured: 5.40, analytical: 25.79, numerical_undamped: 23.57, numerical_damped: 1.76 },
+];
+
+/// A speed band of the nonlinear run [rev/min], read where Table 4 reads it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SpeedBand {
+    pub rpm_high: f64,
+    pub rpm_low: f64,
+}
+
+/// Where a regime's T̄pp is read (SPEC §6a): all of an impact regime, the core of a full-contact one.
+pub fn reading_window(row: &RegimeRow) -> (f64, f64) {
+    if row.kind != ContactKind::FullContact {
+        return (row.t_start, row.t_end);
+    }
+    if row.t_end - row.t_start - 2.0 * CORE_MARGIN_S >= SHORT_CORE_S {
+        (row.t_start + CORE_MARGIN_S, row.t_end - CORE_MARGIN_S)
+    } else {
+        let middle = 0.5 * (row.t_start + row.t_end);
+        (middle - 0.5 * SHORT_CORE_S, middle + 0.5 * SHORT_CORE_S)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QuasiLinearRow {
+    pub band: SpeedBand,
+    pub analytical: f64,
+    pub numerical_undamped: f64,
+    pub numerical_damped: f64,
+    pub paper: PaperQuasiLinearRow,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Table3 {
+    pub rows: Vec<QuasiLinearRow>,
+    /// The ζ1 = 0 run stuck before the end of the stop (its swing took ω1 to zero) [s, rev/min].
+    pub undamped_stuck_at: Option<(f64, f64)>,
+}
+
+/// T̄pp of a run over the first crossing of a speed band (the averaged speed falls through it).
+fn band_pp(run: &Run, band: SpeedBand) -> f64 {
+    let (Some(first), Some(last)) = (run.first_at_or_below(band.rpm_high), run.first_at_or_below(band.rpm_low)) else {
+        return f64::NAN;
+    };
+    let t_norm = run.column("T_norm");
+    let window = &t_norm[first..=last.max(first)];
+    let (lo, hi) = window.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    hi - lo
+}
+
+/// The four bands of Table 3 from the nonlinear run's six regimes (ΩA…ΩF).
+pub fn table_3_bands(method_b: &Run, six: &[&RegimeRow]) -> [SpeedBand; 4] {
+    let band_over = |t0: f64, t1: f64| SpeedBand { rpm_high: method_b.rpm_at(t0), rpm_low: method_b.rpm_at(t1) };
+    let window = |row: &RegimeRow| reading_window(row);
+    [
+        // ΩB<Ω1<ΩA: the core of the first full-contact regime.
+        { let (a, b) = window(six[0]); band_over(a, b) },
+        // ΩD<Ω1<ΩB: both impact regimes of the order-2 resonance.
+        band_over(six[1].t_start, six[2].t_end),
+        // ΩE<Ω1<ΩD: the core of the full contact after the resonance.
+        { let (a, b) = window(six[3]); band_over(a, b) },
+        // ΩF<Ω1<ΩE: the order-3 single-sided impacts.
+        band_over(six[4].t_start, six[4].t_end),
+    ]
+}
+
+pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
+    let six = table_4.method_b.paper_rows().ok_or_else(|| {
+        format!("the method-B stop does not show the paper's six regimes, so Table 3 has no bands:\n{}", table_4.method_b.table.to_text())
+    })?;
+    let mut params = runs.params.clone();
+    params.clearance = ClearanceModel::None;
+    let closed_form = QuasiLinear::from_params(&params).map_err(|e| e.to_string())?;
+    let at_rpm = |rpm: f64| closed_form.time_at_rotor_speed(rpm_to_rad_s(rpm));
+    let rows = table_3_bands(&runs.method_b, &six)
+        .into_iter()
+        .zip(PAPER_TABLE_3)
+        .map(|(band, paper)| QuasiLinearRow {
+            band,
+            analytical: closed_form.torque_norm_pp(at_rpm(band.rpm_high), at_rpm(band.rpm_low)),
+            numerical_undamped: band_pp(&runs.quasi_linear_undamped, band),
+            numerical_damped: band_pp(&runs.quasi_linear_damped, band),
+            paper,
+        })
+        .collect();
+    let undamped = &runs.quasi_linear_undamped;
+    let undamped_stuck_at = undamped.recording.standstill_time.map(|t| (t, undamped.rpm_at(t - 0.2)));
+    Ok(Table3 { rows, undamped_stuck_at })
+}
+
+// ---------------------------------------------------------------------------------------------
+// All tables and the Markdown
+// ---------------------------------------------------------------------------------------------
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tables {
+    pub table_2: Table2,
+    pub table_3: Table3,
+    pub table_4: Table4,
+    /// Method B: rotor standstill [s] and contact switches up to it.
+    pub standstill_time: Option<f64>,
+    pub contact_switches: u64,
+}
+
+impl Tables {
+    pub fn from_runs(runs: &Runs) -> Result<Tables, String> {
+        let table_4 = table_4(runs)?;
+        Ok(Tables {
+            table_2: table_2(&runs.method_b, &runs.params)?,
+            table_3: table_3(runs, &table_4)?,
+            table_4,
+            standstill_time: runs.method_b.recording.standstill_time,
+            contact_switches: runs.method_b.recording.contact_switches,
+        })
+    }
+
+    /// `tables.md`: the three tables beside the paper's, the disagreements in words, the figures.
+    pub fn to_markdown(&self, figures: &[PathBuf], simulate_seconds: f64) -> String {
+        let mut md = String::new();
+        md.push_str("# BrakeCorner against Sen, Dreyer & Singh (J. Sound Vib. 2012)\n\n");
+        md.push_str("All numbers below are computed by `brake-corner report` from the calibrated parameter set ");
+        md.push_str("(`data/paper-params.json`); the paper's values stand beside them. T̄ = T/Tr with Tr = μ·R·p_nom·A.\n\n");
+        let _ = writeln!(
+            md,
+            "Method-B stop (exact events, the default): rotor standstill at **t = {}**, **{}** contact switches \
+             (crossings of |δ| = b) up to it. The five runs took {:.2} s of wall time.\n",
+            self.standstill_time.map_or("— (not reached)".to_string(), |t| format!("{t:.4} s")),
+            self.contact_switches,
+            simulate_seconds
+        );
+        md.push_str(&self.table_4_markdown());
+        md.push_str(&self.table_3_markdown());
+        md.push_str(&self.table_2_markdown());
+        md.push_str("## Figures\n\n");
+        for path in figures {
+            if let Some(name) = path.file_name().and_then(|n| n.to_str()) {
+                let _ = writeln!(md, "![{name}]({name})\n");
+            }
+        }
+        md
+    }
+
+    fn table_4_markdown(&self) -> String {
+        let t4 = &self.table_4;
+        let mut md = String::from("## Table 4 — nonlinear model, T̄pp per speed regime (SPEC §6a)\n\n");
+        md.push_str("Each cell: this model / the paper. Impact regimes are read over their whole span, full-contact ");
+        md.push_str("regimes over their core (1.7 s in from either end).\n\n");
+        md.push_str("| regime | contact | measured | ");
+        for m in t4.methods() {
+            let _ = write!(md, "{} | ", m.method);
+        }
+        md.push_str("\n|---|---|---|---|---|---|\n");
+        let rows: Vec<Option<Vec<&RegimeRow>>> = t4.methods().iter().map(|m| m.paper_rows()).collect();
+        for (i, paper) in PAPER_TABLE_4.iter().enumerate() {
+            let kind = rows.iter().flatten().next().map_or("—", |r| r[i].kind.label());
+            let _ = write!(md, "| {} | {} | {:.2} | ", paper.label, kind, paper.measured);
+            for (m, r) in t4.methods().iter().zip(&rows) {
+                match r {
+                    Some(r) => {
+                        let _ = write!(md, "{:.2} / {:.2} | ", r[i].t_norm_pp, m.paper[i]);
+                    }
+                    None => {
+                        let _ = write!(md, "— / {:.2} | ", m.paper[i]);
+                    }
+                }
+            }
+            md.push('\n');
+        }
+        md.push_str("\nSpeed bands found [rev/min] (Ω1 averaged over 0.25 s), and impacts (contact entries):\n\n");
+        md.push_str("| regime | ");
+        for m in t4.methods() {
+            let _ = write!(md, "{} | ", m.method);
+        }
+        md.push_str("\n|---|---|---|---|\n");
+        let startup: Vec<Option<&RegimeRow>> = t4.methods().iter().map(|m| m.table.rows.iter().find(|r| r.startup)).collect();
+        md.push_str("| start-up bounce | ");
+        for s in &startup {
+            match s {
+                Some(r) => {
+                    let _ = write!(md, "{:.0} → {:.0} ({} impacts, T̄pp {:.2}) | ", r.rpm_start, r.rpm_end, r.impacts, r.t_norm_pp);
+                }
+                None => md.push_str("— | "),
+            }
+        }
+        md.push('\n');
+        for (i, paper) in PAPER_TABLE_4.iter().enumerate() {
+            let _ = write!(md, "| {} | ", paper.label);
+            for r in &rows {
+                match r {
+                    Some(r) => {
+                        let _ = write!(md, "{:.0} → {:.0} ({}) | ", r[i].rpm_start, r[i].rpm_end, r[i].impacts);
+                    }
+                    None => md.push_str("— | "),
+                }
+            }
+            md.push('\n');
+        }
+        for m in t4.methods() {
+            if !m.table.matches_paper {
+                let _ = writeln!(md, "\n**{}**: the regime sequence differs from the paper's six:\n\n```\n{}```", m.method, m.table.to_text());
+            }
+        }
+        md.push_str(&self.table_4_notes());
+        md
+    }
+
+    fn table_4_notes(&self) -> String {
+        let t4 = &self.table_4;
+        let mut md = String::from("\n**How it compares.** ");
+        if let Some(b) = t4.method_b.paper_rows() {
+            let worst = b
+                .iter()
+                .zip(t4.method_b.paper)
+                .map(|(r, p)| (r.t_norm_pp / p - 1.0).abs())
+                .fold(0.0_f64, f64::max);
+            let _ = write!(
+                md,
+                "Method B is within {:.1} % of the paper's method-B column in every regime: the parameter set was \
+                 calibrated to this table (R, X_n, φ_n in data/paper-params.json), so this agreement is a fit, not \
+                 an independent prediction. ",
+                100.0 * worst
+            );
+        }
+        if let (Some(sharp), Some(b)) = (t4.method_a_sharp.paper_rows(), t4.method_b.paper_rows()) {
+            let spread = sharp.iter().zip(&b).map(|(a, b)| (a.t_norm_pp - b.t_norm_pp).abs()).fold(0.0_f64, f64::max);
+            let _ = write!(
+                md,
+                "Method A with s = 1e6 agrees with method B to {spread:.3} in T̄pp, as in the paper (its smoothing \
+                 width 1/s = 1e-6 rad is far below b = 7e-3 rad). "
+            );
+        }
+        if let Some(smooth) = t4.method_a_smooth.paper_rows() {
+            let last = smooth.last().map_or(f64::NAN, |r| r.t_norm_pp);
+            let _ = write!(
+                md,
+                "Method A with s = 100 (s·b ≈ 0.7: the smoothing is wider than the clearance) shifts the bands and \
+                 raises T̄pp below ΩE as the paper's column does, but **not by as much in the last regime**: \
+                 {last:.2} here against the paper's 5.79 for Ω1 < ΩF. The paper's value there comes from contacts \
+                 that barely graze zero torque (its Fig 10b); how strongly the smoothing turns them into impacts \
+                 depends on the order-3 forcing and on b·K12/Trf, which here are calibrated values, not the \
+                 paper's (unknown) ones. "
+            );
+        }
+        md.push_str(
+            "The measured column is the rig's; the model under-predicts the last two regimes (order-3 impacts and \
+             the slow full contact) as the paper's model does.\n\n",
+        );
+        md
+    }
+
+    fn table_3_markdown(&self) -> String {
+        let t3 = &self.table_3;
+        let mut md = String::from("## Table 3 — quasi-linear model (no clearance), T̄pp\n\n");
+        md.push_str(
+            "Read over the method-B run's bands (the same windows as Table 4: the core of a full-contact regime, \
+             the whole of the impact regimes), as the paper does. Analytical: the closed form of SPEC §7 \
+             (C12 = cp = 0, `QuasiLinear::torque_norm_pp`). Numerical: the engine with clearance_model = 3 \
+             (no clearance), ζ1 = 0 and ζ1 = 0.008, pad damping as in the parameter set, started on the mean \
+             motion δ(0) = (Λ·I1 − Trf)/K12 so that no free oscillation from the start is carried. \
+             Each cell: this model / the paper.\n\n",
+        );
+        md.push_str("| band | speed [rev/min] | measured | analytical | numerical ζ1 = 0 | numerical ζ1 = 0.008 |\n");
+        md.push_str("|---|---|---|---|---|---|\n");
+        for r in &t3.rows {
+            let _ = writeln!(
+                md,
+                "| {} | {:.0} → {:.0} | {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} |",
+                r.paper.label,
+                r.band.rpm_high,
+                r.band.rpm_low,
+                r.paper.measured,
+                r.analytical,
+                r.paper.analytical,
+                r.numerical_undamped,
+                r.paper.numerical_undamped,
+                r.numerical_damped,
+                r.paper.numerical_damped
+            );
+        }
+        md.push_str(&self.table_3_notes());
+        md
+    }
+
+    fn table_3_notes(&self) -> String {
+        let t3 = &self.table_3;
+        let mut md = String::from("\n**Where this parameter set cannot match the paper.** ");
+        if let Some(first) = t3.rows.first() {
+            let _ = write!(
+                md,
+                "Before the resonance (ΩB<Ω1<ΩA) the closed form and the undamped numerical model agree \
+                 ({:.2} vs {:.2}; the paper: 1.55 vs 1.46) — the closed form's assumptions (θa2 ≈ 0, no feedback of \
+                 θa1 into the friction torque) hold there. ",
+                first.analytical, first.numerical_undamped
+            );
+        }
+        let _ = write!(
+            md,
+            "The absolute values differ from the paper's because the distortion amplitudes X_n and R were \
+             calibrated to Table 4 (the nonlinear model, whose resonant amplitude is limited by the clearance), \
+             not to the quasi-linear model: without clearance the resonant amplitude is set by X_n and the damping \
+             alone, so these X_n give other quasi-linear amplitudes than the paper's (unknown) ones. The damped \
+             column (ζ1 = {DAMPED_ZETA1}) also carries the pad damping cp, which the closed form drops. "
+        );
+        if let Some((t, rpm)) = t3.undamped_stuck_at {
+            let _ = write!(
+                md,
+                "The undamped run's torque swing takes the rotor speed itself to zero at t = {t:.2} s (mean speed \
+                 ≈ {rpm:.0} rev/min), where the rotor sticks: its stop ends early, below every band of the table. "
+            );
+        }
+        md.push_str(
+            "After the resonance the closed form (no damping, no feedback of θa1 into the friction torque) keeps \
+             the resonant amplitude, as the paper's analytical column does.\n\n",
+        );
+        md
+    }
+
+    fn table_2_markdown(&self) -> String {
+        let t2 = &self.table_2;
+        let mut md = String::from("## Table 2 — order amplitudes (normalized) at 975 and 635 rev/min\n\n");
+        let _ = write!(
+            md,
+            "Order tracks of the method-B stop (4096-point Hamming STFT, hop 98, 5 Hz band per order; SPEC §6), \
+             read at Ω1 = {:.0} and {:.0} rev/min. Each cell: this model / the paper's measurement.\n\n",
+            t2.speeds_rpm[0], t2.speeds_rpm[1]
+        );
+        md.push_str("| n | T̄ 975 | T̄ 635 | p̄ 975 | p̄ 635 | Δx̄ 975 | Δx̄ 635 |\n|---|---|---|---|---|---|---|\n");
+        for n in 0..5 {
+            let _ = write!(md, "| {} |", n + 1);
+            for signal in [&t2.torque, &t2.pressure, &t2.distortion] {
+                for speed in 0..2 {
+                    let model = signal.model.get(n).map_or(f64::NAN, |m| m[speed]);
+                    let _ = write!(md, " {:.3} / {:.3} |", model, signal.paper[n][speed]);
+                }
+            }
+            md.push('\n');
+        }
+        md.push('\n');
+        for signal in [&t2.torque, &t2.pressure, &t2.distortion] {
+            let _ = writeln!(md, "- {} = {}", signal.symbol, signal.normalization);
+        }
+        md.push_str(&self.table_2_notes());
+        md
+    }
+
+    fn table_2_notes(&self) -> String {
+        let t2 = &self.table_2;
+        let ratio = |s: &SignalOrders, n: usize, speed: usize| s.model[n][speed] / s.model[1][speed];
+        let paper_ratio = |s: &SignalOrders, n: usize, speed: usize| s.paper[n][speed] / s.paper[1][speed];
+        let mut md = String::from("\n**Where this parameter set cannot match the paper.** ");
+        let _ = write!(
+            md,
+            "T̄: the distortion amplitudes were calibrated to the Table 4 torques (order 2 sets the resonant peak, \
+             order 3 the second single-sided regime), not to these order amplitudes. At 975 rev/min the model's \
+             order 1 is {:.3} against the measured {:.3}: the rig's torque carries more order-1 content than a \
+             distortion of X_1/X_2 = {:.2} gives. At 635 rev/min, on the order-2 resonance, the model's order 2 \
+             is {:.2} against {:.2}: the impact regime there is stronger in the model. ",
+            t2.torque.model[0][0],
+            t2.torque.paper[0][0],
+            ratio(&t2.distortion, 0, 0),
+            t2.torque.model[1][1],
+            t2.torque.paper[1][1],
+        );
+        let _ = write!(
+            md,
+            "p̄: the model's p is the pad contact pressure (pr·A + kp·x + cp·ẋ)/A, whose order n is ≈ kp·X_n/(A·p_nom) \
+             at every speed ({:.3} for n = 2 here), while the paper measured the hydraulic line pressure behind an \
+             overdamped hydraulic system that the model does not have (the paper: its higher orders diminish for \
+             that reason) — a different quantity, so p̄ cannot match. ",
+            t2.pressure.model[1][0]
+        );
+        let _ = write!(
+            md,
+            "Δx̄: normalized by the mean of |dtv| of the model's zero-mean distortion; the paper's reference \
+             (\"the mean value of Δx\") is not defined precisely enough to reproduce, so only the ratios between \
+             orders compare: order 1/order 2 = {:.2} here vs {:.2} measured at 975 rev/min, order 3/order 2 = {:.2} \
+             vs {:.2}, order 5/order 2 = {:.2} vs {:.2}. \
+             Below {:.0} rev/min neighbouring orders share a 5 Hz band, so no track there is one order's.\n\n",
+            ratio(&t2.distortion, 0, 0),
+            paper_ratio(&t2.distortion, 0, 0),
+            ratio(&t2.distortion, 2, 0),
+            paper_ratio(&t2.distortion, 2, 0),
+            ratio(&t2.distortion, 4, 0),
+            paper_ratio(&t2.distortion, 4, 0),
+            t2.separated_above_rpm
+        );
+        md
+    }
+}
