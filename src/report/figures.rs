@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{draw_legend, padded_range, plot_error, text, RegimeBands, SIZE_WIDE};
+use super::plot::{draw_legend, padded_range, plot_error, text, tick_label, RegimeBands, SIZE_WIDE};
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
@@ -24,6 +24,8 @@ const MARKED_ORDERS: usize = 5;
 /// Samples per second of the closed form in the envelope figure.
 const CLOSED_FORM_RATE: f64 = 2048.0;
 
+const AVERAGED_SPEED: &str = "rotor speed Ω1 [rev/min] (0.25 s average)";
+
 const CURVE_COLOURS: [RGBColor; 5] =
     [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(140, 86, 75)];
 
@@ -39,6 +41,7 @@ fn new_figure(path: &Path, size: (u32, u32)) -> Result<Area<'_>, String> {
 fn speed_chart<'a, 'b>(
     area: &'a Area<'b>,
     caption: &str,
+    x_desc: &str,
     y_desc: &str,
     y_range: (f64, f64),
     regimes: Option<&RegimeBands>,
@@ -52,15 +55,17 @@ fn speed_chart<'a, 'b>(
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc("rotor speed Ω1 [rev/min] (0.25 s average)")
+        .x_desc(x_desc)
         .y_desc(y_desc)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .label_style(text(15))
         .axis_desc_style(text(17))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(plot_error)?;
     if let Some(regimes) = regimes {
-        regimes.draw(&mut chart, y_range, y_range.1 - 0.04 * (y_range.1 - y_range.0))?;
+        regimes.draw(&mut chart, y_range, y_range.1 - 0.01 * (y_range.1 - y_range.0))?;
     }
     Ok(chart)
 }
@@ -77,6 +82,7 @@ fn torque_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), 
     let mut chart = speed_chart(
         &root,
         "Fig 3a/10 — normalized shaft torque vs speed (method B, exact events)",
+        AVERAGED_SPEED,
         "T / Tr [–]",
         y_range,
         Some(regimes),
@@ -87,7 +93,7 @@ fn torque_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), 
         .map_err(plot_error)?
         .label("T / Tr")
         .legend(legend_line(colour));
-    draw_legend(&mut chart)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(plot_error)
 }
 
@@ -100,6 +106,7 @@ fn twist_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), S
     let mut chart = speed_chart(
         &root,
         "Fig 11 — relative twist δ/b vs speed (|δ/b| < 1: no contact)",
+        AVERAGED_SPEED,
         "δ / b [–]",
         y_range,
         Some(regimes),
@@ -121,7 +128,7 @@ fn twist_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), S
         .map_err(plot_error)?
         .label("δ = ±b (contact boundaries)")
         .legend(legend_line(boundary));
-    draw_legend(&mut chart)?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
     root.present().map_err(plot_error)
 }
 
@@ -140,14 +147,15 @@ fn order_tracks_vs_speed(run: &Run, regimes: &RegimeBands, separated_above_rpm: 
     chart
         .configure_mesh()
         .x_desc("rotor speed Ω1 [rev/min] (frame average)")
+        .x_label_formatter(&tick_label)
         .y_desc("order amplitude of T / Tr [–]")
-        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .y_label_formatter(&tick_label)
         .label_style(text(15))
         .axis_desc_style(text(17))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(plot_error)?;
-    regimes.draw(&mut chart, (y0, y1), y1 * 0.6)?;
+    regimes.draw(&mut chart, (y0, y1), y1 * 0.9)?;
     chart
         .draw_series(std::iter::once(Rectangle::new([(RPM_AXIS.0, y0), (separated_above_rpm, y1)], BLACK.mix(0.12).filled())))
         .map_err(plot_error)?
@@ -163,7 +171,7 @@ fn order_tracks_vs_speed(run: &Run, regimes: &RegimeBands, separated_above_rpm: 
             .label(format!("order {n}"))
             .legend(legend_line(colour));
     }
-    draw_legend(&mut chart)?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
     root.present().map_err(plot_error)
 }
 
@@ -191,6 +199,8 @@ fn stft_map(run: &Run, resonance_hz: f64, path: &Path) -> Result<(), String> {
         .configure_mesh()
         .disable_mesh()
         .x_desc("time [s] (the rotor slows from 1050 rev/min to rest)")
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .y_desc("frequency [Hz]")
         .label_style(text(15))
         .axis_desc_style(text(17))
@@ -253,6 +263,7 @@ fn colour_bar(area: &Area, (lo, hi): (f64, f64), label: &str) -> Result<(), Stri
         .disable_mesh()
         .disable_x_axis()
         .y_desc(label)
+        .y_label_formatter(&tick_label)
         .label_style(text(14))
         .axis_desc_style(text(15))
         .draw()
@@ -297,7 +308,7 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
         let upper_envelope: Vec<(f64, f64)> = points.iter().map(|&(rpm, _, e)| (rpm, offset + scale.abs() * e)).collect();
         let lower_envelope: Vec<(f64, f64)> = points.iter().map(|&(rpm, _, e)| (rpm, offset - scale.abs() * e)).collect();
         let y_range = padded_range(upper_envelope.iter().chain(&lower_envelope).map(|p| p.1), 0.05);
-        let mut chart = speed_chart(area, caption, y_desc, y_range, None)?;
+        let mut chart = speed_chart(area, caption, "mean rotor speed Ω0 − Λt [rev/min]", y_desc, y_range, None)?;
         let colour = CURVE_COLOURS[0];
         chart
             .draw_series(LineSeries::new(curve, colour.stroke_width(1)))
@@ -311,7 +322,7 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
                 series.label("envelope (Eqs 27, 28)").legend(legend_line(envelope_colour));
             }
         }
-        draw_legend(&mut chart)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     root.present().map_err(plot_error)
 }

@@ -5,6 +5,7 @@ use std::sync::OnceLock;
 use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::analysis::regimes::{ContactKind, RegimeTable};
 
@@ -34,11 +35,16 @@ pub fn plot_error<E: std::fmt::Display>(e: E) -> String {
     format!("plotting: {e}")
 }
 
+/// A tick label with no more digits than it needs (10, 2.5, 0.25).
+pub fn tick_label(value: &f64) -> String {
+    format!("{}", (value * 1000.0).round() / 1000.0)
+}
+
 pub fn text(size: u32) -> TextStyle<'static> {
     (FONT, size).into_font().into()
 }
 
-pub const SIZE_WIDE: (u32, u32) = (1200, 650);
+pub const SIZE_WIDE: (u32, u32) = (1100, 600);
 
 /// Fill colours of the contact kinds (light, so the curves stay readable on top).
 pub fn kind_colour(kind: ContactKind) -> RGBAColor {
@@ -99,12 +105,15 @@ impl RegimeBands {
                 .label(kind.label())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], colour.filled()));
         }
-        for &(name, rpm) in &self.boundaries {
+        for (i, &(name, rpm)) in self.boundaries.iter().enumerate() {
             chart
                 .draw_series(DashedLineSeries::new([(rpm, y0), (rpm, y1)], 4, 4, BLACK.mix(0.5).stroke_width(1)))
                 .map_err(plot_error)?;
+            // Neighbouring boundaries can be 20 rev/min apart: alternate the names' rows.
+            let row_shift = if i % 2 == 1 { 22 } else { 0 };
+            let style = text(16).color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top));
             chart
-                .draw_series(std::iter::once(Text::new(name, (rpm, label_y), text(16).color(&BLACK))))
+                .draw_series(std::iter::once(EmptyElement::at((rpm, label_y)) + Text::new(name, (0, row_shift), style)))
                 .map_err(plot_error)?;
         }
         Ok(())
@@ -124,11 +133,14 @@ pub fn padded_range(values: impl IntoIterator<Item = f64>, margin: f64) -> (f64,
     (lo - pad, hi + pad)
 }
 
-/// The legend box in the upper right, readable over the curves.
-pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(chart: &mut ChartContext<'a, DB, CT>) -> Result<(), String> {
+/// The legend box at `position`, readable over the curves.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(text(16))

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use super::{Run, Runs, DAMPED_ZETA1, SHARP_TANH, SMOOTH_TANH};
+use super::{Run, Runs, SHARP_TANH, SMOOTH_TANH};
 use crate::analysis::orders::{order_tracks, OrderConfig, OrderTracks, TABLE_2_RPM};
 use crate::analysis::regimes::{ContactKind, RegimeRow, RegimeTable, PAPER_TABLE_4};
 use crate::analytic::QuasiLinear;
@@ -197,6 +197,8 @@ pub struct Table3 {
     pub rows: Vec<QuasiLinearRow>,
     /// The ζ1 = 0 run stuck before the end of the stop (its swing took ω1 to zero) [s, rev/min].
     pub undamped_stuck_at: Option<(f64, f64)>,
+    /// Table 4's method-B T̄pp over the first band (full contact: must equal the damped column).
+    pub nonlinear_first_band_pp: f64,
 }
 
 /// T̄pp of a run over the first crossing of a speed band (the averaged speed falls through it).
@@ -247,7 +249,7 @@ pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
         .collect();
     let undamped = &runs.quasi_linear_undamped;
     let undamped_stuck_at = undamped.recording.standstill_time.map(|t| (t, undamped.rpm_at(t - 0.2)));
-    Ok(Table3 { rows, undamped_stuck_at })
+    Ok(Table3 { rows, undamped_stuck_at, nonlinear_first_band_pp: six[0].t_norm_pp })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -368,44 +370,54 @@ impl Tables {
 
     fn table_4_notes(&self) -> String {
         let t4 = &self.table_4;
-        let mut md = String::from("\n**How it compares.** ");
-        if let Some(b) = t4.method_b.paper_rows() {
-            let worst = b
-                .iter()
-                .zip(t4.method_b.paper)
-                .map(|(r, p)| (r.t_norm_pp / p - 1.0).abs())
-                .fold(0.0_f64, f64::max);
-            let _ = write!(
-                md,
-                "Method B is within {:.1} % of the paper's method-B column in every regime: the parameter set was \
-                 calibrated to this table (R, X_n, φ_n in data/paper-params.json), so this agreement is a fit, not \
-                 an independent prediction. ",
-                100.0 * worst
-            );
-        }
-        if let (Some(sharp), Some(b)) = (t4.method_a_sharp.paper_rows(), t4.method_b.paper_rows()) {
-            let spread = sharp.iter().zip(&b).map(|(a, b)| (a.t_norm_pp - b.t_norm_pp).abs()).fold(0.0_f64, f64::max);
-            let _ = write!(
-                md,
-                "Method A with s = 1e6 agrees with method B to {spread:.3} in T̄pp, as in the paper (its smoothing \
-                 width 1/s = 1e-6 rad is far below b = 7e-3 rad). "
-            );
-        }
-        if let Some(smooth) = t4.method_a_smooth.paper_rows() {
-            let last = smooth.last().map_or(f64::NAN, |r| r.t_norm_pp);
-            let _ = write!(
-                md,
-                "Method A with s = 100 (s·b ≈ 0.7: the smoothing is wider than the clearance) shifts the bands and \
-                 raises T̄pp below ΩE as the paper's column does, but **not by as much in the last regime**: \
-                 {last:.2} here against the paper's 5.79 for Ω1 < ΩF. The paper's value there comes from contacts \
-                 that barely graze zero torque (its Fig 10b); how strongly the smoothing turns them into impacts \
-                 depends on the order-3 forcing and on b·K12/Trf, which here are calibrated values, not the \
-                 paper's (unknown) ones. "
-            );
-        }
-        md.push_str(
-            "The measured column is the rig's; the model under-predicts the last two regimes (order-3 impacts and \
-             the slow full contact) as the paper's model does.\n\n",
+        let mut md = String::from("\n**How it compares, and why.** ");
+        let (Some(b), Some(sharp), Some(smooth)) =
+            (t4.method_b.paper_rows(), t4.method_a_sharp.paper_rows(), t4.method_a_smooth.paper_rows())
+        else {
+            md.push_str("A method's regime sequence differs from the paper's (see above), so its rows are not compared.\n\n");
+            return md;
+        };
+        let deviation = |rows: &[&RegimeRow], paper: &[f64; 6]| {
+            rows.iter().zip(paper).map(|(r, p)| 100.0 * (r.t_norm_pp / p - 1.0)).collect::<Vec<f64>>()
+        };
+        let b_dev = deviation(&b, &t4.method_b.paper);
+        let worst = b_dev.iter().fold(0.0_f64, |w, d| w.max(d.abs()));
+        let _ = write!(
+            md,
+            "Method B is within {worst:.1} % of the paper's method-B column in every regime (largest: {:+.1} % in \
+             the single-sided regime ΩC<Ω1<ΩB, {:+.1} % in the double-sided one). The parameter set was calibrated \
+             to this table (R, X_n, φ_n in data/paper-params.json), so the agreement is a fit, not an independent \
+             prediction. ",
+            b_dev[1], b_dev[2]
+        );
+        let spread = sharp.iter().zip(&b).map(|(a, b)| (a.t_norm_pp - b.t_norm_pp).abs()).fold(0.0_f64, f64::max);
+        let _ = write!(
+            md,
+            "Method A with s = 1e6 agrees with method B to {spread:.3} in T̄pp, as in the paper: its smoothing width \
+             1/s = 1e-6 rad is far below b = 7e-3 rad. "
+        );
+        let raise = |i: usize| 100.0 * (smooth[i].t_norm_pp / b[i].t_norm_pp - 1.0);
+        let _ = write!(
+            md,
+            "Method A with s = 100 (s·b ≈ 0.7: the smoothing is wider than the clearance) raises T̄pp after the \
+             resonance against method B, as the paper's column does ({:+.0} %, {:+.0} %, {:+.0} % in the last three \
+             regimes; the paper: +9 %, +22 %, +286 %), and widens the order-3 impact band to {:.0} → {:.0} rev/min. \
+             It does **not** reproduce the paper's 5.79 for Ω1 < ΩF ({:.2} here): the paper's value comes from \
+             contacts that barely graze zero torque (its Fig 10b), and how strongly the smoothing turns them into \
+             impacts depends on the order-3 forcing and on b·K12/Trf, which here are calibrated values, not the \
+             paper's (unknown) ones. ",
+            raise(3),
+            raise(4),
+            raise(5),
+            smooth[4].rpm_start,
+            smooth[4].rpm_end,
+            smooth[5].t_norm_pp
+        );
+        let _ = write!(
+            md,
+            "Against the measured column, method B under-predicts the order-3 regimes ({:.2} vs 5.40 and {:.2} vs \
+             1.99), as the paper's model does (4.41 and 1.50).\n\n",
+            b[4].t_norm_pp, b[5].t_norm_pp
         );
         md
     }
@@ -445,35 +457,51 @@ impl Tables {
 
     fn table_3_notes(&self) -> String {
         let t3 = &self.table_3;
-        let mut md = String::from("\n**Where this parameter set cannot match the paper.** ");
+        let mut md = String::from("\n**Where this parameter set cannot match the paper, and why.** ");
         if let Some(first) = t3.rows.first() {
             let _ = write!(
                 md,
                 "Before the resonance (ΩB<Ω1<ΩA) the closed form and the undamped numerical model agree \
-                 ({:.2} vs {:.2}; the paper: 1.55 vs 1.46) — the closed form's assumptions (θa2 ≈ 0, no feedback of \
-                 θa1 into the friction torque) hold there. ",
-                first.analytical, first.numerical_undamped
+                 ({:.2} vs {:.2}, {:+.1} %; the paper: 1.55 vs 1.46): the closed form's assumptions (θa2 ≈ 0, θa1 \
+                 small against θr1 in the friction torque) hold there. Both undamped columns lie above the damped \
+                 one already there because the onset of the forcing at t = 0 excites a free oscillation at ωn that \
+                 without damping never decays (the closed form carries it too, in the lower limits of its Fresnel \
+                 integrals). ",
+                first.analytical,
+                first.numerical_undamped,
+                100.0 * (first.numerical_undamped / first.analytical - 1.0)
+            );
+            let _ = write!(
+                md,
+                "In full contact the nonlinear model is the quasi-linear one with its twist shifted by b, so over \
+                 this band the damped quasi-linear value must equal Table 4's method B: here it does ({:.2} vs \
+                 {:.2}), while the paper's two tables give 0.59 and 1.32 — the paper's quasi-linear runs cannot \
+                 have used the parameters of its nonlinear runs, so no one parameter set reproduces both Table 3 \
+                 and Table 4. This set is calibrated to Table 4 (R, X_n, φ_n in data/paper-params.json), which puts \
+                 the undamped and analytical values 15–35 % above the paper's and the damped ones about twice \
+                 the paper's. ",
+                first.numerical_damped, t3.nonlinear_first_band_pp
             );
         }
-        let _ = write!(
-            md,
-            "The absolute values differ from the paper's because the distortion amplitudes X_n and R were \
-             calibrated to Table 4 (the nonlinear model, whose resonant amplitude is limited by the clearance), \
-             not to the quasi-linear model: without clearance the resonant amplitude is set by X_n and the damping \
-             alone, so these X_n give other quasi-linear amplitudes than the paper's (unknown) ones. The damped \
-             column (ζ1 = {DAMPED_ZETA1}) also carries the pad damping cp, which the closed form drops. "
-        );
+        if let Some(last) = t3.rows.last() {
+            let _ = write!(
+                md,
+                "Past the order-2 resonance the analytical and undamped numerical values part ({:.2} vs {:.2} for \
+                 ΩF<Ω1<ΩE): θa1 has grown to a sizeable fraction of θr1, and its feedback into the friction torque \
+                 (and the pad damping cp, which the closed form drops) is no longer negligible — the paper gives \
+                 the same cause for its own gap. Neither undamped model lets the resonant amplitude decay, as in \
+                 the paper. ",
+                last.analytical, last.numerical_undamped
+            );
+        }
         if let Some((t, rpm)) = t3.undamped_stuck_at {
             let _ = write!(
                 md,
                 "The undamped run's torque swing takes the rotor speed itself to zero at t = {t:.2} s (mean speed \
-                 ≈ {rpm:.0} rev/min), where the rotor sticks: its stop ends early, below every band of the table. "
+                 ≈ {rpm:.0} rev/min), where the rotor sticks: its stop ends early, below every band of the table."
             );
         }
-        md.push_str(
-            "After the resonance the closed form (no damping, no feedback of θa1 into the friction torque) keeps \
-             the resonant amplitude, as the paper's analytical column does.\n\n",
-        );
+        md.push_str("\n\n");
         md
     }
 
