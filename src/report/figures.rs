@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{draw_legend, padded_range, plot_error, text, tick_label, RegimeBands, SIZE_WIDE};
+use super::plot::{slice_extremes, draw_legend, padded_range, plot_error, text, tick_label, RegimeBands, SIZE_WIDE};
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
@@ -45,7 +45,7 @@ fn speed_chart<'a, 'b>(
     y_desc: &str,
     y_range: (f64, f64),
     regimes: Option<&RegimeBands>,
-) -> Result<ChartContext<'a, BitMapBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>, String> {
+) -> Result<SpeedChart<'a, 'b>, String> {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, text(22))
         .margin(12)
@@ -70,6 +70,27 @@ fn speed_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// Slices of the speed axis for dense curves: 1100 rev/min / 300 ≈ 3.7 rev/min ≈ 0.07 s of the
+/// stop, so that every slice holds at least one period of the 23 Hz resonance and its extremes
+/// span the full swing.
+const CURVE_SLICES: usize = 300;
+
+type SpeedChart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// A dense oscillating curve over the speed axis, drawn as the band its oscillation fills.
+fn draw_swing(chart: &mut SpeedChart, points: impl IntoIterator<Item = (f64, f64)>, colour: RGBColor, label: &str) -> Result<(), String> {
+    let extremes = slice_extremes(points, RPM_AXIS, CURVE_SLICES);
+    let outline: Vec<(f64, f64)> =
+        extremes.iter().map(|&(x, _, hi)| (x, hi)).chain(extremes.iter().rev().map(|&(x, lo, _)| (x, lo))).collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.85).filled())))
+        .map_err(plot_error)?
+        .label(label)
+        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], colour.mix(0.85).filled()));
+    Ok(())
+}
+
 fn legend_line(colour: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
 }
@@ -87,12 +108,7 @@ fn torque_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), 
         y_range,
         Some(regimes),
     )?;
-    let colour = CURVE_COLOURS[0];
-    chart
-        .draw_series(LineSeries::new(run.rpm.iter().copied().zip(t_norm.iter().copied()), colour.stroke_width(1)))
-        .map_err(plot_error)?
-        .label("T / Tr")
-        .legend(legend_line(colour));
+    draw_swing(&mut chart, run.rpm.iter().copied().zip(t_norm.iter().copied()), CURVE_COLOURS[0], "T / Tr (its swing)")?;
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(plot_error)
 }
@@ -111,12 +127,7 @@ fn twist_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), S
         y_range,
         Some(regimes),
     )?;
-    let colour = CURVE_COLOURS[0];
-    chart
-        .draw_series(LineSeries::new(run.rpm.iter().copied().zip(twist.iter().copied()), colour.stroke_width(1)))
-        .map_err(plot_error)?
-        .label("δ / b")
-        .legend(legend_line(colour));
+    draw_swing(&mut chart, run.rpm.iter().copied().zip(twist.iter().copied()), CURVE_COLOURS[0], "δ / b (its swing)")?;
     let boundary = CURVE_COLOURS[1];
     for level in [-1.0, 1.0] {
         chart
@@ -300,8 +311,8 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
     // θa1 twists the shaft against the flywheel: T = mean − K12·θa1 (θa2 ≈ 0).
     let to_torque = d.k12 / d.tr;
     let panels: [(&Area, &str, &str, f64, f64, &str); 2] = [
-        (&upper, "Fig 9a — quasi-linear closed form (no clearance, C12 = cp = 0): θa1/b and envelope ±E/b", "θa1 / b [–]", 1.0 / b, 0.0, "θa1 / b"),
-        (&lower, "Fig 9b — its shaft torque T/Tr and envelope mean ± K12·E/Tr", "T / Tr [–]", -to_torque, mean_torque, "T / Tr"),
+        (&upper, "Fig 9a — quasi-linear closed form (no clearance, C12 = cp = 0): θa1/b and envelope ±E/b", "θa1 / b [–]", 1.0 / b, 0.0, "θa1 / b (its swing)"),
+        (&lower, "Fig 9b — its shaft torque T/Tr and envelope mean ± K12·E/Tr", "T / Tr [–]", -to_torque, mean_torque, "T / Tr (its swing)"),
     ];
     for (area, caption, y_desc, scale, offset, name) in panels {
         let curve: Vec<(f64, f64)> = points.iter().map(|&(rpm, theta, _)| (rpm, offset + scale * theta)).collect();
@@ -309,12 +320,7 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
         let lower_envelope: Vec<(f64, f64)> = points.iter().map(|&(rpm, _, e)| (rpm, offset - scale.abs() * e)).collect();
         let y_range = padded_range(upper_envelope.iter().chain(&lower_envelope).map(|p| p.1), 0.05);
         let mut chart = speed_chart(area, caption, "mean rotor speed Ω0 − Λt [rev/min]", y_desc, y_range, None)?;
-        let colour = CURVE_COLOURS[0];
-        chart
-            .draw_series(LineSeries::new(curve, colour.stroke_width(1)))
-            .map_err(plot_error)?
-            .label(name)
-            .legend(legend_line(colour));
+        draw_swing(&mut chart, curve, CURVE_COLOURS[0], name)?;
         let envelope_colour = CURVE_COLOURS[1];
         for (i, line) in [upper_envelope, lower_envelope].into_iter().enumerate() {
             let series = chart.draw_series(LineSeries::new(line, envelope_colour.stroke_width(2))).map_err(plot_error)?;

@@ -120,6 +120,31 @@ impl RegimeBands {
     }
 }
 
+/// A dense curve reduced to its lowest and highest value in each of `slices` equal slices of
+/// `x_range`: (slice centre, lowest, highest), in order of x, for the slices it enters. Filled
+/// between, it shows what the full curve would at that resolution, without the moiré that
+/// thousands of oscillations per pixel column give when the samples are joined one by one.
+pub fn slice_extremes(points: impl IntoIterator<Item = (f64, f64)>, x_range: (f64, f64), slices: usize) -> Vec<(f64, f64, f64)> {
+    let (x0, x1) = x_range;
+    let mut extremes = vec![(f64::INFINITY, f64::NEG_INFINITY); slices];
+    for (x, y) in points {
+        if !(x.is_finite() && y.is_finite()) || x < x0 || x > x1 {
+            continue;
+        }
+        let slice = (((x - x0) / (x1 - x0) * slices as f64) as usize).min(slices - 1);
+        let (lo, hi) = &mut extremes[slice];
+        *lo = lo.min(y);
+        *hi = hi.max(y);
+    }
+    let width = (x1 - x0) / slices as f64;
+    extremes
+        .iter()
+        .enumerate()
+        .filter(|(_, (lo, hi))| lo <= hi)
+        .map(|(i, &(lo, hi))| (x0 + width * (i as f64 + 0.5), lo, hi))
+        .collect()
+}
+
 /// Min and max of finite values, widened by `margin` of the span on both sides.
 pub fn padded_range(values: impl IntoIterator<Item = f64>, margin: f64) -> (f64, f64) {
     let (lo, hi) = values

@@ -199,17 +199,37 @@ pub struct Table3 {
     pub undamped_stuck_at: Option<(f64, f64)>,
     /// Table 4's method-B T̄pp over the first band (full contact: must equal the damped column).
     pub nonlinear_first_band_pp: f64,
+    /// Half the swing of ω1 against its mean in the undamped run over the last band (θ̇a1/θ̇r1).
+    pub undamped_speed_swing: f64,
 }
 
-/// T̄pp of a run over the first crossing of a speed band (the averaged speed falls through it).
+/// The samples of a run's first crossing of a speed band (its averaged speed falls through it).
+fn band_samples(run: &Run, band: SpeedBand) -> Option<std::ops::RangeInclusive<usize>> {
+    let first = run.first_at_or_below(band.rpm_high)?;
+    let last = run.first_at_or_below(band.rpm_low)?;
+    Some(first..=last.max(first))
+}
+
+fn extremes(values: &[f64]) -> (f64, f64) {
+    values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+}
+
+/// T̄pp of a run over its first crossing of a speed band.
 fn band_pp(run: &Run, band: SpeedBand) -> f64 {
-    let (Some(first), Some(last)) = (run.first_at_or_below(band.rpm_high), run.first_at_or_below(band.rpm_low)) else {
-        return f64::NAN;
-    };
-    let t_norm = run.column("T_norm");
-    let window = &t_norm[first..=last.max(first)];
-    let (lo, hi) = window.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    hi - lo
+    band_samples(run, band).map_or(f64::NAN, |samples| {
+        let (lo, hi) = extremes(&run.column("T_norm")[samples]);
+        hi - lo
+    })
+}
+
+/// Half the swing of ω1 over a speed band, against its mean: how far θ̇a1 reaches against θ̇r1.
+fn band_speed_swing(run: &Run, band: SpeedBand) -> f64 {
+    band_samples(run, band).map_or(f64::NAN, |samples| {
+        let omega1 = &run.column("omega1")[samples];
+        let (lo, hi) = extremes(omega1);
+        let mean = omega1.iter().sum::<f64>() / omega1.len() as f64;
+        0.5 * (hi - lo) / mean
+    })
 }
 
 /// The four bands of Table 3 from the nonlinear run's six regimes (ΩA…ΩF).
@@ -236,7 +256,9 @@ pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
     params.clearance = ClearanceModel::None;
     let closed_form = QuasiLinear::from_params(&params).map_err(|e| e.to_string())?;
     let at_rpm = |rpm: f64| closed_form.time_at_rotor_speed(rpm_to_rad_s(rpm));
-    let rows = table_3_bands(&runs.method_b, &six)
+    let bands = table_3_bands(&runs.method_b, &six);
+    let undamped_speed_swing = band_speed_swing(&runs.quasi_linear_undamped, bands[3]);
+    let rows = bands
         .into_iter()
         .zip(PAPER_TABLE_3)
         .map(|(band, paper)| QuasiLinearRow {
@@ -249,7 +271,7 @@ pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
         .collect();
     let undamped = &runs.quasi_linear_undamped;
     let undamped_stuck_at = undamped.recording.standstill_time.map(|t| (t, undamped.rpm_at(t - 0.2)));
-    Ok(Table3 { rows, undamped_stuck_at, nonlinear_first_band_pp: six[0].t_norm_pp })
+    Ok(Table3 { rows, undamped_stuck_at, nonlinear_first_band_pp: six[0].t_norm_pp, undamped_speed_swing })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -397,11 +419,13 @@ impl Tables {
              1/s = 1e-6 rad is far below b = 7e-3 rad. "
         );
         let raise = |i: usize| 100.0 * (smooth[i].t_norm_pp / b[i].t_norm_pp - 1.0);
+        let paper_raise = |i: usize| 100.0 * (t4.method_a_smooth.paper[i] / t4.method_b.paper[i] - 1.0);
         let _ = write!(
             md,
             "Method A with s = 100 (s·b ≈ 0.7: the smoothing is wider than the clearance) raises T̄pp after the \
              resonance against method B, as the paper's column does ({:+.0} %, {:+.0} %, {:+.0} % in the last three \
-             regimes; the paper: +9 %, +22 %, +286 %), and widens the order-3 impact band to {:.0} → {:.0} rev/min. \
+             regimes; the paper: {:+.0} %, {:+.0} %, {:+.0} %), and widens the order-3 impact band to {:.0} → {:.0} \
+             rev/min. \
              It does **not** reproduce the paper's 5.79 for Ω1 < ΩF ({:.2} here): the paper's value comes from \
              contacts that barely graze zero torque (its Fig 10b), and how strongly the smoothing turns them into \
              impacts depends on the order-3 forcing and on b·K12/Trf, which here are calibrated values, not the \
@@ -409,6 +433,9 @@ impl Tables {
             raise(3),
             raise(4),
             raise(5),
+            paper_raise(3),
+            paper_raise(4),
+            paper_raise(5),
             smooth[4].rpm_start,
             smooth[4].rpm_end,
             smooth[5].t_norm_pp
@@ -462,8 +489,8 @@ impl Tables {
             let _ = write!(
                 md,
                 "Before the resonance (ΩB<Ω1<ΩA) the closed form and the undamped numerical model agree \
-                 ({:.2} vs {:.2}, {:+.1} %; the paper: 1.55 vs 1.46): the closed form's assumptions (θa2 ≈ 0, θa1 \
-                 small against θr1 in the friction torque) hold there. Both undamped columns lie above the damped \
+                 ({:.2} vs {:.2}, {:+.1} %; the paper: 1.55 vs 1.46): the closed form's assumptions (θa2 ≈ 0, θ̇a1 \
+                 small against θ̇r1 in the friction torque) hold there. Both undamped columns lie above the damped \
                  one already there because the onset of the forcing at t = 0 excites a free oscillation at ωn that \
                  without damping never decays (the closed form carries it too, in the lower limits of its Fresnel \
                  integrals). ",
@@ -476,22 +503,36 @@ impl Tables {
                 "In full contact the nonlinear model is the quasi-linear one with its twist shifted by b, so over \
                  this band the damped quasi-linear value must equal Table 4's method B: here it does ({:.2} vs \
                  {:.2}), while the paper's two tables give 0.59 and 1.32 — the paper's quasi-linear runs cannot \
-                 have used the parameters of its nonlinear runs, so no one parameter set reproduces both Table 3 \
-                 and Table 4. This set is calibrated to Table 4 (R, X_n, φ_n in data/paper-params.json), which puts \
-                 the undamped and analytical values 15–35 % above the paper's and the damped ones about twice \
-                 the paper's. ",
+                 have used the parameters of its nonlinear runs (or were read over other windows), so no one \
+                 parameter set reproduces both Table 3 and Table 4. ",
                 first.numerical_damped, t3.nonlinear_first_band_pp
             );
         }
+        let ratios = |pick: fn(&QuasiLinearRow) -> (f64, f64)| {
+            t3.rows.iter().map(|r| pick(r).0 / pick(r).1).fold((f64::INFINITY, 0.0_f64), |(lo, hi), q| (lo.min(q), hi.max(q)))
+        };
+        let analytical = ratios(|r| (r.analytical, r.paper.analytical));
+        let undamped = ratios(|r| (r.numerical_undamped, r.paper.numerical_undamped));
+        let damped = ratios(|r| (r.numerical_damped, r.paper.numerical_damped));
+        let _ = write!(
+            md,
+            "This set is calibrated to Table 4 (R, X_n, φ_n in data/paper-params.json), not to the quasi-linear \
+             model, whose resonant amplitude is set by X_n and the damping alone (no clearance to limit it); \
+             against the paper the analytical values come out {:.2}–{:.2} times, the undamped numerical ones \
+             {:.2}–{:.2} times and the damped ones {:.2}–{:.2} times the paper's. ",
+            analytical.0, analytical.1, undamped.0, undamped.1, damped.0, damped.1
+        );
         if let Some(last) = t3.rows.last() {
             let _ = write!(
                 md,
                 "Past the order-2 resonance the analytical and undamped numerical values part ({:.2} vs {:.2} for \
-                 ΩF<Ω1<ΩE): θa1 has grown to a sizeable fraction of θr1, and its feedback into the friction torque \
-                 (and the pad damping cp, which the closed form drops) is no longer negligible — the paper gives \
-                 the same cause for its own gap. Neither undamped model lets the resonant amplitude decay, as in \
-                 the paper. ",
-                last.analytical, last.numerical_undamped
+                 ΩF<Ω1<ΩE): there θ̇a1 swings to {:.0} % of θ̇r1 in the undamped run (the paper: almost 40 %), so \
+                 its feedback into the friction torque (and the pad damping cp, which the closed form drops) is no \
+                 longer negligible — the paper gives the same cause for its own gap. Neither undamped model lets \
+                 the resonant amplitude decay, as in the paper. ",
+                last.analytical,
+                last.numerical_undamped,
+                100.0 * t3.undamped_speed_swing
             );
         }
         if let Some((t, rpm)) = t3.undamped_stuck_at {
@@ -544,12 +585,21 @@ impl Tables {
              order 3 the second single-sided regime), not to these order amplitudes. At 975 rev/min the model's \
              order 1 is {:.3} against the measured {:.3}: the rig's torque carries more order-1 content than a \
              distortion of X_1/X_2 = {:.2} gives. At 635 rev/min, on the order-2 resonance, the model's order 2 \
-             is {:.2} against {:.2}: the impact regime there is stronger in the model. ",
+             is {:.2} against {:.2} although its double-sided T̄pp is the smaller ({:.2} vs 15.92, Table 4): the \
+             measured swing is spread over more orders (orders 1, 3, 5 there: {:.3}, {:.3}, {:.3} measured, \
+             {:.3}, {:.3}, {:.3} here). ",
             t2.torque.model[0][0],
             t2.torque.paper[0][0],
             ratio(&t2.distortion, 0, 0),
             t2.torque.model[1][1],
             t2.torque.paper[1][1],
+            self.table_4.method_b.paper_rows().map_or(f64::NAN, |rows| rows[2].t_norm_pp),
+            t2.torque.paper[0][1],
+            t2.torque.paper[2][1],
+            t2.torque.paper[4][1],
+            t2.torque.model[0][1],
+            t2.torque.model[2][1],
+            t2.torque.model[4][1],
         );
         let _ = write!(
             md,
