@@ -31,7 +31,7 @@ fn main() {
         Some("params") => simulate::list_params(),
         Some("report") => report::run(&args[1..]),
         Some("-h") | Some("--help") | Some("help") => {
-            println!("{USAGE}");
+            crate::outln!("{USAGE}");
             Ok(())
         }
         Some(other) => Err(format!("unknown command `{other}`\n\n{USAGE}")),
