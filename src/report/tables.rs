@@ -69,7 +69,7 @@ pub fn table_2(run: &Run, params: &Params) -> Result<Table2, String> {
     let pressure: Vec<f64> = run.column("p").iter().map(|p| p / params.p_nom).collect();
     let dtv = run.column("dtv");
     let mean_abs_dtv = dtv.iter().map(|x| x.abs()).sum::<f64>() / dtv.len().max(1) as f64;
-    if !(mean_abs_dtv > 0.0) {
+    if mean_abs_dtv.is_nan() || mean_abs_dtv <= 0.0 {
         return Err("the distortion at the pads is zero over the stop: Δx̄ is undefined".into());
     }
     let distortion: Vec<f64> = dtv.iter().map(|x| x / mean_abs_dtv).collect();
