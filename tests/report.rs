@@ -5,13 +5,13 @@ use std::path::Path;
 use std::process::Command;
 use std::sync::OnceLock;
 
+use brake_corner::analysis::regimes::PAPER_TABLE_4;
 use brake_corner::analytic::QuasiLinear;
 use brake_corner::model::{rpm_to_rad_s, ClearanceModel, Params};
 use brake_corner::report::tables::{
     Tables, PAPER_TABLE_2_DISTORTION, PAPER_TABLE_2_PRESSURE, PAPER_TABLE_2_TORQUE, PAPER_TABLE_3,
 };
 use brake_corner::report::{quasi_linear_run, Runs};
-use brake_corner::analysis::regimes::PAPER_TABLE_4;
 
 fn runs_and_tables() -> &'static (Runs, Tables) {
     static CELL: OnceLock<(Runs, Tables)> = OnceLock::new();

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{slice_extremes, draw_legend, padded_range, plot_error, text, tick_label, RegimeBands, SIZE_WIDE};
+use super::plot::{draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE};
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
