@@ -162,6 +162,27 @@ fn index_range(time: &[f64], t0: f64, t1: f64) -> (usize, usize) {
     (a, b.max(a))
 }
 
+/// Where a regime's T̄pp is read (SPEC §6a): all of an impact regime; the core
+/// [t0 + 1.7 s, t1 − 1.7 s] of a full-contact one, or its central 0.5 s when shorter.
+pub fn reading_window(kind: ContactKind, t0: f64, t1: f64) -> (f64, f64) {
+    if kind != ContactKind::FullContact {
+        return (t0, t1);
+    }
+    if t1 - t0 - 2.0 * CORE_MARGIN >= SHORT_CORE {
+        (t0 + CORE_MARGIN, t1 - CORE_MARGIN)
+    } else {
+        let middle = 0.5 * (t0 + t1);
+        (middle - SHORT_CORE / 2.0, middle + SHORT_CORE / 2.0)
+    }
+}
+
+impl RegimeRow {
+    /// The time span this row's T̄pp is read over.
+    pub fn reading_window(&self) -> (f64, f64) {
+        reading_window(self.kind, self.t_start, self.t_end)
+    }
+}
+
 /// The regime table of one stop from sampled signals. `b` is the clearance [rad] that decides
 /// the contact state of each sample (δ > b, |δ| ≤ b, δ < −b).
 pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, String> {
@@ -240,17 +261,8 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
         .iter()
         .map(|&(a, b, kind)| {
             let (t0, t1) = (time[a], time[b]);
-            let window = if kind == ContactKind::FullContact {
-                let (c0, c1) = if t1 - t0 - 2.0 * CORE_MARGIN >= SHORT_CORE {
-                    (t0 + CORE_MARGIN, t1 - CORE_MARGIN)
-                } else {
-                    let mid = 0.5 * (t0 + t1);
-                    (mid - SHORT_CORE / 2.0, mid + SHORT_CORE / 2.0)
-                };
-                index_range(time, c0, c1)
-            } else {
-                (a, b + 1)
-            };
+            let window = reading_window(kind, t0, t1);
+            let window = if kind == ContactKind::FullContact { index_range(time, window.0, window.1) } else { (a, b + 1) };
             // Contact entries after the regime's first sample, up to the one that ends its last interval.
             let impacts = (a + 1..=(b + 1).min(end - 1)).filter(|&i| contact[i] != 0 && contact[i - 1] == 0).count();
             RegimeRow {

@@ -7,15 +7,11 @@ use serde::Serialize;
 
 use super::{Run, Runs, SHARP_TANH, SMOOTH_TANH};
 use crate::analysis::orders::{order_tracks, OrderConfig, OrderTracks, TABLE_2_RPM};
-use crate::analysis::regimes::{ContactKind, RegimeRow, RegimeTable, PAPER_TABLE_4};
+use crate::analysis::regimes::{RegimeRow, RegimeTable, PAPER_TABLE_4};
 use crate::analytic::QuasiLinear;
 use crate::model::{rpm_to_rad_s, ClearanceModel, Params};
 
-/// Full-contact regimes are read over their core, this far from either end [s] (SPEC §6a:
-/// 2/(ζ1·ωn), past the decay and before the build-up), or over their central
-/// `SHORT_CORE_S` when shorter. Table 3 reads its bands over the same windows as Table 4.
-const CORE_MARGIN_S: f64 = 1.7;
-const SHORT_CORE_S: f64 = 0.5;
+// Table 3 reads its bands over the same windows as Table 4 (`RegimeRow::reading_window`).
 
 // ---------------------------------------------------------------------------------------------
 // Table 2: order amplitudes at 975 and 635 rev/min
@@ -170,18 +166,6 @@ pub struct SpeedBand {
     pub rpm_low: f64,
 }
 
-/// Where a regime's T̄pp is read (SPEC §6a): all of an impact regime, the core of a full-contact one.
-pub fn reading_window(row: &RegimeRow) -> (f64, f64) {
-    if row.kind != ContactKind::FullContact {
-        return (row.t_start, row.t_end);
-    }
-    if row.t_end - row.t_start - 2.0 * CORE_MARGIN_S >= SHORT_CORE_S {
-        (row.t_start + CORE_MARGIN_S, row.t_end - CORE_MARGIN_S)
-    } else {
-        let middle = 0.5 * (row.t_start + row.t_end);
-        (middle - 0.5 * SHORT_CORE_S, middle + 0.5 * SHORT_CORE_S)
-    }
-}
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct QuasiLinearRow {
@@ -235,7 +219,7 @@ fn band_speed_swing(run: &Run, band: SpeedBand) -> f64 {
 /// The four bands of Table 3 from the nonlinear run's six regimes (ΩA…ΩF).
 pub fn table_3_bands(method_b: &Run, six: &[&RegimeRow]) -> [SpeedBand; 4] {
     let band_over = |t0: f64, t1: f64| SpeedBand { rpm_high: method_b.rpm_at(t0), rpm_low: method_b.rpm_at(t1) };
-    let window = |row: &RegimeRow| reading_window(row);
+    let window = |row: &RegimeRow| row.reading_window();
     [
         // ΩB<Ω1<ΩA: the core of the first full-contact regime.
         { let (a, b) = window(six[0]); band_over(a, b) },
