@@ -380,18 +380,20 @@ impl Instance {
     pub fn get_values<T>(&mut self, kind: Kind, vrs: &[u32], out: &mut [T], convert: fn(f64) -> T) -> Outcome {
         // Checked first, so that a bad reference writes nothing (and without allocating: this
         // runs after every step).
-        let mut needs_outputs = false;
+        let (mut needs_outputs, mut needs_derived) = (false, false);
         for &vr in vrs {
-            needs_outputs |= matches!(Self::variable(vr, kind)?.binding, Binding::Output(_));
+            let binding = Self::variable(vr, kind)?.binding;
+            needs_outputs |= matches!(binding, Binding::Output(_));
+            needs_derived |= matches!(binding, Binding::Calculated(_));
         }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
-        let derived = self.params.derived();
+        let derived = needs_derived.then(|| self.params.derived());
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let v = Self::variable(vr, kind)?;
             let value = match v.binding {
                 Binding::Input(input) => input.get(&self.inputs),
                 Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
-                Binding::Calculated(d) => d.get(&derived),
+                Binding::Calculated(d) => d.get(derived.as_ref().expect("computed above")),
                 Binding::Output(i) => outputs.expect("read above")[i],
             };
             *slot = convert(value);
