@@ -1,1 +1,97 @@
-fn main() {}
+//! brake-tui: watch a BrakeCorner stop live in the terminal (or benchmark it headless).
+
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use crossterm::event::{self, Event, KeyEventKind};
+use ratatui::DefaultTerminal;
+
+use brake_tui::app::{App, TrackerFactory};
+use brake_tui::cli::{Options, BENCH_RTF, USAGE};
+use brake_tui::fmu_plant::FmuPlant;
+use brake_tui::plant::{Plant, PlantError};
+use brake_tui::sim_plant::SimPlant;
+use brake_tui::tracker::live_tracker;
+use brake_tui::{bench, ui};
+
+/// One frame every 33 ms: 30 frames per second.
+const FRAME: Duration = Duration::from_millis(33);
+/// Wall time a frame may spend stepping; the rest draws and waits for keys.
+const STEP_BUDGET: Duration = Duration::from_millis(24);
+
+fn open(options: &Options) -> Result<App, PlantError> {
+    let plant: Box<dyn Plant> =
+        if options.engine { Box::new(SimPlant::paper()?) } else { Box::new(FmuPlant::open(&options.fmu)?) };
+    let (window, sample_rate) = (options.window, 1.0 / plant.info().step_size);
+    // Check the window once here, so that the factory's later calls cannot fail.
+    live_tracker(&window, sample_rate).map_err(|e| PlantError(format!("order tracker: {e}")))?;
+    let factory: TrackerFactory = Box::new(move || live_tracker(&window, sample_rate).expect("checked at start"));
+    let mut app = App::new(plant, factory)?;
+    app.rtf = options.rtf;
+    Ok(app)
+}
+
+fn run_dashboard(terminal: &mut DefaultTerminal, app: &mut App) -> std::io::Result<()> {
+    let mut last_frame = Instant::now();
+    while !app.quit {
+        let frame_start = Instant::now();
+        let wall = frame_start.duration_since(last_frame).as_secs_f64();
+        last_frame = frame_start;
+        app.advance(wall, STEP_BUDGET);
+        terminal.draw(|frame| ui::draw(frame, app))?;
+        app.frame_drawn(wall);
+        let deadline = frame_start + FRAME;
+        while !app.quit && event::poll(deadline.saturating_duration_since(Instant::now()))? {
+            if let Event::Key(key) = event::read()? {
+                if key.kind == KeyEventKind::Press {
+                    app.handle_key(key);
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let options = match Options::parse(std::env::args().skip(1)) {
+        Ok(Some(options)) => options,
+        Ok(None) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Err(message) => {
+            eprintln!("brake-tui: {message}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut app = match open(&options) {
+        Ok(app) => app,
+        Err(e) => {
+            eprintln!("brake-tui: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if let Some(frames) = options.bench {
+        let (width, height) = options.bench_size;
+        return match bench::run(&mut app, frames, BENCH_RTF, width, height) {
+            Ok(report) => {
+                println!("{report}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("brake-tui: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    // ratatui::run restores the terminal on return and (through its hook) on panic.
+    let outcome = ratatui::run(|terminal| run_dashboard(terminal, &mut app));
+    if let Err(e) = outcome {
+        eprintln!("brake-tui: terminal: {e}");
+        return ExitCode::FAILURE;
+    }
+    if let Some(error) = &app.error {
+        eprintln!("brake-tui: the run stopped: {error}");
+    }
+    ExitCode::SUCCESS
+}
