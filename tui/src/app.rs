@@ -27,8 +27,8 @@ const TORQUE_SPEED_DECIMATION: u64 = 4;
 const AFTER_STANDSTILL: f64 = 0.5;
 /// ... or at this time, whichever comes first [s].
 pub const MAX_RUN_TIME: f64 = 300.0;
-/// How quickly the displayed rates follow the measured ones (weight of the newest value).
-const RATE_SMOOTHING: f64 = 0.1;
+/// The displayed frame rate and real-time factor are averages over this much wall time [s].
+const RATE_WINDOW: f64 = 0.5;
 
 /// Kind of contact over the last [`REGIME_MEMORY`] seconds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,6 +100,14 @@ pub struct Readout {
     pub stuck: bool,
 }
 
+/// Frames, wall time and simulated time since the rates were last shown.
+#[derive(Default)]
+struct RateWindow {
+    frames: u64,
+    wall_seconds: f64,
+    sim_seconds: f64,
+}
+
 /// Makes a fresh order tracker for a run (a restart starts its window anew).
 pub type TrackerFactory = Box<dyn Fn() -> Box<dyn OrderTracker>>;
 
@@ -136,6 +144,7 @@ pub struct App {
     pub quit: bool,
     pub fps: f64,
     pub achieved_rtf: f64,
+    rates: RateWindow,
     /// A note for the status line (e.g. where the CSV went).
     pub message: Option<String>,
     /// What stopped the stepping.
@@ -181,6 +190,7 @@ impl App {
             quit: false,
             fps: 0.0,
             achieved_rtf: 0.0,
+            rates: RateWindow::default(),
             message: None,
             error: None,
         };
@@ -267,17 +277,19 @@ impl App {
             }
         }
         self.owed_sim_time = if taken < wanted { 0.0 } else { self.owed_sim_time - taken as f64 * self.step_size };
-        if wall_seconds > 0.0 {
-            let rate = taken as f64 * self.step_size / wall_seconds;
-            self.achieved_rtf += RATE_SMOOTHING * (rate - self.achieved_rtf);
-        }
+        self.rates.sim_seconds += taken as f64 * self.step_size;
         taken
     }
 
     /// Counts a drawn frame that took `wall_seconds` since the previous one.
     pub fn frame_drawn(&mut self, wall_seconds: f64) {
-        if wall_seconds > 0.0 {
-            self.fps += RATE_SMOOTHING * (1.0 / wall_seconds - self.fps);
+        let r = &mut self.rates;
+        r.frames += 1;
+        r.wall_seconds += wall_seconds;
+        if r.wall_seconds >= RATE_WINDOW {
+            self.fps = r.frames as f64 / r.wall_seconds;
+            self.achieved_rtf = r.sim_seconds / r.wall_seconds;
+            *r = RateWindow::default();
         }
     }
 

@@ -14,8 +14,8 @@ use brake_tui::sim_plant::SimPlant;
 use brake_tui::tracker::live_tracker;
 use brake_tui::{bench, ui};
 
-/// One frame every 33 ms: 30 frames per second.
-const FRAME: Duration = Duration::from_millis(33);
+/// One frame every 32 ms: a little over 30 frames per second.
+const FRAME: Duration = Duration::from_millis(32);
 /// Wall time a frame may spend stepping; the rest draws and waits for keys.
 const STEP_BUDGET: Duration = Duration::from_millis(24);
 
@@ -33,6 +33,8 @@ fn open(options: &Options) -> Result<App, PlantError> {
 
 fn run_dashboard(terminal: &mut DefaultTerminal, app: &mut App) -> std::io::Result<()> {
     let mut last_frame = Instant::now();
+    // Frames start on a fixed cadence, so time spent drawing does not lower the frame rate.
+    let mut deadline = last_frame;
     while !app.quit {
         let frame_start = Instant::now();
         let wall = frame_start.duration_since(last_frame).as_secs_f64();
@@ -40,7 +42,7 @@ fn run_dashboard(terminal: &mut DefaultTerminal, app: &mut App) -> std::io::Resu
         app.advance(wall, STEP_BUDGET);
         terminal.draw(|frame| ui::draw(frame, app))?;
         app.frame_drawn(wall);
-        let deadline = frame_start + FRAME;
+        deadline = (deadline + FRAME).max(frame_start);
         while !app.quit && event::poll(deadline.saturating_duration_since(Instant::now()))? {
             if let Event::Key(key) = event::read()? {
                 if key.kind == KeyEventKind::Press {

@@ -138,8 +138,10 @@ impl Widget for SpeedPanel<'_> {
             let (symbol, style) = if x <= at { ("━", Style::new().light_blue()) } else { ("─", Style::new().dark_gray()) };
             buf.set_string(inner.x + x, inner.y + 2, symbol, style);
         }
+        let mut by_speed = self.critical.to_vec();
+        by_speed.sort_by(|a, b| a.1.total_cmp(&b.1));
         let mut label_end = 0;
-        for &(order, rpm) in self.critical {
+        for &(order, rpm) in &by_speed {
             let x = column_of(rpm, w);
             buf.set_string(inner.x + x, inner.y + 1, "▼", Style::new().fg(ORDER_COLORS[order - 1]));
             let label = format!("{order}×{rpm:.0}");
