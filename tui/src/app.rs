@@ -338,8 +338,11 @@ impl App {
             1 => self.last_positive_contact = Some(time),
             _ => {}
         }
-        if let Some(frame) = self.tracker.push(time, r.t_norm, omega1) {
-            self.take_frame(&frame);
+        match self.tracker.push(time, r.t_norm, omega1) {
+            Ok(Some(frame)) => self.take_frame(&frame),
+            Ok(None) => {}
+            // The run goes on without order tracks; the status line says why.
+            Err(e) => self.message = Some(format!("order tracker: {e}")),
         }
         if r.stuck && self.standstill_at.is_none() {
             self.standstill_at = Some(time);

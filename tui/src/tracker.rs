@@ -1,22 +1,27 @@
-//! The live order tracker, as the dashboard needs it: samples in, a frame of order
-//! amplitudes out now and then. The STFT itself lives in `brake_corner::analysis::orders`.
+//! The live order tracker: samples in, a frame of order amplitudes out now and then. The
+//! STFT and the bands live in `brake_corner::analysis::orders`; here is only its window.
 
-/// One frame of order amplitudes.
-#[derive(Clone, Debug, PartialEq)]
-pub struct OrderFrame {
-    /// Time of the frame's centre [s].
-    pub time: f64,
-    /// Rotor speed averaged over the frame [rev/min].
-    pub rpm: f64,
-    /// `amplitude[n-1]`: order n in the signal's units (NaN where it cannot be resolved).
-    pub amplitude: Vec<f64>,
-}
+use brake_corner::analysis::orders::{Bandwidth, OrderConfig, OrderTracker as StreamingTracker};
+use brake_corner::analysis::stft::{StftConfig, Window};
 
+pub use brake_corner::analysis::orders::OrderFrame;
+pub use brake_corner::analysis::stft::AnalysisError;
+
+/// Order tracking of a stream as the app uses it (the analysis tracker, or a test double).
 pub trait OrderTracker {
     /// Adds one sample: time [s], signal, rotor speed [rad/s]. Returns the frame it completes.
-    fn push(&mut self, time: f64, signal: f64, speed: f64) -> Option<OrderFrame>;
+    fn push(&mut self, time: f64, signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError>;
     /// How far a frame lags the newest sample [s].
     fn lag_seconds(&self) -> f64;
+}
+
+impl OrderTracker for StreamingTracker {
+    fn push(&mut self, time: f64, signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError> {
+        StreamingTracker::push(self, time, signal, speed)
+    }
+    fn lag_seconds(&self) -> f64 {
+        StreamingTracker::lag_seconds(self)
+    }
 }
 
 /// The window the dashboard tracks orders with.
@@ -40,20 +45,14 @@ impl Default for TrackerWindow {
 /// Number of orders shown.
 pub const ORDERS: usize = 5;
 
-/// A tracker that never completes a frame (placeholder until the streaming tracker of
-/// `brake_corner::analysis::orders` is on main).
-pub struct NoTracker;
-
-impl OrderTracker for NoTracker {
-    fn push(&mut self, _time: f64, _signal: f64, _speed: f64) -> Option<OrderFrame> {
-        None
-    }
-    fn lag_seconds(&self) -> f64 {
-        0.0
-    }
-}
-
-/// The live tracker for a stream sampled at `sample_rate` [Hz].
-pub fn live_tracker(_window: &TrackerWindow, _sample_rate: f64) -> Result<Box<dyn OrderTracker>, String> {
-    Ok(Box::new(NoTracker))
+/// The live tracker for a stream sampled at `sample_rate` [Hz]: Hamming window, orders 1..5,
+/// constant band, frame mean removed (as the paper's analysis).
+pub fn live_tracker(window: &TrackerWindow, sample_rate: f64) -> Result<Box<dyn OrderTracker>, AnalysisError> {
+    let config = OrderConfig {
+        stft: StftConfig { window: Window::Hamming, window_len: window.length, hop: window.hop },
+        orders: ORDERS,
+        bandwidth: Bandwidth::Constant(window.band_hz),
+        remove_mean: true,
+    };
+    Ok(Box::new(StreamingTracker::new(&config, sample_rate)?))
 }

@@ -3,7 +3,7 @@
 
 use brake_tui::app::App;
 use brake_tui::plant::{Plant, PlantError, PlantInfo, RunSetup};
-use brake_tui::tracker::{OrderFrame, OrderTracker};
+use brake_tui::tracker::{AnalysisError, OrderFrame, OrderTracker};
 
 pub const STEP: f64 = 1.0 / 2048.0;
 /// The scripted rotor slows from this speed to rest in `STOP_SECONDS`.
@@ -100,13 +100,14 @@ impl FixedTracker {
 }
 
 impl OrderTracker for FixedTracker {
-    fn push(&mut self, time: f64, _signal: f64, speed: f64) -> Option<OrderFrame> {
+    fn push(&mut self, time: f64, _signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError> {
         self.pushed += 1;
-        (self.pushed % self.every == 0).then(|| OrderFrame {
+        Ok((self.pushed % self.every == 0).then(|| OrderFrame {
             time,
             rpm: speed * 30.0 / std::f64::consts::PI,
             amplitude: self.amplitudes.clone(),
-        })
+            phase: vec![0.0; self.amplitudes.len()],
+        }))
     }
     fn lag_seconds(&self) -> f64 {
         0.25
