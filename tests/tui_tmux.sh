@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The dashboard as a person uses it: started from a shell in a detached tmux session of a fixed
 # size, keys sent, the pane captured. Checks that the order bars and the rev/min change while
-# it runs, that space pauses, that ? shows the help, and that q gives back a sane shell.
+# it runs, that space pauses, that ? shows the help, that a resize redraws, and that q gives
+# back a sane shell.
 #
 #   tests/tui_tmux.sh [--bin PATH] [--save-screen FILE] [-- ARGS FOR brake-tui]
 #   (default bin target/release/brake-tui; default args: the FMU at target/fmu/BrakeCorner.fmu)
@@ -40,7 +41,7 @@ fail() {
 }
 capture() { tmux capture-pane -p -t "$session"; }
 # The rows of the order bars and the rev/min readout, the parts that must move.
-bars() { grep -E '^│order [1-5] ' <<<"$1" | cut -c1-70; }
+bars() { grep -oE '^│order [1-5] [^│]*' <<<"$1"; }
 rpm() { grep -oE '[0-9]+\.[0-9] rev/min' <<<"$1" | head -1; }
 
 prompt='tui-test$ '
@@ -83,6 +84,16 @@ grep -q 'pause / resume' <<<"$(capture)" || fail "? did not show the help"
 tmux send-keys -t "$session" Escape
 sleep 0.4
 grep -q 'pause / resume' <<<"$(capture)" && fail "Esc did not close the help"
+
+# A smaller and a larger window: the panels are laid out again, nothing is left over.
+tmux resize-window -t "$session" -x 100 -y 30
+sleep 0.5
+small=$(capture)
+grep -q 'Order tracks' <<<"$small" && grep -q 'rev/min' <<<"$small" || fail "the dashboard did not redraw at 100x30"
+[ "$(wc -l <<<"$small")" -le 30 ] || fail "more lines than the resized pane"
+tmux resize-window -t "$session" -x 160 -y 48
+sleep 0.5
+grep -qE '^└.*┘└.*┘$' <<<"$(capture | tail -2 | head -1)" || fail "the chart panels did not fill the pane after growing back"
 
 if [ -n "$save_screen" ]; then
   # A moment of the stop worth showing: double-sided impacts, order 2 near its resonance
