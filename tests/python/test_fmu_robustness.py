@@ -37,73 +37,58 @@ def vr_array(*refs):
     return (c_uint * len(refs))(*refs)
 
 
-class Calls:
-    """One call of each phase-dependent function, with valid arguments."""
-
-    def __init__(self, s):
-        self.s = s
-        self.status, self.real, self.boolean = c_int(), c_double(), c_int()
-        self.state = c_void_p()
-        self.out = real_array(0.0)
-
-    def args(self, function):
-        s = self.s
-        return {
-            "fmi2SetupExperiment": (s.c, 0, 0.0, 0.0, 0, 0.0),
-            "fmi2EnterInitializationMode": (s.c,),
-            "fmi2ExitInitializationMode": (s.c,),
-            "fmi2Terminate": (s.c,),
-            "fmi2GetReal": (s.c, vr_array(s.vr["p_r"]), 1, self.out),
-            "fmi2SetReal": (s.c, vr_array(s.vr["p_r"]), 1, real_array(1.7e5)),
-            "fmi2DoStep": (s.c, 0.0, H, 1),
-            "fmi2GetStatus": (s.c, 0, byref(self.status)),
-            "fmi2GetRealStatus": (s.c, 2, byref(self.real)),
-            "fmi2GetBooleanStatus": (s.c, 3, byref(self.boolean)),
-            "fmi2GetFMUstate": (s.c, byref(self.state)),
-            "fmi2CancelStep": (s.c,),
-        }[function]
+def default_arguments(function, c=None):
+    """The instance `c` (NULL if None), then zeros and NULLs for every other argument."""
+    zeros = [None if issubclass(t, (c_void_p, c_char_p, _Pointer)) else t(0) for t in function.argtypes[1:]]
+    return [c] + zeros
 
 
-# Per phase, the calls that the FMI 2.0 Co-Simulation state machine does not allow there.
-NOT_ALLOWED = {
-    "instantiated": ["fmi2ExitInitializationMode", "fmi2Terminate", "fmi2GetReal", "fmi2DoStep", "fmi2GetStatus",
-                     "fmi2GetRealStatus", "fmi2GetBooleanStatus", "fmi2CancelStep"],
-    "initializationMode": ["fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2Terminate", "fmi2DoStep",
-                           "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetBooleanStatus", "fmi2CancelStep"],
-    "stepComplete": ["fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-                     "fmi2CancelStep"],
-    "terminated": ["fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-                   "fmi2Terminate", "fmi2SetReal", "fmi2DoStep", "fmi2CancelStep"],
+GETTERS = ["fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString"]
+SETTERS = ["fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString"]
+STATES = ["fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
+          "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate"]
+STATUS = ["fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus"]
+ALWAYS = ["fmi2SetDebugLogging", "fmi2FreeInstance", "fmi2Reset"]
+
+# The FMI 2.0 Co-Simulation state machine (§4.2.4), written out independently of the FMU's
+# table: the functions each phase allows.
+ALLOWED = {
+    "instantiated": ALWAYS + ["fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetRealInputDerivatives"]
+    + SETTERS + STATES,
+    "initializationMode": ALWAYS + ["fmi2ExitInitializationMode", "fmi2GetDirectionalDerivative",
+                                    "fmi2SetRealInputDerivatives"] + GETTERS + SETTERS + STATES,
+    "stepComplete": ALWAYS + ["fmi2Terminate", "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives",
+                              "fmi2GetRealOutputDerivatives", "fmi2DoStep"] + GETTERS + SETTERS + STATES + STATUS,
+    "terminated": ALWAYS + ["fmi2GetDirectionalDerivative", "fmi2GetRealOutputDerivatives"] + GETTERS + STATES + STATUS,
 }
+
+NO_INSTANCE = {"fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2Instantiate"}
 
 
 def test_every_function_in_a_wrong_phase_is_refused_and_changes_nothing():
     with slave() as s:
-        calls = Calls(s)
+        functions = {n: f for n, f in s.fmu._functions.items() if n.startswith("fmi2") and n not in NO_INSTANCE}
+        assert len(functions) == 31
 
         def refuse_all(phase):
-            for function in NOT_ALLOWED[phase]:
-                rejected(s, function, *calls.args(function), needle="illegal call sequence")
+            for name in sorted(set(functions) - set(ALLOWED[phase])):
+                rejected(s, name, *default_arguments(functions[name], s.c), needle="illegal call sequence")
 
         refuse_all("instantiated")
-        assert s.raw("fmi2SetupExperiment", *calls.args("fmi2SetupExperiment")) == FMI_OK
-        assert s.raw("fmi2EnterInitializationMode", s.c) == FMI_OK
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
         refuse_all("initializationMode")
-        assert s.raw("fmi2ExitInitializationMode", s.c) == FMI_OK
+        s.fmu.exitInitializationMode()
         refuse_all("stepComplete")
-        assert s.raw("fmi2DoStep", *calls.args("fmi2DoStep")) == FMI_OK
-        assert s.raw("fmi2Terminate", s.c) == FMI_OK
+        s.fmu.doStep(0.0, H)
+        s.fmu.terminate()
         refuse_all("terminated")
-        # Readable after termination, and the state has not moved.
-        assert s.raw("fmi2GetRealStatus", *calls.args("fmi2GetRealStatus")) == FMI_OK
-        assert calls.real.value == H
-        assert s.raw("fmi2Reset", s.c) == FMI_OK
+        # Readable after termination, and nothing has moved.
+        assert s.fmu.getRealStatus(2) == H
+        s.fmu.reset()
         refuse_all("instantiated")
-
-
-def default_arguments(function):
-    """Zeros and NULLs for every argument of `function`."""
-    return [None if issubclass(t, (c_void_p, c_char_p, _Pointer)) else t(0) for t in function.argtypes]
+        s.start()
+        s.run(H, 2, 2)
 
 
 def test_a_null_instance_is_refused_by_every_function():
