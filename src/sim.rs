@@ -35,11 +35,14 @@ pub struct SolverOptions {
     pub rtol: f64,
     /// Largest internal step [s].
     pub max_step: f64,
+    /// Most integration steps one `advance_to` may take before giving up (a stiff or
+    /// nonsensical parameter set must end in an error, not in a call that never returns).
+    pub max_steps_per_advance: u64,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        SolverOptions { rtol: 1e-9, max_step: 0.05 }
+        SolverOptions { rtol: 1e-9, max_step: 0.05, max_steps_per_advance: 2_000_000 }
     }
 }
 
@@ -63,6 +66,8 @@ pub enum SimError {
     /// Too many switches at one instant (a Zeno or chattering configuration).
     Chattering { t: f64 },
     BadState(String),
+    /// More than `max_steps_per_advance` steps in one call.
+    TooMuchWork { t: f64, steps: u64 },
 }
 
 impl std::fmt::Display for SimError {
@@ -78,6 +83,10 @@ impl std::fmt::Display for SimError {
                 write!(f, "more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = {t} s (chattering)")
             }
             SimError::BadState(s) => write!(f, "state: {s}"),
+            SimError::TooMuchWork { t, steps } => write!(
+                f,
+                "gave up at t = {t} s after {steps} steps in one advance (the parameters make the system too stiff for an explicit integrator)"
+            ),
         }
     }
 }
@@ -167,16 +176,7 @@ pub struct Simulation<M: Method<4> = EngineMethod> {
 }
 
 fn check_inputs(inputs: &Inputs) -> Result<(), SimError> {
-    if !inputs.p_r.is_finite() {
-        return Err(SimError::BadInput(format!("p_r = {} is not a finite number", inputs.p_r)));
-    }
-    if !inputs.t_ext.is_finite() {
-        return Err(SimError::BadInput(format!("T_ext = {} is not a finite number", inputs.t_ext)));
-    }
-    if inputs.p_r < 0.0 {
-        return Err(SimError::BadInput(format!("p_r = {} Pa is negative", inputs.p_r)));
-    }
-    Ok(())
+    inputs.validate().map_err(SimError::BadInput)
 }
 
 impl<M: Method<4>> Simulation<M> {
@@ -328,11 +328,16 @@ impl<M: Method<4>> Simulation<M> {
         if t < self.time {
             return Err(SimError::BackInTime { now: self.time, requested: t });
         }
+        let mut steps = 0u64;
         loop {
             if let Some(seg) = &self.segment {
                 if t <= seg.t_end {
                     self.time = t;
                     return Ok(());
+                }
+                steps += 1;
+                if steps > self.options.max_steps_per_advance {
+                    return Err(SimError::TooMuchWork { t: seg.t_end, steps: steps - 1 });
                 }
                 if let Some(kind) = seg.pending {
                     let (t_event, y_event) = (seg.t_end, seg.y_end);

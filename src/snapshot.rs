@@ -12,7 +12,7 @@ use crate::solver::{Control, Dense, Integrator, Method, Stats, MAX_DEGREE};
 
 const MAGIC: &[u8; 8] = b"BRKCORN\0";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
-pub const STATE_VERSION: u32 = 1;
+pub const STATE_VERSION: u32 = 2;
 
 /// FNV-1a, 64 bit: enough to catch truncation and corruption (not an adversary).
 fn checksum(bytes: &[u8]) -> u64 {
@@ -144,6 +144,7 @@ impl<M: Method<4>> Simulation<M> {
         }
         w.f64(self.options.rtol);
         w.f64(self.options.max_step);
+        w.u64(self.options.max_steps_per_advance);
         w.f64(self.inputs.p_r);
         w.f64(self.inputs.t_ext);
         w.mode(&self.mode);
@@ -208,8 +209,10 @@ impl<M: Method<4>> Simulation<M> {
         for name in &names {
             params.set(name, r.f64()?)?;
         }
-        let options = SolverOptions { rtol: r.f64()?, max_step: r.f64()? };
+        let options =
+            SolverOptions { rtol: r.f64()?, max_step: r.f64()?, max_steps_per_advance: r.u64()? };
         let inputs = Inputs { p_r: r.f64()?, t_ext: r.f64()? };
+        inputs.validate().map_err(|e| bad(&format!("input {e}")))?;
         let mode = r.mode()?;
         let time = r.f64()?;
         let model = Model::new(params)?;

@@ -284,3 +284,13 @@ fn recording_to_a_fixed_time_and_bad_rates() {
     assert_eq!(rec.samples.len(), 101);
     assert!(record(&mut sim, 0.0, StopAt::Time(2.0)).is_err());
 }
+
+#[test]
+fn a_stiff_nonsense_parameter_set_ends_in_an_error_not_a_hang() {
+    let mut p = Params::paper();
+    p.inertia_ratio = 1e-12; // a flywheel of 1e-13 kg·m²: natural frequency ≈ 2e8 rad/s
+    let opts = SolverOptions { max_steps_per_advance: 20_000, ..SolverOptions::default() };
+    let mut sim: Simulation = Simulation::new(p, opts).unwrap();
+    let err = sim.advance_to(1.0 / 128.0).unwrap_err();
+    assert!(err.to_string().contains("gave up"), "{err}");
+}

@@ -426,6 +426,8 @@ impl Instance {
                 (causality, _) => return Err(format!("{} is {causality:?} and cannot be set", describe(v))),
             }
         }
+        // A negative pressure is refused here, at the call that sets it, not one doStep later.
+        inputs.validate()?;
         let params_changed = params != self.params;
         if params_changed || inputs != self.inputs {
             self.outputs = None;

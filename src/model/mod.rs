@@ -27,6 +27,22 @@ pub struct Inputs {
     pub t_ext: f64,
 }
 
+impl Inputs {
+    /// Finite values and a pressure that does not pull; the reason names the input.
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.p_r.is_finite() {
+            return Err(format!("p_r = {} is not a finite number", self.p_r));
+        }
+        if !self.t_ext.is_finite() {
+            return Err(format!("T_ext = {} is not a finite number", self.t_ext));
+        }
+        if self.p_r < 0.0 {
+            return Err(format!("p_r = {} Pa is negative", self.p_r));
+        }
+        Ok(())
+    }
+}
+
 /// How one body moves: sliding forward, sliding backward, or held at rest by friction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Motion {

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2CoSimulation, fmi2ModelExchange
 
-from fmu_helpers import FMI_ERROR, FMI_OK, Slave, slave
+from fmu_helpers import FMI_DISCARD, FMI_ERROR, FMI_OK, Slave, slave
 
 H = 1 / 128
 
@@ -213,16 +213,27 @@ def test_a_final_step_that_drifts_past_stop_time_by_rounding_is_accepted():
         assert s.raw("fmi2GetBooleanStatus", s.c, 3, byref(terminated)) == FMI_OK and terminated.value == 0
 
 
-def test_an_input_the_engine_refuses_fails_the_step_and_nothing_else():
+def test_an_input_the_engine_refuses_is_refused_when_set_and_nothing_else():
     with slave() as s:
         s.start()
         s.run(H, 4, 4)
         before = s.outputs()
-        s.fmu.setReal([s.vr["p_r"]], [-1.0])
-        rejected(s, "fmi2DoStep", s.c, 4 * H, H, 1, needle="negative")
+        rejected(s, "fmi2SetReal", s.c, vr_array(s.vr["p_r"]), 1, real_array(-1.0), needle="negative")
         assert s.outputs() == before
-        assert s.fmu.getReal([s.vr["p_r"]]) == [1.7e5], "the input falls back to the one in use"
+        assert s.fmu.getReal([s.vr["p_r"]]) == [1.7e5], "the input keeps the value in use"
         s.run(H, 4, 4, first_step=4)
+
+
+def test_a_step_the_engine_cannot_finish_is_discarded_and_terminates():
+    # A flywheel of 1e-13 kg·m² makes the shaft mode ≈ 2e8 rad/s: the explicit integrator gives
+    # up after its work limit instead of never returning.
+    with slave() as s:
+        s.start(inertia_ratio=1e-12)
+        assert s.raw("fmi2DoStep", s.c, 0.0, 1.0 / 128, 1) == FMI_DISCARD
+        assert s.logged("gave up")
+        terminated = c_int()
+        assert s.raw("fmi2GetBooleanStatus", s.c, 3, byref(terminated)) == FMI_OK and terminated.value == 1
+        rejected(s, "fmi2DoStep", s.c, 1.0 / 128, 1.0 / 128, 1, needle="")
 
 
 def test_reset_gives_a_fresh_instance():
