@@ -355,6 +355,11 @@ impl App {
     }
 
     fn take_frame(&mut self, frame: &OrderFrame) {
+        if frame.rpm < self.tracker.separated_above_rpm() {
+            // The bands overlap here (all sit at 0 Hz at standstill): no order to show.
+            self.orders_now = clean_orders();
+            return;
+        }
         for (n, amplitude) in frame.amplitude.iter().copied().take(ORDERS).enumerate() {
             self.orders_now[n] = amplitude;
             if amplitude.is_finite() {

@@ -13,14 +13,28 @@ pub trait OrderTracker {
     fn push(&mut self, time: f64, signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError>;
     /// How far a frame lags the newest sample [s].
     fn lag_seconds(&self) -> f64;
+    /// Below this rotor speed [rev/min] the bands of neighbouring orders overlap and the
+    /// tracks read sums of orders (at standstill every band sits at 0 Hz).
+    fn separated_above_rpm(&self) -> f64 {
+        0.0
+    }
 }
 
-impl OrderTracker for StreamingTracker {
+/// The analysis module's streaming tracker with the speed its bands stay apart above.
+struct LiveTracker {
+    inner: StreamingTracker,
+    separated_above_rpm: f64,
+}
+
+impl OrderTracker for LiveTracker {
     fn push(&mut self, time: f64, signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError> {
-        StreamingTracker::push(self, time, signal, speed)
+        self.inner.push(time, signal, speed)
     }
     fn lag_seconds(&self) -> f64 {
-        StreamingTracker::lag_seconds(self)
+        self.inner.lag_seconds()
+    }
+    fn separated_above_rpm(&self) -> f64 {
+        self.separated_above_rpm
     }
 }
 
@@ -54,5 +68,6 @@ pub fn live_tracker(window: &TrackerWindow, sample_rate: f64) -> Result<Box<dyn 
         bandwidth: Bandwidth::Constant(window.band_hz),
         remove_mean: true,
     };
-    Ok(Box::new(StreamingTracker::new(&config, sample_rate)?))
+    let separated_above_rpm = config.separated_above_rpm(sample_rate);
+    Ok(Box::new(LiveTracker { inner: StreamingTracker::new(&config, sample_rate)?, separated_above_rpm }))
 }

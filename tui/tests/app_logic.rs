@@ -234,3 +234,18 @@ fn critical_speeds_come_from_the_plants_natural_frequency() {
     assert!((app.critical_rpm(2) - 699.8).abs() < 1.0, "{}", app.critical_rpm(2));
     assert!((app.critical_rpm(3) - 466.5).abs() < 1.0, "{}", app.critical_rpm(3));
 }
+
+#[test]
+fn order_bars_go_blank_where_the_live_tracker_cannot_separate_orders() {
+    // The real tracker (2048 points at 2048 Hz, 5 Hz band) keeps the orders apart above ≈ 300
+    // rev/min; at standstill every band sits at 0 Hz, so the bars must not show a value there.
+    let live = || brake_tui::tracker::live_tracker(&brake_tui::tracker::TrackerWindow::default(), 2048.0).unwrap();
+    let floor = live().separated_above_rpm();
+    assert!((250.0..350.0).contains(&floor), "separated above {floor} rev/min");
+    let mut app = App::new(Box::new(ScriptedPlant::new(always_in_contact)), Box::new(live)).unwrap();
+    // The scripted rotor runs down linearly from 1050 rev/min to rest in 20 s.
+    app.step_n((10.0 / STEP) as u64).unwrap();
+    assert!(app.orders_now.iter().all(|a| a.is_finite()), "at 525 rev/min: {:?}", app.orders_now);
+    app.step_n((9.9 / STEP) as u64).unwrap();
+    assert!(app.orders_now.iter().all(|a| a.is_nan()), "near rest: {:?}", app.orders_now);
+}
