@@ -12,15 +12,27 @@ use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
 use BrakeCorner::package::write_fmu;
 
-/// The cdylib cargo built beside this test (target/<profile>/, or deps/ below it).
+/// The cdylib, freshly built: `cargo test` links the tests against the rlib and leaves an
+/// older cdylib in place, which would then be compared with the current engine. Cargo's lock is
+/// free while tests run, so building it here is safe.
 fn library() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable");
-    let deps = exe.parent().expect("deps directory");
-    let name = "libBrakeCorner.so";
-    [deps.parent().expect("profile directory").join(name), deps.join(name)]
-        .into_iter()
-        .find(|p| p.exists())
-        .expect("cargo builds the fmu cdylib with the tests")
+    use std::sync::OnceLock;
+    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
+    LIBRARY
+        .get_or_init(|| {
+            let exe = std::env::current_exe().expect("test executable");
+            let profile_dir = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps");
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let mut build = std::process::Command::new(cargo);
+            build.args(["build", "-q", "-p", "fmu", "--lib"]);
+            if profile_dir.file_name().is_some_and(|d| d == "release") {
+                build.arg("--release");
+            }
+            let status = build.status().expect("run cargo build for the FMU library");
+            assert!(status.success(), "cargo build -p fmu --lib failed: {status}");
+            profile_dir.join("libBrakeCorner.so")
+        })
+        .clone()
 }
 
 /// The FMU packaged into a directory of its own (`tag`: tests run in parallel) and imported.
