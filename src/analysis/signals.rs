@@ -351,13 +351,15 @@ impl CsvWriter {
 /// magnitudes (Rust's plain `{}` would print 1e-300 with 300 zeros).
 fn write_number(out: &mut impl Write, value: f64) -> std::io::Result<()> {
     let magnitude = value.abs();
-    if value == 0.0 || (1e-5..1e16).contains(&magnitude) {
+    if value == 0.0 {
+        // A signed zero (e.g. no shaft torque in free flight, −0 N·m) reads better as 0.
+        out.write_all(b"0")
+    } else if (1e-5..1e16).contains(&magnitude) {
         write!(out, "{value}")
     } else {
         write!(out, "{value:e}")
     }
 }
-
 
 /// A synthetic run-down: the rotor speed falls linearly from `rpm_start` to `rpm_end` over
 /// `duration`, and the signal carries orders n = 1..N with `amplitudes[n-1]` and
