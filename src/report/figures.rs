@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE};
+use super::plot::{draw_axes, draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE};
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
@@ -53,17 +53,7 @@ fn speed_chart<'a, 'b>(
         .y_label_area_size(70)
         .build_cartesian_2d(RPM_AXIS.0..RPM_AXIS.1, y_range.0..y_range.1)
         .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .x_label_formatter(&tick_label)
-        .y_label_formatter(&tick_label)
-        .label_style(text(15))
-        .axis_desc_style(text(17))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(plot_error)?;
+    draw_axes(&mut chart, x_desc, y_desc, true)?;
     if let Some(regimes) = regimes {
         regimes.draw(&mut chart, y_range, y_range.1 - 0.01 * (y_range.1 - y_range.0))?;
     }
@@ -155,17 +145,7 @@ fn order_tracks_vs_speed(run: &Run, regimes: &RegimeBands, separated_above_rpm: 
         .y_label_area_size(70)
         .build_cartesian_2d(RPM_AXIS.0..RPM_AXIS.1, (y0..y1).log_scale())
         .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("rotor speed Ω1 [rev/min] (frame average)")
-        .x_label_formatter(&tick_label)
-        .y_desc("order amplitude of T / Tr [–]")
-        .y_label_formatter(&tick_label)
-        .label_style(text(15))
-        .axis_desc_style(text(17))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(plot_error)?;
+    draw_axes(&mut chart, "rotor speed Ω1 [rev/min] (frame average)", "order amplitude of T / Tr [–]", true)?;
     regimes.draw(&mut chart, (y0, y1), y1 * 0.9)?;
     chart
         .draw_series(std::iter::once(Rectangle::new([(RPM_AXIS.0, y0), (separated_above_rpm, y1)], BLACK.mix(0.12).filled())))
@@ -206,17 +186,7 @@ fn stft_map(run: &Run, resonance_hz: f64, path: &Path) -> Result<(), String> {
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..t_end, 0.0..STFT_MAX_HZ)
         .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("time [s] (the rotor slows from 1050 rev/min to rest)")
-        .x_label_formatter(&tick_label)
-        .y_label_formatter(&tick_label)
-        .y_desc("frequency [Hz]")
-        .label_style(text(15))
-        .axis_desc_style(text(17))
-        .draw()
-        .map_err(plot_error)?;
+    draw_axes(&mut chart, "time [s] (the rotor slows from 1050 rev/min to rest)", "frequency [Hz]", false)?;
     let (db_lo, db_hi) = STFT_DB_RANGE;
     let cells = map.time.iter().zip(&map.amplitude).flat_map(|(&t, column)| {
         map.frequency.iter().zip(column).map(move |(&f, &a)| {

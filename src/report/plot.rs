@@ -40,6 +40,32 @@ pub fn tick_label(value: &f64) -> String {
     format!("{}", (value * 1000.0).round() / 1000.0)
 }
 
+/// Draws a chart's axes in the report's style: labelled, rounded tick labels, no minor grid
+/// (and no grid at all when `grid` is false, e.g. under a colour map).
+pub fn draw_axes<X, Y>(
+    chart: &mut ChartContext<BitMapBackend, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+    grid: bool,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
+        .label_style(text(15))
+        .axis_desc_style(text(17))
+        .light_line_style(WHITE.mix(0.0));
+    if !grid {
+        mesh.disable_mesh();
+    }
+    mesh.draw().map_err(plot_error)
+}
+
 pub fn text(size: u32) -> TextStyle<'static> {
     (FONT, size).into_font().into()
 }

@@ -315,11 +315,9 @@ impl Tables {
         let mut md = String::from("## Table 4 — nonlinear model, T̄pp per speed regime (SPEC §6a)\n\n");
         md.push_str("Each cell: this model / the paper. Impact regimes are read over their whole span, full-contact ");
         md.push_str("regimes over their core (1.7 s in from either end).\n\n");
-        md.push_str("| regime | contact | measured | ");
-        for m in t4.methods() {
-            let _ = write!(md, "{} | ", m.method);
-        }
-        md.push_str("\n|---|---|---|---|---|---|\n");
+        let method_tables = t4.methods();
+        let methods: Vec<&str> = method_tables.iter().map(|m| m.method.as_str()).collect();
+        md.push_str(&markdown_header(&["regime", "contact", "measured"], &methods));
         let rows: Vec<Option<Vec<&RegimeRow>>> = t4.methods().iter().map(|m| m.paper_rows()).collect();
         for (i, paper) in PAPER_TABLE_4.iter().enumerate() {
             let kind = rows.iter().flatten().next().map_or("—", |r| r[i].kind.label());
@@ -337,11 +335,7 @@ impl Tables {
             md.push('\n');
         }
         md.push_str("\nSpeed bands found [rev/min] (Ω1 averaged over 0.25 s), and impacts (contact entries):\n\n");
-        md.push_str("| regime | ");
-        for m in t4.methods() {
-            let _ = write!(md, "{} | ", m.method);
-        }
-        md.push_str("\n|---|---|---|---|\n");
+        md.push_str(&markdown_header(&["regime"], &methods));
         let startup: Vec<Option<&RegimeRow>> = t4.methods().iter().map(|m| m.table.rows.iter().find(|r| r.startup)).collect();
         md.push_str("| start-up bounce | ");
         for s in &startup {
@@ -610,4 +604,10 @@ impl Tables {
         );
         md
     }
+}
+
+/// A Markdown table's header row and separator: the fixed leading columns, then `columns`.
+fn markdown_header(leading: &[&str], columns: &[&str]) -> String {
+    let names: Vec<&str> = leading.iter().chain(columns).copied().collect();
+    format!("| {} |\n|{}\n", names.join(" | "), "---|".repeat(names.len()))
 }
