@@ -1,0 +1,3 @@
+//! The FMI layer shared by every FMU of the workspace.
+
+pub mod phases;
