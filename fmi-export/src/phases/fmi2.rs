@@ -24,7 +24,7 @@ use super::Phase::{
     StepFailed, StepInProgress, Terminated,
 };
 use super::Transition::{Restore, Stay, Step, To};
-use super::{Condition, Function, Interface, Phase, PhaseSet, PhaseTable, Rule};
+use super::{Condition, Function, Interface, Phase, PhaseSet, PhaseTable, Row, Rule};
 
 const GET_VALUES: &[Function] = &[Fmi2GetReal, Fmi2GetInteger, Fmi2GetBoolean, Fmi2GetString];
 const SET_VALUES: &[Function] = &[Fmi2SetReal, Fmi2SetInteger, Fmi2SetBoolean, Fmi2SetString];
@@ -41,6 +41,13 @@ const STATUS: &[Function] =
 const fn set(phases: &[Phase]) -> PhaseSet {
     PhaseSet::of(phases)
 }
+
+/// Rows that read the same in both tables.
+const COMMON_ROWS: &[Row] = &[
+    (&[Fmi2Instantiate], Rule::new(set(&[StartEnd]), To(Instantiated))),
+    (&[Fmi2SetupExperiment], Rule::new(set(&[Instantiated]), Stay)),
+    (&[Fmi2EnterInitializationMode], Rule::new(set(&[Instantiated]), To(InitializationMode))),
+];
 
 // ---- Co-Simulation (§4.2.4) ----------------------------------------------------------------
 
@@ -69,51 +76,51 @@ pub(super) static CO_SIMULATION: PhaseTable = PhaseTable::new(
     ]),
     Error,
     &[
-        (
-            &[Fmi2GetTypesPlatform, Fmi2GetVersion],
-            Rule::new(CS_SETTABLE.union(set(&[StartEnd, StepInProgress])), Stay),
-        ),
-        (&[Fmi2SetDebugLogging], Rule::new(CS_SETTABLE.union(set(&[StepInProgress])), Stay)),
-        (&[Fmi2Instantiate], Rule::new(set(&[StartEnd]), To(Instantiated))),
-        (&[Fmi2FreeInstance], Rule::new(CS_SETTABLE, To(StartEnd))),
-        (&[Fmi2SetupExperiment], Rule::new(set(&[Instantiated]), Stay)),
-        (&[Fmi2EnterInitializationMode], Rule::new(set(&[Instantiated]), To(InitializationMode))),
-        (&[Fmi2ExitInitializationMode], Rule::new(set(&[InitializationMode]), To(StepComplete))),
-        (&[Fmi2Terminate], Rule::new(set(&[StepComplete, StepFailed]), To(Terminated))),
-        (&[Fmi2Reset], Rule::new(CS_SETTABLE, To(Instantiated))),
-        (
-            GET_VALUES,
-            Rule::new(CS_READABLE, Stay).when(&[
-                (InitializationMode, OutputOrInitialUnknown),
-                (StepFailed, DebugUnlessTerminated),
-                (StepCanceled, DebugOnly),
-                (Error, DebugOnly),
-            ]),
-        ),
-        (
-            SET_VALUES,
-            Rule::new(set(&[Instantiated, InitializationMode, StepComplete]), Stay).when(&[
-                (Instantiated, InitialExactOrApprox),
-                (InitializationMode, InitialExactOrInput),
-                (StepComplete, InputOrTunableParameter),
-            ]),
-        ),
-        (
-            &[Fmi2GetFMUstate],
-            Rule::new(CS_SETTABLE, Stay).when(CS_READ_CONDITIONS),
-        ),
-        (FMU_STATE_OTHERS, Rule::new(CS_SETTABLE, Stay)),
-        (&[Fmi2SetFMUstate], Rule::new(CS_SETTABLE, Restore)),
-        (&[Fmi2GetDirectionalDerivative], Rule::new(CS_READABLE, Stay).when(CS_READ_CONDITIONS)),
-        (&[Fmi2SetRealInputDerivatives], Rule::new(set(&[Instantiated, InitializationMode, StepComplete]), Stay)),
-        (
-            &[Fmi2GetRealOutputDerivatives],
-            Rule::new(set(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]), Stay)
-                .when(&[(StepFailed, DebugUnlessTerminated), (Error, DebugOnly)]),
-        ),
-        (&[Fmi2DoStep], Rule::new(set(&[StepComplete]), Step { done: StepComplete, discarded: StepFailed })),
-        (&[Fmi2CancelStep], Rule::new(set(&[StepInProgress]), To(StepCanceled))),
-        (STATUS, Rule::new(set(&[StepComplete, StepInProgress, StepFailed, Terminated]), Stay)),
+        COMMON_ROWS,
+        &[
+            (
+                &[Fmi2GetTypesPlatform, Fmi2GetVersion],
+                Rule::new(CS_SETTABLE.union(set(&[StartEnd, StepInProgress])), Stay),
+            ),
+            (&[Fmi2SetDebugLogging], Rule::new(CS_SETTABLE.union(set(&[StepInProgress])), Stay)),
+            (&[Fmi2FreeInstance], Rule::new(CS_SETTABLE, To(StartEnd))),
+            (&[Fmi2ExitInitializationMode], Rule::new(set(&[InitializationMode]), To(StepComplete))),
+            (&[Fmi2Terminate], Rule::new(set(&[StepComplete, StepFailed]), To(Terminated))),
+            (&[Fmi2Reset], Rule::new(CS_SETTABLE, To(Instantiated))),
+            (
+                GET_VALUES,
+                Rule::new(CS_READABLE, Stay).when(&[
+                    (InitializationMode, OutputOrInitialUnknown),
+                    (StepFailed, DebugUnlessTerminated),
+                    (StepCanceled, DebugOnly),
+                    (Error, DebugOnly),
+                ]),
+            ),
+            (
+                SET_VALUES,
+                Rule::new(set(&[Instantiated, InitializationMode, StepComplete]), Stay).when(&[
+                    (Instantiated, InitialExactOrApprox),
+                    (InitializationMode, InitialExactOrInput),
+                    (StepComplete, InputOrTunableParameter),
+                ]),
+            ),
+            (
+                &[Fmi2GetFMUstate],
+                Rule::new(CS_SETTABLE, Stay).when(CS_READ_CONDITIONS),
+            ),
+            (FMU_STATE_OTHERS, Rule::new(CS_SETTABLE, Stay)),
+            (&[Fmi2SetFMUstate], Rule::new(CS_SETTABLE, Restore)),
+            (&[Fmi2GetDirectionalDerivative], Rule::new(CS_READABLE, Stay).when(CS_READ_CONDITIONS)),
+            (&[Fmi2SetRealInputDerivatives], Rule::new(set(&[Instantiated, InitializationMode, StepComplete]), Stay)),
+            (
+                &[Fmi2GetRealOutputDerivatives],
+                Rule::new(set(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]), Stay)
+                    .when(&[(StepFailed, DebugUnlessTerminated), (Error, DebugOnly)]),
+            ),
+            (&[Fmi2DoStep], Rule::new(set(&[StepComplete]), Step { done: StepComplete, discarded: StepFailed })),
+            (&[Fmi2CancelStep], Rule::new(set(&[StepInProgress]), To(StepCanceled))),
+            (STATUS, Rule::new(set(&[StepComplete, StepInProgress, StepFailed, Terminated]), Stay)),
+        ],
     ],
 );
 
@@ -129,53 +136,53 @@ pub(super) static MODEL_EXCHANGE: PhaseTable = PhaseTable::new(
     set(&[StartEnd, Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error, Fatal]),
     Error,
     &[
-        (&[Fmi2GetTypesPlatform, Fmi2GetVersion], Rule::new(ME_SETTABLE.union(set(&[StartEnd])), Stay)),
-        (&[Fmi2SetDebugLogging], Rule::new(ME_SETTABLE, Stay)),
-        (&[Fmi2Instantiate], Rule::new(set(&[StartEnd]), To(Instantiated))),
-        (&[Fmi2FreeInstance], Rule::new(ME_SETTABLE, To(StartEnd))),
-        (&[Fmi2SetupExperiment], Rule::new(set(&[Instantiated]), Stay)),
-        (&[Fmi2EnterInitializationMode], Rule::new(set(&[Instantiated]), To(InitializationMode))),
-        // §2.1.6: "the FMU enters Event Mode implicitly".
-        (&[Fmi2ExitInitializationMode], Rule::new(set(&[InitializationMode]), To(EventMode))),
-        (&[Fmi2Terminate], Rule::new(set(&[EventMode, ContinuousTimeMode]), To(Terminated))),
-        (&[Fmi2Reset], Rule::new(ME_SETTABLE, To(Instantiated))),
-        (
-            GET_VALUES,
-            Rule::new(ME_READABLE, Stay).when(&[(InitializationMode, OutputOrInitialUnknown), (Error, DebugOnly)]),
-        ),
-        (
-            &[Fmi2SetReal],
-            Rule::new(set(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode]), Stay).when(&[
-                (Instantiated, InitialExactOrApprox),
-                (InitializationMode, InitialExactOrInput),
-                (EventMode, InputOrTunableParameter),
-                (ContinuousTimeMode, ContinuousInputOrState),
-            ]),
-        ),
-        (
-            &[Fmi2SetInteger, Fmi2SetBoolean, Fmi2SetString],
-            Rule::new(set(&[Instantiated, InitializationMode, EventMode]), Stay).when(&[
-                (Instantiated, InitialExactOrApprox),
-                (InitializationMode, InitialExactOrInput),
-                (EventMode, InputOrTunableParameter),
-            ]),
-        ),
-        (&[Fmi2GetFMUstate], Rule::new(ME_SETTABLE, Stay).when(ME_DEBUG_IN_ERROR)),
-        (FMU_STATE_OTHERS, Rule::new(ME_SETTABLE, Stay)),
-        (&[Fmi2SetFMUstate], Rule::new(ME_SETTABLE, Restore)),
-        (
-            &[Fmi2GetDirectionalDerivative, Fmi2GetEventIndicators, Fmi2GetContinuousStates, Fmi2GetDerivatives],
-            Rule::new(ME_READABLE, Stay).when(ME_DEBUG_IN_ERROR),
-        ),
-        (&[Fmi2EnterEventMode], Rule::new(set(&[EventMode, ContinuousTimeMode]), To(EventMode))),
-        (&[Fmi2NewDiscreteStates], Rule::new(set(&[EventMode]), Stay)),
-        (&[Fmi2EnterContinuousTimeMode], Rule::new(set(&[EventMode]), To(ContinuousTimeMode))),
-        (&[Fmi2CompletedIntegratorStep], Rule::new(set(&[ContinuousTimeMode]), Stay)),
-        (
-            &[Fmi2SetTime],
-            Rule::new(set(&[EventMode, ContinuousTimeMode]), Stay).when(&[(EventMode, PureDiscreteTime)]),
-        ),
-        (&[Fmi2SetContinuousStates], Rule::new(set(&[ContinuousTimeMode]), Stay)),
-        (&[Fmi2GetNominalsOfContinuousStates], Rule::new(ME_SETTABLE, Stay).when(ME_DEBUG_IN_ERROR)),
+        COMMON_ROWS,
+        &[
+            (&[Fmi2GetTypesPlatform, Fmi2GetVersion], Rule::new(ME_SETTABLE.union(set(&[StartEnd])), Stay)),
+            (&[Fmi2SetDebugLogging], Rule::new(ME_SETTABLE, Stay)),
+            (&[Fmi2FreeInstance], Rule::new(ME_SETTABLE, To(StartEnd))),
+            // §2.1.6: "the FMU enters Event Mode implicitly".
+            (&[Fmi2ExitInitializationMode], Rule::new(set(&[InitializationMode]), To(EventMode))),
+            (&[Fmi2Terminate], Rule::new(set(&[EventMode, ContinuousTimeMode]), To(Terminated))),
+            (&[Fmi2Reset], Rule::new(ME_SETTABLE, To(Instantiated))),
+            (
+                GET_VALUES,
+                Rule::new(ME_READABLE, Stay).when(&[(InitializationMode, OutputOrInitialUnknown), (Error, DebugOnly)]),
+            ),
+            (
+                &[Fmi2SetReal],
+                Rule::new(set(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode]), Stay).when(&[
+                    (Instantiated, InitialExactOrApprox),
+                    (InitializationMode, InitialExactOrInput),
+                    (EventMode, InputOrTunableParameter),
+                    (ContinuousTimeMode, ContinuousInputOrState),
+                ]),
+            ),
+            (
+                &[Fmi2SetInteger, Fmi2SetBoolean, Fmi2SetString],
+                Rule::new(set(&[Instantiated, InitializationMode, EventMode]), Stay).when(&[
+                    (Instantiated, InitialExactOrApprox),
+                    (InitializationMode, InitialExactOrInput),
+                    (EventMode, InputOrTunableParameter),
+                ]),
+            ),
+            (&[Fmi2GetFMUstate], Rule::new(ME_SETTABLE, Stay).when(ME_DEBUG_IN_ERROR)),
+            (FMU_STATE_OTHERS, Rule::new(ME_SETTABLE, Stay)),
+            (&[Fmi2SetFMUstate], Rule::new(ME_SETTABLE, Restore)),
+            (
+                &[Fmi2GetDirectionalDerivative, Fmi2GetEventIndicators, Fmi2GetContinuousStates, Fmi2GetDerivatives],
+                Rule::new(ME_READABLE, Stay).when(ME_DEBUG_IN_ERROR),
+            ),
+            (&[Fmi2EnterEventMode], Rule::new(set(&[EventMode, ContinuousTimeMode]), To(EventMode))),
+            (&[Fmi2NewDiscreteStates], Rule::new(set(&[EventMode]), Stay)),
+            (&[Fmi2EnterContinuousTimeMode], Rule::new(set(&[EventMode]), To(ContinuousTimeMode))),
+            (&[Fmi2CompletedIntegratorStep], Rule::new(set(&[ContinuousTimeMode]), Stay)),
+            (
+                &[Fmi2SetTime],
+                Rule::new(set(&[EventMode, ContinuousTimeMode]), Stay).when(&[(EventMode, PureDiscreteTime)]),
+            ),
+            (&[Fmi2SetContinuousStates], Rule::new(set(&[ContinuousTimeMode]), Stay)),
+            (&[Fmi2GetNominalsOfContinuousStates], Rule::new(ME_SETTABLE, Stay).when(ME_DEBUG_IN_ERROR)),
+        ],
     ],
 );

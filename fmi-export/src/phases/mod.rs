@@ -22,7 +22,7 @@
 //!
 //! Transitions: a call that returns [`Status::Ok`] or [`Status::Warning`] takes its
 //! function's transition (FMI 3.0 §2.3: "the transition is taken if the function call returns
-//! successfully"); [`Status::Discard`] leaves the phase as it was (FMI 3.0 §2.2.3: "the FMU is in
+//! successfully"); [`Status::Discard`] leaves the phase as it was (FMI 3.0 §2.2.4: "the FMU is in
 //! the same state as before the call"), except fmi2DoStep, which then leads to stepFailed;
 //! [`Status::Error`] leads to the error phase of FMI 2.0 and to Terminated in FMI 3.0 (§2.3
 //! "FMU State Settable"); [`Status::Fatal`] leads to the fatal phase, where nothing may be
@@ -107,7 +107,7 @@ pub enum Phase {
     /// FMI 2.0: a function returned fmi2Error (FMI 3.0 goes to Terminated instead).
     Error,
     /// A function returned fmi2Fatal/fmi3Fatal: "the importer must not call any other function
-    /// for any instance of the FMU" (FMI 3.0 §2.2.3; FMI 2.0 §2.1.3 alike).
+    /// for any instance of the FMU" (FMI 3.0 §2.2.4; FMI 2.0 §2.1.3 alike).
     Fatal,
 }
 
@@ -278,10 +278,10 @@ pub enum Condition {
     /// causality = "input", or causality = "parameter" and variability = "tunable".
     InputOrTunableParameter,
     /// FMI 3.0 ME Event Mode: an input, a tunable parameter, or a continuous-time state with
-    /// reinit = false.
+    /// reinit = false (the state "in Model Exchange only", as the erratum after 3.0.2 says).
     InputTunableParameterOrState,
     /// FMI 2.0 note 5, FMI 3.0 Continuous-Time Mode: an input with variability = "continuous",
-    /// or a continuous-time state.
+    /// or a continuous-time state (in FMI 3.0 only Float32/Float64 variables, §2.4.7.4).
     ContinuousInputOrState,
     /// FMI 2.0 note 7: always, but the values retrieved are for debugging only.
     DebugOnly,
@@ -296,8 +296,9 @@ pub enum Condition {
     /// FMI 3.0 Reconfiguration Mode: a structural parameter with variability = "tunable".
     TunableStructuralParameter,
     /// FMI 3.0 Intermediate Update Mode, fmi3Get… and fmi3GetOutputDerivatives: only variables
-    /// with intermediateUpdate = "true" named in requiredIntermediateVariables, and only when the
-    /// callback said intermediateVariableGetAllowed.
+    /// with intermediateUpdate = "true" (continuous, so Float32/Float64) named in
+    /// requiredIntermediateVariables, and only when the callback said
+    /// intermediateVariableGetAllowed.
     IntermediateGet,
     /// FMI 3.0 Intermediate Update Mode, fmi3Set…: only continuous inputs with
     /// intermediateUpdate = "true" named in requiredIntermediateVariables, and only when the
@@ -315,6 +316,9 @@ pub enum Condition {
     /// FMI 3.0 fmi3EvaluateDiscreteStates: only if the FMU has
     /// providesEvaluateDiscreteStates = true.
     ProvidesEvaluateDiscreteStates,
+    /// FMI 3.0 fmi3SetIntervalDecimal/fmi3SetIntervalFraction in Event Mode: a tunable periodic
+    /// Clock that has intervalDecimal (the Clock table of FMI 3.0 §2.2.8).
+    TunableClock,
 }
 
 /// What a transition depends on beyond the function, its status and the phase.
@@ -379,6 +383,9 @@ impl Rule {
     }
 }
 
+/// Functions that share a rule.
+type Row = (&'static [Function], Rule);
+
 const FUNCTIONS: usize = Function::ALL.len();
 
 /// The state machine of one interface.
@@ -393,29 +400,37 @@ pub struct PhaseTable {
 }
 
 impl PhaseTable {
-    /// Builds a table from its rows, checking them at compile time: every function at most
+    /// Builds a table from groups of rows, checking them at compile time: every function at most
     /// once, every phase one of the interface's, every condition on an allowed cell.
-    const fn new(interface: Interface, phases: PhaseSet, error_phase: Phase, rows: &[(&[Function], Rule)]) -> PhaseTable {
+    const fn new(interface: Interface, phases: PhaseSet, error_phase: Phase, groups: &[&[Row]]) -> PhaseTable {
         let mut rules = [Rule::NEVER; FUNCTIONS];
         let mut listed = [false; FUNCTIONS];
-        let mut r = 0;
-        while r < rows.len() {
-            let (functions, rule) = rows[r];
-            assert!(rule.allowed.is_subset_of(phases), "a rule names a phase the interface does not have");
-            let mut c = 0;
-            while c < rule.conditions.len() {
-                assert!(rule.allowed.contains(rule.conditions[c].0), "a condition on a phase where the call is not allowed");
-                c += 1;
+        let mut g = 0;
+        while g < groups.len() {
+            let rows = groups[g];
+            let mut r = 0;
+            while r < rows.len() {
+                let (functions, rule) = rows[r];
+                assert!(rule.allowed.is_subset_of(phases), "a rule names a phase the interface does not have");
+                let mut c = 0;
+                while c < rule.conditions.len() {
+                    assert!(
+                        rule.allowed.contains(rule.conditions[c].0),
+                        "a condition on a phase where the call is not allowed"
+                    );
+                    c += 1;
+                }
+                let mut f = 0;
+                while f < functions.len() {
+                    let i = functions[f] as usize;
+                    assert!(!listed[i], "a function is listed twice");
+                    listed[i] = true;
+                    rules[i] = rule;
+                    f += 1;
+                }
+                r += 1;
             }
-            let mut f = 0;
-            while f < functions.len() {
-                let i = functions[f] as usize;
-                assert!(!listed[i], "a function is listed twice");
-                listed[i] = true;
-                rules[i] = rule;
-                f += 1;
-            }
-            r += 1;
+            g += 1;
         }
         PhaseTable { interface, phases, error_phase, rules }
     }
