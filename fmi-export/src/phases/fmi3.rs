@@ -91,8 +91,9 @@ const fn set(phases: &[Phase]) -> PhaseSet {
     PhaseSet::of(phases)
 }
 
-/// The states fmi3Set{VariableType} shares between the interfaces besides Event Mode.
-const SET_BEFORE_AND_BETWEEN: PhaseSet = set(&[Instantiated, ConfigurationMode, InitializationMode, ReconfigurationMode]);
+/// The states in which both interfaces allow fmi3Set{VariableType}, besides Event Mode.
+const SET_BEFORE_AND_BETWEEN: PhaseSet =
+    set(&[Instantiated, ConfigurationMode, InitializationMode, ReconfigurationMode]);
 
 /// Rows that read the same in both tables.
 const COMMON_ROWS: &[Row] = &[
@@ -176,15 +177,16 @@ pub(super) static CO_SIMULATION: PhaseTable = PhaseTable::new(
             ),
             (
                 SET_VALUES,
-                Rule::new(SET_BEFORE_AND_BETWEEN.union(set(&[EventMode, StepMode, IntermediateUpdateMode])), Stay).when(&[
-                    (Instantiated, InitialExactOrApprox),
-                    (ConfigurationMode, StructuralParameter),
-                    (InitializationMode, InitialExact),
-                    (ReconfigurationMode, TunableStructuralParameter),
-                    (EventMode, InputOrTunableParameter),
-                    (StepMode, InputOrTunableParameter),
-                    (IntermediateUpdateMode, IntermediateSet),
-                ]),
+                Rule::new(SET_BEFORE_AND_BETWEEN.union(set(&[EventMode, StepMode, IntermediateUpdateMode])), Stay)
+                    .when(&[
+                        (Instantiated, InitialExactOrApprox),
+                        (ConfigurationMode, StructuralParameter),
+                        (InitializationMode, InitialExact),
+                        (ReconfigurationMode, TunableStructuralParameter),
+                        (EventMode, InputOrTunableParameter),
+                        (StepMode, InputOrTunableParameter),
+                        (IntermediateUpdateMode, IntermediateSet),
+                    ]),
             ),
             (
                 &[Fmi3GetOutputDerivatives],
