@@ -379,25 +379,9 @@ fn excluded(text: &str, interface: Interface) -> bool {
     text.contains(other)
 }
 
+/// A condition by its Rust name, as [`FMI3_LISTS`] writes it.
 fn condition(name: &str) -> Condition {
-    use Condition::*;
-    let all = [
-        InitialExactOrApprox,
-        InitialExact,
-        InputOrTunableParameter,
-        InputTunableParameterOrState,
-        ContinuousInputOrState,
-        StructuralParameter,
-        TunableStructuralParameter,
-        IntermediateGet,
-        IntermediateSet,
-        EventModeUsed,
-        HasStructuralParameters,
-        HasTunableStructuralParameters,
-        ProvidesEvaluateDiscreteStates,
-        TunableClock,
-    ];
-    all.into_iter().find(|c| format!("{c:?}") == name).unwrap_or_else(|| panic!("no condition {name}"))
+    Condition::ALL.into_iter().find(|c| format!("{c:?}") == name).unwrap_or_else(|| panic!("no condition {name}"))
 }
 
 fn list_cells(interface: Interface) -> Cells {
@@ -466,6 +450,20 @@ fn the_fmi3_lists_are_read_as_meant() {
     assert!(!me.contains_key(&(Function::Fmi3InstantiateCoSimulation, Phase::StartEnd)));
     assert_eq!(cs.get(&(Function::Fmi3GetVersion, Phase::Fatal)), Some(&None));
     assert!(!cs.contains_key(&(Function::Fmi3FreeInstance, Phase::ConfigurationMode)));
+}
+
+/// Condition::ALL, by which the lists name conditions, holds every condition a table uses.
+#[test]
+fn every_condition_of_the_tables_is_listed() {
+    for interface in Interface::ALL {
+        for &f in Function::ALL {
+            for p in Phase::ALL {
+                if let Some(c) = table(interface).condition(f, p) {
+                    assert!(Condition::ALL.contains(&c), "{c:?} ({interface}, {f} in {p}) is not in Condition::ALL");
+                }
+            }
+        }
+    }
 }
 
 // ---- Transitions ---------------------------------------------------------------------------

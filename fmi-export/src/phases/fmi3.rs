@@ -115,22 +115,44 @@ const COMMON_ROWS: &[Row] = &[
     (&[Fmi3UpdateDiscreteStates], Rule::new(set(&[EventMode]), Stay)),
 ];
 
-// ---- Co-Simulation (§2.3, §4.2) ------------------------------------------------------------
-
-const CS_PHASES: PhaseSet = set(&[
+/// The states both machines have.
+const SHARED_PHASES: PhaseSet = set(&[
     StartEnd,
     Instantiated,
     ConfigurationMode,
     InitializationMode,
     EventMode,
-    StepMode,
-    IntermediateUpdateMode,
     ReconfigurationMode,
     Terminated,
     Fatal,
 ]);
+/// Super state "FMU State Settable" but for the state between events.
+const SETTABLE_SHARED: PhaseSet = set(&[Instantiated, InitializationMode, EventMode, Terminated]);
+
+/// The rows of the instance's life that differ between the interfaces only in their sets:
+/// `settable` is super state "FMU State Settable", `initialized` super state "Initialized".
+const fn lifetime_rows(
+    instantiate: &'static [Function],
+    phases: PhaseSet,
+    settable: PhaseSet,
+    initialized: PhaseSet,
+) -> [Row; 7] {
+    [
+        (&[Fmi3GetVersion], Rule::new(phases, Stay)),
+        (instantiate, Rule::new(set(&[StartEnd]), To(Instantiated))),
+        (&[Fmi3FreeInstance], Rule::new(settable, To(StartEnd))),
+        (&[Fmi3Reset], Rule::new(settable, To(Instantiated))),
+        (SETTABLE_STAY, Rule::new(settable, Stay)),
+        (&[Fmi3SetFMUState], Rule::new(settable, Restore)),
+        (&[Fmi3Terminate], Rule::new(initialized, To(Terminated))),
+    ]
+}
+
+// ---- Co-Simulation (§2.3, §4.2) ------------------------------------------------------------
+
+const CS_PHASES: PhaseSet = SHARED_PHASES.union(set(&[StepMode, IntermediateUpdateMode]));
 /// Super state "FMU State Settable".
-const CS_SETTABLE: PhaseSet = set(&[Instantiated, InitializationMode, EventMode, StepMode, Terminated]);
+const CS_SETTABLE: PhaseSet = SETTABLE_SHARED.union(set(&[StepMode]));
 /// Super state "Initialized".
 const CS_INITIALIZED: PhaseSet = set(&[EventMode, StepMode]);
 
@@ -140,13 +162,8 @@ pub(super) static CO_SIMULATION: PhaseTable = PhaseTable::new(
     Terminated,
     &[
         COMMON_ROWS,
+        &lifetime_rows(&[Fmi3InstantiateCoSimulation], CS_PHASES, CS_SETTABLE, CS_INITIALIZED),
         &[
-            (&[Fmi3GetVersion], Rule::new(CS_PHASES, Stay)),
-            (&[Fmi3InstantiateCoSimulation], Rule::new(set(&[StartEnd]), To(Instantiated))),
-            (&[Fmi3FreeInstance], Rule::new(CS_SETTABLE, To(StartEnd))),
-            (&[Fmi3Reset], Rule::new(CS_SETTABLE, To(Instantiated))),
-            (SETTABLE_STAY, Rule::new(CS_SETTABLE, Stay)),
-            (&[Fmi3SetFMUState], Rule::new(CS_SETTABLE, Restore)),
             (
                 &[Fmi3ExitInitializationMode],
                 Rule::new(set(&[InitializationMode]), ByEventModeUsed { used: EventMode, unused: StepMode }),
@@ -154,7 +171,6 @@ pub(super) static CO_SIMULATION: PhaseTable = PhaseTable::new(
             (&[Fmi3EnterStepMode], Rule::new(set(&[EventMode]), To(StepMode))),
             (&[Fmi3EnterEventMode], Rule::new(set(&[StepMode]), To(EventMode)).when(&[(StepMode, EventModeUsed)])),
             (&[Fmi3DoStep], Rule::new(set(&[StepMode]), Stay)),
-            (&[Fmi3Terminate], Rule::new(CS_INITIALIZED, To(Terminated))),
             (
                 &[Fmi3EnterConfigurationMode],
                 Rule::new(
@@ -204,18 +220,8 @@ pub(super) static CO_SIMULATION: PhaseTable = PhaseTable::new(
 
 // ---- Model Exchange (§2.3, §3.2) -----------------------------------------------------------
 
-const ME_PHASES: PhaseSet = set(&[
-    StartEnd,
-    Instantiated,
-    ConfigurationMode,
-    InitializationMode,
-    EventMode,
-    ContinuousTimeMode,
-    ReconfigurationMode,
-    Terminated,
-    Fatal,
-]);
-const ME_SETTABLE: PhaseSet = set(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated]);
+const ME_PHASES: PhaseSet = SHARED_PHASES.union(set(&[ContinuousTimeMode]));
+const ME_SETTABLE: PhaseSet = SETTABLE_SHARED.union(set(&[ContinuousTimeMode]));
 const ME_INITIALIZED: PhaseSet = set(&[EventMode, ContinuousTimeMode]);
 
 pub(super) static MODEL_EXCHANGE: PhaseTable = PhaseTable::new(
@@ -224,17 +230,11 @@ pub(super) static MODEL_EXCHANGE: PhaseTable = PhaseTable::new(
     Terminated,
     &[
         COMMON_ROWS,
+        &lifetime_rows(&[Fmi3InstantiateModelExchange], ME_PHASES, ME_SETTABLE, ME_INITIALIZED),
         &[
-            (&[Fmi3GetVersion], Rule::new(ME_PHASES, Stay)),
-            (&[Fmi3InstantiateModelExchange], Rule::new(set(&[StartEnd]), To(Instantiated))),
-            (&[Fmi3FreeInstance], Rule::new(ME_SETTABLE, To(StartEnd))),
-            (&[Fmi3Reset], Rule::new(ME_SETTABLE, To(Instantiated))),
-            (SETTABLE_STAY, Rule::new(ME_SETTABLE, Stay)),
-            (&[Fmi3SetFMUState], Rule::new(ME_SETTABLE, Restore)),
             (&[Fmi3ExitInitializationMode], Rule::new(set(&[InitializationMode]), To(EventMode))),
             (&[Fmi3EnterContinuousTimeMode], Rule::new(set(&[EventMode]), To(ContinuousTimeMode))),
             (&[Fmi3EnterEventMode], Rule::new(set(&[ContinuousTimeMode]), To(EventMode))),
-            (&[Fmi3Terminate], Rule::new(ME_INITIALIZED, To(Terminated))),
             (
                 &[Fmi3EnterConfigurationMode],
                 Rule::new(

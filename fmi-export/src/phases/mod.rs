@@ -321,6 +321,30 @@ pub enum Condition {
     TunableClock,
 }
 
+impl Condition {
+    pub const ALL: [Condition; 19] = [
+        Condition::InitialExactOrApprox,
+        Condition::OutputOrInitialUnknown,
+        Condition::InitialExactOrInput,
+        Condition::InitialExact,
+        Condition::InputOrTunableParameter,
+        Condition::InputTunableParameterOrState,
+        Condition::ContinuousInputOrState,
+        Condition::DebugOnly,
+        Condition::DebugUnlessTerminated,
+        Condition::PureDiscreteTime,
+        Condition::StructuralParameter,
+        Condition::TunableStructuralParameter,
+        Condition::IntermediateGet,
+        Condition::IntermediateSet,
+        Condition::EventModeUsed,
+        Condition::HasStructuralParameters,
+        Condition::HasTunableStructuralParameters,
+        Condition::ProvidesEvaluateDiscreteStates,
+        Condition::TunableClock,
+    ];
+}
+
 /// What a transition depends on beyond the function, its status and the phase.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TransitionContext {
