@@ -30,7 +30,6 @@
 //! - fmi3DoStep returning fmi3Discard stays in Step Mode (§2.2.4: "the FMU is in the same state
 //!   as before the call").
 
-
 use super::Condition::{
     ContinuousInputOrState, EventModeUsed, HasStructuralParameters, HasTunableStructuralParameters, InitialExact,
     InitialExactOrApprox, InputOrTunableParameter, InputTunableParameterOrState, IntermediateGet, IntermediateSet,

@@ -3,22 +3,24 @@
 //!
 //! | interface | table | follows |
 //! |---|---|---|
-//! | FMI 2.0 Co-Simulation | [`fmi2`] `CO_SIMULATION` | FMI 2.0.5 §4.2.4, the table "allowed function calls" and the state machine figure |
-//! | FMI 2.0 Model Exchange | [`fmi2`] `MODEL_EXCHANGE` | FMI 2.0.5 §3.2.3, the table and the state machine figure |
-//! | FMI 3.0 Co-Simulation | [`fmi3`] `CO_SIMULATION` | FMI 3.0.2 §2.3 (common states) and §4.2 (Step Mode, Intermediate Update Mode) |
-//! | FMI 3.0 Model Exchange | [`fmi3`] `MODEL_EXCHANGE` | FMI 3.0.2 §2.3 and §3.2 (Continuous-Time Mode) |
+//! | FMI 2.0 Co-Simulation | `fmi2.rs` `CO_SIMULATION` | FMI 2.0.5 §4.2.4, the table "allowed function calls" and the state machine figure |
+//! | FMI 2.0 Model Exchange | `fmi2.rs` `MODEL_EXCHANGE` | FMI 2.0.5 §3.2.3, the table and the state machine figure |
+//! | FMI 3.0 Co-Simulation | `fmi3.rs` `CO_SIMULATION` | FMI 3.0.2 §2.3 (common states, Configuration and Reconfiguration Mode, Event Mode) and §4.2 (Step Mode, Intermediate Update Mode), the diagrams of both |
+//! | FMI 3.0 Model Exchange | `fmi3.rs` `MODEL_EXCHANGE` | FMI 3.0.2 §2.3 and §3.2 (Continuous-Time Mode), the diagrams of both |
 //!
 //! FMI 2.0 gives a matrix (function × state); FMI 3.0 gives, for every state and super state,
 //! a list of "Allowed Function Calls" and a UML diagram whose super states ("FMU State
 //! Settable", "Initialized") contribute their functions to every state they enclose. Where
 //! the text is silent, unclear or contradicts itself, each table says what it chose (see the
-//! docs of [`fmi2`] and [`fmi3`]).
+//! module docs of `fmi2.rs` and `fmi3.rs`).
 //!
 //! What a table does not decide: the numbered conditions of the FMI 2.0 matrix and the
 //! restrictions of the FMI 3.0 lists ("only for variables with …") are given as a
 //! [`Condition`] per cell for the layer to check against the variable; sequencing rules inside a
 //! phase (FMI 2.0 CS §4.2.4 and FMI 3.0 Step Mode: no get after a set without a step in between)
-//! are not phases and are not here.
+//! are not phases and are not here; nor are the capability flags that allow a function at all
+//! (canGetAndSetFMUState, providesDirectionalDerivative…), nor FMI 3.0's rule that a clocked
+//! variable is read and written only while its Clock is active.
 //!
 //! Transitions: a call that returns [`Status::Ok`] or [`Status::Warning`] takes its
 //! function's transition (FMI 3.0 §2.3: "the transition is taken if the function call returns
@@ -26,7 +28,7 @@
 //! the same state as before the call"), except fmi2DoStep, which then leads to stepFailed;
 //! [`Status::Error`] leads to the error phase of FMI 2.0 and to Terminated in FMI 3.0 (§2.3
 //! "FMU State Settable"); [`Status::Fatal`] leads to the fatal phase, where nothing may be
-//! called. A layer that keeps a refused call free of effects (this project's convention for
+//! called but fmi3GetVersion, which needs no instance. A layer that keeps a refused call free of effects (this project's convention for
 //! bad calls) simply does not ask [`PhaseTable::after`] about the refusal.
 
 mod fmi2;
