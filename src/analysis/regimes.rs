@@ -4,10 +4,11 @@
 //! Every face (simulate, regimes on an fmpy or rig CSV, the report) computes it here, from
 //! samples, so they report the same numbers for the same samples.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::model::clearance::contact_side;
 use crate::model::rad_s_to_rpm;
+use crate::paper::{Table4Row, TABLE_4};
 
 /// Free-flight or +b contact intervals closer than this belong to one impact regime [s].
 const CLUSTER_GAP: f64 = 1.0;
@@ -21,7 +22,7 @@ const SHORT_CORE: f64 = 0.5;
 /// The speed axis: rotor speed averaged over a centred window of this length [s].
 const SPEED_WINDOW: f64 = 0.25;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactKind {
     FullContact,
@@ -39,34 +40,8 @@ impl ContactKind {
     }
 }
 
-/// The paper's Table 4 row for a regime.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct PaperRow {
-    pub label: &'static str,
-    pub measured: f64,
-    pub method_a_s1e6: f64,
-    pub method_a_s100: f64,
-    pub method_b: f64,
-}
-
-/// Table 4 of the paper, in the order the regimes occur on the stop.
-pub const PAPER_TABLE_4: [PaperRow; 6] = [
-    PaperRow { label: "ΩB<Ω1<ΩA", measured: 1.37, method_a_s1e6: 1.32, method_a_s100: 1.49, method_b: 1.32 },
-    PaperRow { label: "ΩC<Ω1<ΩB", measured: 4.87, method_a_s1e6: 4.53, method_a_s100: 4.63, method_b: 4.53 },
-    PaperRow { label: "ΩD<Ω1<ΩC", measured: 15.92, method_a_s1e6: 15.62, method_a_s100: 15.69, method_b: 15.60 },
-    PaperRow { label: "ΩE<Ω1<ΩD", measured: 2.33, method_a_s1e6: 2.18, method_a_s100: 2.38, method_b: 2.18 },
-    PaperRow { label: "ΩF<Ω1<ΩE", measured: 5.40, method_a_s1e6: 4.41, method_a_s100: 5.38, method_b: 4.41 },
-    PaperRow { label: "Ω1<ΩF", measured: 1.99, method_a_s1e6: 1.50, method_a_s100: 5.79, method_b: 1.50 },
-];
-
-const PAPER_SEQUENCE: [ContactKind; 6] = [
-    ContactKind::FullContact,
-    ContactKind::SingleSided,
-    ContactKind::DoubleSided,
-    ContactKind::FullContact,
-    ContactKind::SingleSided,
-    ContactKind::FullContact,
-];
+/// Table 4 of the paper (`crate::paper`), under the name the tests know it by.
+pub use crate::paper::TABLE_4 as PAPER_TABLE_4;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeRow {
@@ -83,7 +58,7 @@ pub struct RegimeRow {
     /// Times the shaft entered contact (either side) inside the regime.
     pub impacts: usize,
     /// The paper's row, where the regime sequence matches the paper's.
-    pub paper: Option<PaperRow>,
+    pub paper: Option<Table4Row>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -284,9 +259,9 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
     }
     let paper_rows: Vec<&mut RegimeRow> = rows.iter_mut().filter(|r| !r.startup).collect();
     let matches_paper =
-        paper_rows.len() == PAPER_SEQUENCE.len() && paper_rows.iter().zip(PAPER_SEQUENCE).all(|(r, k)| r.kind == k);
+        paper_rows.len() == TABLE_4.len() && paper_rows.iter().zip(TABLE_4).all(|(r, paper)| r.kind == paper.contact);
     if matches_paper {
-        for (row, paper) in paper_rows.into_iter().zip(PAPER_TABLE_4) {
+        for (row, paper) in paper_rows.into_iter().zip(TABLE_4) {
             row.paper = Some(paper);
         }
     }
@@ -320,7 +295,7 @@ impl PaperColumn {
             PaperColumn::MethodB => "paper B",
         }
     }
-    pub fn value(self, row: &PaperRow) -> f64 {
+    pub fn value(self, row: &Table4Row) -> f64 {
         match self {
             PaperColumn::Measured => row.measured,
             PaperColumn::MethodAS1e6 => row.method_a_s1e6,

@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::{Run, Runs, SHARP_TANH, SMOOTH_TANH};
-use crate::analysis::orders::{order_tracks, OrderConfig, OrderTracks, TABLE_2_RPM};
-use crate::analysis::regimes::{RegimeRow, RegimeTable, PAPER_TABLE_4};
+use crate::analysis::orders::{order_tracks, OrderConfig, OrderTracks};
+use crate::analysis::regimes::{RegimeRow, RegimeTable};
 use crate::analytic::QuasiLinear;
 use crate::model::{rpm_to_rad_s, ClearanceModel, Params};
+use crate::paper::{Table3Row, Table4Row, TABLE_2_RPM, TABLE_3, TABLE_4};
 
 // Table 3 reads its bands over the same windows as Table 4 (`RegimeRow::reading_window`).
 
@@ -17,13 +18,11 @@ use crate::model::{rpm_to_rad_s, ClearanceModel, Params};
 // Table 2: order amplitudes at 975 and 635 rev/min
 // ---------------------------------------------------------------------------------------------
 
-/// The paper's Table 2, `[order − 1][speed]` at TABLE_2_RPM (975, 635 rev/min).
-pub const PAPER_TABLE_2_TORQUE: [[f64; 2]; 5] =
-    [[0.237, 0.310], [0.114, 3.659], [0.012, 0.229], [0.002, 0.085], [0.001, 0.104]];
-pub const PAPER_TABLE_2_PRESSURE: [[f64; 2]; 5] =
-    [[0.140, 0.163], [0.092, 0.103], [0.024, 0.032], [0.003, 0.007], [0.002, 0.011]];
-pub const PAPER_TABLE_2_DISTORTION: [[f64; 2]; 5] =
-    [[0.036, 0.018], [0.157, 0.142], [0.081, 0.082], [0.003, 0.019], [0.001, 0.020]];
+// The paper's tables (`crate::paper`), under the names the tests know them by.
+pub use crate::paper::{
+    TABLE_2_DISTORTION as PAPER_TABLE_2_DISTORTION, TABLE_2_PRESSURE as PAPER_TABLE_2_PRESSURE,
+    TABLE_2_TORQUE as PAPER_TABLE_2_TORQUE, TABLE_3 as PAPER_TABLE_3,
+};
 
 /// One normalized signal's order amplitudes at the Table 2 speeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -34,7 +33,7 @@ pub struct SignalOrders {
     pub normalization: String,
     /// `model[order − 1][speed]`; NaN where the run does not pass the speed.
     pub model: Vec<[f64; 2]>,
-    pub paper: [[f64; 2]; 5],
+    pub paper: &'static [[f64; 2]],
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -73,14 +72,14 @@ pub fn table_2(run: &Run, params: &Params) -> Result<Table2, String> {
         Ok(SignalOrders { symbol, normalization, model: orders_at_table_2_speeds(run, values)?, paper })
     };
     Ok(Table2 {
-        speeds_rpm: TABLE_2_RPM,
-        torque: signal("T̄", "T / Tr (Tr = μ·R·p_nom·A)".into(), &torque, PAPER_TABLE_2_TORQUE)?,
-        pressure: signal("p̄", format!("p / p_nom (p_nom = {} Pa)", params.p_nom), &pressure, PAPER_TABLE_2_PRESSURE)?,
+        speeds_rpm: [TABLE_2_RPM[0], TABLE_2_RPM[1]],
+        torque: signal("T̄", "T / Tr (Tr = μ·R·p_nom·A)".into(), &torque, PAPER_TABLE_2_TORQUE.as_slice())?,
+        pressure: signal("p̄", format!("p / p_nom (p_nom = {} Pa)", params.p_nom), &pressure, PAPER_TABLE_2_PRESSURE.as_slice())?,
         distortion: signal(
             "Δx̄",
             format!("dtv / mean|dtv| (mean|dtv| = {:.3e} m over the stop)", mean_abs_dtv),
             &distortion,
-            PAPER_TABLE_2_DISTORTION,
+            PAPER_TABLE_2_DISTORTION.as_slice(),
         )?,
         separated_above_rpm: OrderConfig::default().separated_above_rpm(run.recording.rate),
     })
@@ -124,9 +123,9 @@ fn method_table(method: String, run: &Run, paper: [f64; 6]) -> Result<MethodTabl
 }
 
 pub fn table_4(runs: &Runs) -> Result<Table4, String> {
-    let column = |pick: fn(&crate::analysis::regimes::PaperRow) -> f64| {
+    let column = |pick: fn(&Table4Row) -> f64| {
         let mut values = [0.0; 6];
-        for (value, row) in values.iter_mut().zip(&PAPER_TABLE_4) {
+        for (value, row) in values.iter_mut().zip(TABLE_4.iter()) {
             *value = pick(row);
         }
         values
@@ -142,23 +141,6 @@ pub fn table_4(runs: &Runs) -> Result<Table4, String> {
 // Table 3: the quasi-linear model over the nonlinear run's bands
 // ---------------------------------------------------------------------------------------------
 
-/// The paper's Table 3 row: measured, analytical, numerical ζ1 = 0, numerical ζ1 = 0.008.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct PaperQuasiLinearRow {
-    pub label: &'static str,
-    pub measured: f64,
-    pub analytical: f64,
-    pub numerical_undamped: f64,
-    pub numerical_damped: f64,
-}
-
-pub const PAPER_TABLE_3: [PaperQuasiLinearRow; 4] = [
-    PaperQuasiLinearRow { label: "ΩB<Ω1<ΩA", measured: 1.37, analytical: 1.55, numerical_undamped: 1.46, numerical_damped: 0.59 },
-    PaperQuasiLinearRow { label: "ΩD<Ω1<ΩB", measured: 15.92, analytical: 26.51, numerical_undamped: 24.61, numerical_damped: 11.15 },
-    PaperQuasiLinearRow { label: "ΩE<Ω1<ΩD", measured: 2.33, analytical: 23.54, numerical_undamped: 21.53, numerical_damped: 0.84 },
-    PaperQuasiLinearRow { label: "ΩF<Ω1<ΩE", measured: 5.40, analytical: 25.79, numerical_undamped: 23.57, numerical_damped: 1.76 },
-];
-
 /// A speed band of the nonlinear run [rev/min], read where Table 4 reads it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SpeedBand {
@@ -173,7 +155,7 @@ pub struct QuasiLinearRow {
     pub analytical: f64,
     pub numerical_undamped: f64,
     pub numerical_damped: f64,
-    pub paper: PaperQuasiLinearRow,
+    pub paper: Table3Row,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -244,7 +226,7 @@ pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
     let undamped_speed_swing = band_speed_swing(&runs.quasi_linear_undamped, bands[3]);
     let rows = bands
         .into_iter()
-        .zip(PAPER_TABLE_3)
+        .zip(TABLE_3)
         .map(|(band, paper)| QuasiLinearRow {
             band,
             analytical: closed_form.torque_norm_pp(at_rpm(band.rpm_high), at_rpm(band.rpm_low)),
@@ -319,7 +301,7 @@ impl Tables {
         let methods: Vec<&str> = method_tables.iter().map(|m| m.method.as_str()).collect();
         md.push_str(&markdown_header(&["regime", "contact", "measured"], &methods));
         let rows: Vec<Option<Vec<&RegimeRow>>> = t4.methods().iter().map(|m| m.paper_rows()).collect();
-        for (i, paper) in PAPER_TABLE_4.iter().enumerate() {
+        for (i, paper) in TABLE_4.iter().enumerate() {
             let kind = rows.iter().flatten().next().map_or("—", |r| r[i].kind.label());
             let _ = write!(md, "| {} | {} | {:.2} | ", paper.label, kind, paper.measured);
             for (m, r) in t4.methods().iter().zip(&rows) {
@@ -347,7 +329,7 @@ impl Tables {
             }
         }
         md.push('\n');
-        for (i, paper) in PAPER_TABLE_4.iter().enumerate() {
+        for (i, paper) in TABLE_4.iter().enumerate() {
             let _ = write!(md, "| {} | ", paper.label);
             for r in &rows {
                 match r {
@@ -404,7 +386,7 @@ impl Tables {
              resonance against method B, as the paper's column does ({:+.0} %, {:+.0} %, {:+.0} % in the last three \
              regimes; the paper: {:+.0} %, {:+.0} %, {:+.0} %), and widens the order-3 impact band to {:.0} → {:.0} \
              rev/min. \
-             It does **not** reproduce the paper's 5.79 for Ω1 < ΩF ({:.2} here): the paper's value comes from \
+             It does **not** reproduce the paper's {:.2} for Ω1 < ΩF ({:.2} here): the paper's value comes from \
              contacts that barely graze zero torque (its Fig 10b), and how strongly the smoothing turns them into \
              impacts depends on the order-3 forcing and on b·K12/Trf, which here are calibrated values, not the \
              paper's (unknown) ones. ",
@@ -416,13 +398,19 @@ impl Tables {
             paper_raise(5),
             smooth[4].rpm_start,
             smooth[4].rpm_end,
+            t4.method_a_smooth.paper[5],
             smooth[5].t_norm_pp
         );
         let _ = write!(
             md,
-            "Against the measured column, method B under-predicts the order-3 regimes ({:.2} vs 5.40 and {:.2} vs \
-             1.99), as the paper's model does (4.41 and 1.50).\n\n",
-            b[4].t_norm_pp, b[5].t_norm_pp
+            "Against the measured column, method B under-predicts the order-3 regimes ({:.2} vs {:.2} and {:.2} vs \
+             {:.2}), as the paper's model does ({:.2} and {:.2}).\n\n",
+            b[4].t_norm_pp,
+            TABLE_4[4].measured,
+            b[5].t_norm_pp,
+            TABLE_4[5].measured,
+            t4.method_b.paper[4],
+            t4.method_b.paper[5]
         );
         md
     }
@@ -467,23 +455,28 @@ impl Tables {
             let _ = write!(
                 md,
                 "Before the resonance (ΩB<Ω1<ΩA) the closed form and the undamped numerical model agree \
-                 ({:.2} vs {:.2}, {:+.1} %; the paper: 1.55 vs 1.46): the closed form's assumptions (θa2 ≈ 0, θ̇a1 \
+                 ({:.2} vs {:.2}, {:+.1} %; the paper: {:.2} vs {:.2}): the closed form's assumptions (θa2 ≈ 0, θ̇a1 \
                  small against θ̇r1 in the friction torque) hold there. Both undamped columns lie above the damped \
                  one already there because the onset of the forcing at t = 0 excites a free oscillation at ωn that \
                  without damping never decays (the closed form carries it too, in the lower limits of its Fresnel \
                  integrals). ",
                 first.analytical,
                 first.numerical_undamped,
-                100.0 * (first.numerical_undamped / first.analytical - 1.0)
+                100.0 * (first.numerical_undamped / first.analytical - 1.0),
+                first.paper.analytical,
+                first.paper.numerical_undamped
             );
             let _ = write!(
                 md,
                 "In full contact the nonlinear model is the quasi-linear one with its twist shifted by b, so over \
                  this band the damped quasi-linear value must equal Table 4's method B: here it does ({:.2} vs \
-                 {:.2}), while the paper's two tables give 0.59 and 1.32 — the paper's quasi-linear runs cannot \
+                 {:.2}), while the paper's two tables give {:.2} and {:.2} — the paper's quasi-linear runs cannot \
                  have used the parameters of its nonlinear runs (or were read over other windows), so no one \
                  parameter set reproduces both Table 3 and Table 4. ",
-                first.numerical_damped, t3.nonlinear_first_band_pp
+                first.numerical_damped,
+                t3.nonlinear_first_band_pp,
+                first.paper.numerical_damped,
+                self.table_4.method_b.paper[0]
             );
         }
         let ratios = |pick: fn(&QuasiLinearRow) -> (f64, f64)| {
@@ -563,7 +556,7 @@ impl Tables {
              order 3 the second single-sided regime), not to these order amplitudes. At 975 rev/min the model's \
              order 1 is {:.3} against the measured {:.3}: the rig's torque carries more order-1 content than a \
              distortion of X_1/X_2 = {:.2} gives. At 635 rev/min, on the order-2 resonance, the model's order 2 \
-             is {:.2} against {:.2} although its double-sided T̄pp is the smaller ({:.2} vs 15.92, Table 4): the \
+             is {:.2} against {:.2} although its double-sided T̄pp is the smaller ({:.2} vs {:.2}, Table 4): the \
              measured swing is spread over more orders (orders 1, 3, 5 there: {:.3}, {:.3}, {:.3} measured, \
              {:.3}, {:.3}, {:.3} here). ",
             t2.torque.model[0][0],
@@ -572,6 +565,7 @@ impl Tables {
             t2.torque.model[1][1],
             t2.torque.paper[1][1],
             self.table_4.method_b.paper_rows().map_or(f64::NAN, |rows| rows[2].t_norm_pp),
+            TABLE_4[2].measured,
             t2.torque.paper[0][1],
             t2.torque.paper[2][1],
             t2.torque.paper[4][1],
