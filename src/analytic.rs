@@ -4,7 +4,7 @@
 //! deceleration Λ, C12 = cp = 0. The alternating rotor twist θa1(t) then has a closed form in
 //! Fresnel integrals (Eqs 24–26) and a slowly varying envelope E(t) (Eqs 27, 28).
 
-use crate::model::{ParamError, Params};
+use crate::model::{ParamError, ParamProblem, Params};
 use nalgebra::Complex;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -211,7 +211,7 @@ impl QuasiLinearInputs {
     }
 
     fn check(&self) -> Result<(), ParamError> {
-        let reject = |name: &str, reason: &str| Err(ParamError { name: name.to_string(), reason: reason.to_string() });
+        let reject = |name: &str, requirement: &'static str| Err(ParamError::new(name, ParamProblem::Requirement(requirement)));
         let scalars = [
             ("i1", self.i1),
             ("i2", self.i2),

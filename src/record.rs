@@ -2,6 +2,7 @@
 //! report's figures and tables, the tests).
 
 use crate::analysis::regimes::{regime_table, RegimeTable};
+use crate::analysis::AnalysisError;
 use crate::analysis::signals::{CsvWriter, SignalError};
 use crate::model::Params;
 use crate::sim::{Outputs, SimError, Simulation, SolverOptions};
@@ -70,7 +71,7 @@ impl Recording {
     }
 
     /// The regime table (SPEC §6a) of the samples.
-    pub fn regime_table(&self) -> Result<RegimeTable, String> {
+    pub fn regime_table(&self) -> Result<RegimeTable, AnalysisError> {
         let col = |n: &str| self.column(n).unwrap_or_default();
         regime_table(&self.time(), &col("T_norm"), &col("omega1"), &col("delta"), self.b)
     }
@@ -94,7 +95,7 @@ impl Recording {
 /// Runs `sim` from its current state, sampling at k/rate (k = 0, 1, …) until `stop`.
 pub fn record(sim: &mut Simulation, rate: f64, stop: StopAt) -> Result<Recording, SimError> {
     if !(rate > 0.0 && rate.is_finite()) {
-        return Err(SimError::BadInput(format!("sample rate {rate} Hz must be a positive number")));
+        return Err(SimError::BadSampleRate(rate));
     }
     let max_time = match stop {
         StopAt::Standstill { max_time } => max_time,

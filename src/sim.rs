@@ -10,8 +10,10 @@
 use std::collections::VecDeque;
 
 use crate::model::{
-    EventFn, EventKind, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA, OMEGA1, OMEGA2, THETA1,
+    EventFn, EventKind, InputError, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA, OMEGA1, OMEGA2,
+    THETA1,
 };
+use crate::snapshot::StateError;
 use crate::solver::dop853::Dop853;
 use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
 use crate::solver::{Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
@@ -55,54 +57,36 @@ impl SolverOptions {
 }
 
 /// What went wrong while simulating.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
-    Param(ParamError),
-    Solver(SolverError),
-    /// Inputs that are not finite numbers.
-    BadInput(String),
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error("integrator: {0}")]
+    Solver(#[from] SolverError),
+    #[error("input {0}")]
+    Input(#[from] InputError),
+    #[error("input solver options: rtol must be in (0, 1e-2) and max_step > 0 (got {0:?})")]
+    BadOptions(SolverOptions),
+    /// A start state [θ1, δ, ω1, ω2] with a non-finite component.
+    #[error("input start state {0:?} is not finite")]
+    NonFiniteStart([f64; 4]),
+    #[error("input time {0} is not finite")]
+    NonFiniteTime(f64),
+    #[error("input sample rate {0} Hz must be a positive number")]
+    BadSampleRate(f64),
     /// Asked to go back in time.
+    #[error("cannot advance to t = {requested} s: the simulation is already at {now} s")]
     BackInTime { now: f64, requested: f64 },
     /// Too many switches at one instant (a Zeno or chattering configuration).
+    #[error("more than {max} mode switches at t = {t} s (chattering)", max = MAX_SWITCHES_AT_ONE_INSTANT)]
     Chattering { t: f64 },
-    BadState(String),
+    #[error("state: {0}")]
+    BadState(#[from] StateError),
     /// More than `max_steps_per_advance` steps in one call.
+    #[error(
+        "gave up at t = {t} s after {steps} steps in one advance (the parameters make the system too stiff for an explicit integrator)"
+    )]
     TooMuchWork { t: f64, steps: u64 },
-}
-
-impl std::fmt::Display for SimError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SimError::Param(e) => write!(f, "{e}"),
-            SimError::Solver(e) => write!(f, "integrator: {e}"),
-            SimError::BadInput(s) => write!(f, "input {s}"),
-            SimError::BackInTime { now, requested } => {
-                write!(f, "cannot advance to t = {requested} s: the simulation is already at {now} s")
-            }
-            SimError::Chattering { t } => {
-                write!(f, "more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = {t} s (chattering)")
-            }
-            SimError::BadState(s) => write!(f, "state: {s}"),
-            SimError::TooMuchWork { t, steps } => write!(
-                f,
-                "gave up at t = {t} s after {steps} steps in one advance (the parameters make the system too stiff for an explicit integrator)"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for SimError {}
-
-impl From<ParamError> for SimError {
-    fn from(e: ParamError) -> Self {
-        SimError::Param(e)
-    }
-}
-
-impl From<SolverError> for SimError {
-    fn from(e: SolverError) -> Self {
-        SimError::Solver(e)
-    }
 }
 
 /// One located event.
@@ -175,10 +159,6 @@ pub struct Simulation<M: Method<4> = EngineMethod> {
     pub(crate) past_stats: Stats,
 }
 
-fn check_inputs(inputs: &Inputs) -> Result<(), SimError> {
-    inputs.validate().map_err(SimError::BadInput)
-}
-
 impl<M: Method<4>> Simulation<M> {
     /// A simulation of the paper's stop from t = 0 with these parameters and the nominal
     /// pressure as input.
@@ -199,16 +179,14 @@ impl<M: Method<4>> Simulation<M> {
         options: SolverOptions,
         start: Option<State>,
     ) -> Result<Self, SimError> {
-        check_inputs(&inputs)?;
+        inputs.validate()?;
         if !(options.rtol > 0.0 && options.rtol < 1e-2) || !(options.max_step > 0.0) {
-            return Err(SimError::BadInput(format!(
-                "solver options: rtol must be in (0, 1e-2) and max_step > 0 (got {options:?})"
-            )));
+            return Err(SimError::BadOptions(options));
         }
         let model = Model::new(params)?;
         let y0 = start.unwrap_or_else(|| model.initial_state());
         if !y0.iter().all(|v| v.is_finite()) {
-            return Err(SimError::BadInput(format!("start state {:?} is not finite", y0.as_slice())));
+            return Err(SimError::NonFiniteStart(y0.into()));
         }
         let mode = model.initial_mode(&inputs, &y0);
         let integrator = Self::start_integrator(&model, &mode, &inputs, &options, 0.0, y0, None);
@@ -323,7 +301,7 @@ impl<M: Method<4>> Simulation<M> {
     /// Advances to time `t` (≥ the current time), switching at every event on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
         if !t.is_finite() {
-            return Err(SimError::BadInput(format!("time {t} is not finite")));
+            return Err(SimError::NonFiniteTime(t));
         }
         if t < self.time {
             return Err(SimError::BackInTime { now: self.time, requested: t });
@@ -351,7 +329,7 @@ impl<M: Method<4>> Simulation<M> {
     /// Sets the inputs; a change restarts the integrator at the current time (an unchanged
     /// value changes nothing, so constant inputs keep the step sequence).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), SimError> {
-        check_inputs(&inputs)?;
+        inputs.validate()?;
         if inputs == self.inputs {
             return Ok(());
         }
@@ -497,5 +475,37 @@ impl<M: Method<4>> Simulation<M> {
             }
         }
         self.next_segment()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ParamProblem;
+
+    /// The CLI's and the FMU's messages are these texts: the typed errors must read as the
+    /// hand-formatted strings did.
+    #[test]
+    fn error_messages_read_as_before() {
+        let cases: Vec<(SimError, String)> = vec![
+            (InputError::NotFinite { name: "T_ext", value: f64::NAN }.into(), "input T_ext = NaN is not a finite number".into()),
+            (InputError::NegativePressure(-1.5).into(), "input p_r = -1.5 Pa is negative".into()),
+            (ParamError::new("b", ParamProblem::Negative(-0.001)).into(), "parameter `b`: must be >= 0 (got -0.001)".into()),
+            (
+                SolverError::StepTooSmall { t: 1.5, h: 2.5e-20 }.into(),
+                "integrator: step size 2.5e-20 s too small at t = 1.5 s".into(),
+            ),
+            (SimError::NonFiniteStart([0.0, f64::NAN, 1.0, 2.0]), "input start state [0.0, NaN, 1.0, 2.0] is not finite".into()),
+            (SimError::Chattering { t: 2.0 }, format!("more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = 2 s (chattering)")),
+            (
+                StateError::Version { found: 99 }.into(),
+                format!("state: version 99, this build reads version {}", crate::snapshot::STATE_VERSION),
+            ),
+            (StateError::Corrupt("event kind").into(), "state: corrupt event kind".into()),
+            (StateError::Input(InputError::NegativePressure(-2.0)).into(), "state: input p_r = -2 Pa is negative".into()),
+        ];
+        for (error, text) in cases {
+            assert_eq!(error.to_string(), text);
+        }
     }
 }

@@ -6,13 +6,39 @@
 
 use std::collections::VecDeque;
 
-use crate::model::{EventKind, Inputs, Mode, Model, Motion, Params, State};
+use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
 use crate::sim::{EventRecord, Segment, SimError, Simulation, SolverOptions};
 use crate::solver::{Control, Dense, Integrator, Method, Stats, MAX_DEGREE};
 
 const MAGIC: &[u8; 8] = b"BRKCORN\0";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
 pub const STATE_VERSION: u32 = 2;
+
+/// Why bytes are not a state this build can restore.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StateError {
+    #[error("not a BrakeCorner state (bad magic or too short)")]
+    NotAState,
+    #[error("checksum mismatch (truncated or corrupted)")]
+    Checksum,
+    #[error("truncated")]
+    Truncated,
+    #[error("version {found}, this build reads version {expected}", expected = STATE_VERSION)]
+    Version { found: u64 },
+    #[error("parameter count differs from this build")]
+    ParameterCount,
+    #[error("input {0}")]
+    Input(InputError),
+    /// A field whose value no saved state has (the field is named).
+    #[error("corrupt {0}")]
+    Corrupt(&'static str),
+    #[error("event log longer than its capacity")]
+    LogTooLong,
+    #[error("size differs from the layout of this version")]
+    Size,
+    #[error("non-finite or non-physical values")]
+    NonPhysical,
+}
 
 /// FNV-1a, 64 bit: enough to catch truncation and corruption (not an adversary).
 fn checksum(bytes: &[u8]) -> u64 {
@@ -55,47 +81,43 @@ struct Reader<'a> {
     at: usize,
 }
 
-fn bad(what: &str) -> SimError {
-    SimError::BadState(what.to_string())
-}
-
 impl<'a> Reader<'a> {
-    fn take8(&mut self) -> Result<[u8; 8], SimError> {
-        let slice = self.bytes.get(self.at..self.at + 8).ok_or_else(|| bad("truncated"))?;
+    fn take8(&mut self) -> Result<[u8; 8], StateError> {
+        let slice = self.bytes.get(self.at..self.at + 8).ok_or(StateError::Truncated)?;
         self.at += 8;
         Ok(slice.try_into().expect("8 bytes"))
     }
-    fn f64(&mut self) -> Result<f64, SimError> {
+    fn f64(&mut self) -> Result<f64, StateError> {
         Ok(f64::from_le_bytes(self.take8()?))
     }
-    fn u64(&mut self) -> Result<u64, SimError> {
+    fn u64(&mut self) -> Result<u64, StateError> {
         Ok(u64::from_le_bytes(self.take8()?))
     }
-    fn i64(&mut self) -> Result<i64, SimError> {
+    fn i64(&mut self) -> Result<i64, StateError> {
         Ok(i64::from_le_bytes(self.take8()?))
     }
-    fn state(&mut self) -> Result<State, SimError> {
+    fn state(&mut self) -> Result<State, StateError> {
         Ok(State::new(self.f64()?, self.f64()?, self.f64()?, self.f64()?))
     }
-    fn option_f64(&mut self) -> Result<Option<f64>, SimError> {
+    fn option_f64(&mut self) -> Result<Option<f64>, StateError> {
         let present = self.u64()?;
         let v = self.f64()?;
         match present {
             0 => Ok(None),
             1 => Ok(Some(v)),
-            _ => Err(bad("corrupt optional value")),
+            _ => Err(StateError::Corrupt("optional value")),
         }
     }
-    fn mode(&mut self) -> Result<Mode, SimError> {
+    fn mode(&mut self) -> Result<Mode, StateError> {
         let contact = self.i64()?;
-        let rotor = Motion::from_code(self.i64()?).ok_or_else(|| bad("corrupt rotor motion"))?;
-        let flywheel = Motion::from_code(self.i64()?).ok_or_else(|| bad("corrupt flywheel motion"))?;
+        let rotor = Motion::from_code(self.i64()?).ok_or(StateError::Corrupt("rotor motion"))?;
+        let flywheel = Motion::from_code(self.i64()?).ok_or(StateError::Corrupt("flywheel motion"))?;
         if !(-1..=1).contains(&contact) {
-            return Err(bad("corrupt contact side"));
+            return Err(StateError::Corrupt("contact side"));
         }
         Ok(Mode { contact: contact as i8, rotor, flywheel })
     }
-    fn stats(&mut self) -> Result<Stats, SimError> {
+    fn stats(&mut self) -> Result<Stats, StateError> {
         Ok(Stats { accepted: self.u64()?, rejected: self.u64()?, rhs_evals: self.u64()? })
     }
 }
@@ -115,7 +137,7 @@ fn kind_code(kind: Option<EventKind>) -> u64 {
     }
 }
 
-fn kind_of(code: u64) -> Result<Option<EventKind>, SimError> {
+fn kind_of(code: u64) -> Result<Option<EventKind>, StateError> {
     Ok(match code {
         0 => None,
         1 => Some(EventKind::EnterNegativeContact),
@@ -127,7 +149,7 @@ fn kind_of(code: u64) -> Result<Option<EventKind>, SimError> {
         7 => Some(EventKind::FlywheelStops),
         8 => Some(EventKind::FlywheelBreaksAway(true)),
         9 => Some(EventKind::FlywheelBreaksAway(false)),
-        _ => return Err(bad("corrupt event kind")),
+        _ => return Err(StateError::Corrupt("event kind")),
     })
 }
 
@@ -190,20 +212,20 @@ impl<M: Method<4>> Simulation<M> {
     /// checksum, or values the model rejects, give an error and no simulation.
     pub fn restore_state(bytes: &[u8]) -> Result<Simulation<M>, SimError> {
         if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(bad("not a BrakeCorner state (bad magic or too short)"));
+            return Err(StateError::NotAState.into());
         }
         let (body, tail) = bytes.split_at(bytes.len() - 8);
         if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
-            return Err(bad("checksum mismatch (truncated or corrupted)"));
+            return Err(StateError::Checksum.into());
         }
         let mut r = Reader { bytes: body, at: MAGIC.len() };
         let version = r.u64()?;
         if version != STATE_VERSION as u64 {
-            return Err(bad(&format!("version {version}, this build reads version {STATE_VERSION}")));
+            return Err(StateError::Version { found: version }.into());
         }
         let names = Params::names();
         if r.u64()? != names.len() as u64 {
-            return Err(bad("parameter count differs from this build"));
+            return Err(StateError::ParameterCount.into());
         }
         let mut params = Params::paper();
         for name in &names {
@@ -212,7 +234,7 @@ impl<M: Method<4>> Simulation<M> {
         let options =
             SolverOptions { rtol: r.f64()?, max_step: r.f64()?, max_steps_per_advance: r.u64()? };
         let inputs = Inputs { p_r: r.f64()?, t_ext: r.f64()? };
-        inputs.validate().map_err(|e| bad(&format!("input {e}")))?;
+        inputs.validate().map_err(StateError::Input)?;
         let mode = r.mode()?;
         let time = r.f64()?;
         let model = Model::new(params)?;
@@ -227,7 +249,7 @@ impl<M: Method<4>> Simulation<M> {
                 let (t0, h) = (r.f64()?, r.f64()?);
                 let degree = r.u64()? as usize;
                 if degree > MAX_DEGREE {
-                    return Err(bad("corrupt dense output degree"));
+                    return Err(StateError::Corrupt("dense output degree").into());
                 }
                 let mut coef = [State::zeros(); MAX_DEGREE + 1];
                 for c in coef.iter_mut() {
@@ -236,7 +258,7 @@ impl<M: Method<4>> Simulation<M> {
                 let dense = Dense { t0, h, degree, coef };
                 Some(Segment { dense, t_end: r.f64()?, y_end: r.state()?, pending: kind_of(r.u64()?)? })
             }
-            _ => return Err(bad("corrupt segment flag")),
+            _ => return Err(StateError::Corrupt("segment flag").into()),
         };
         let contact_switches = r.u64()?;
         let all_events = r.u64()?;
@@ -245,20 +267,20 @@ impl<M: Method<4>> Simulation<M> {
         let past_stats = r.stats()?;
         let log_len = r.u64()? as usize;
         if log_len > crate::sim::EVENT_LOG_CAPACITY {
-            return Err(bad("event log longer than its capacity"));
+            return Err(StateError::LogTooLong.into());
         }
         let mut log = VecDeque::with_capacity(log_len);
         for _ in 0..log_len {
             let time = r.f64()?;
-            let kind = kind_of(r.u64()?)?.ok_or_else(|| bad("corrupt event record"))?;
+            let kind = kind_of(r.u64()?)?.ok_or(StateError::Corrupt("event record"))?;
             log.push_back(EventRecord { time, kind, mode: r.mode()?, delta: r.f64()? });
         }
         if r.at != body.len() {
-            return Err(bad("size differs from the layout of this version"));
+            return Err(StateError::Size.into());
         }
         let finite = time.is_finite() && t.is_finite() && h > 0.0 && y.iter().chain(f.iter()).all(|v| v.is_finite());
         if !finite || !(options.rtol > 0.0) || !(options.max_step > 0.0) {
-            return Err(bad("non-finite or non-physical values"));
+            return Err(StateError::NonPhysical.into());
         }
         Ok(Simulation {
             model,

@@ -30,9 +30,9 @@ use rustfft::num_complex::Complex;
 
 use crate::model::rad_s_to_rpm;
 use super::stft::{
-    check_signal, sum, AnalysisError, FrameClock, FrameRing, FrameTransform, StftConfig,
-    UniformSampling,
+    check_signal, sum, FrameClock, FrameRing, FrameTransform, StftConfig, UniformSampling,
 };
+use super::AnalysisError;
 
 /// Width of the band that collects an order's energy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,7 +156,7 @@ pub struct OrderFrame {
 /// // Order 1 reads only order 2's leakage through the window's side lobes (≈ 0.4 %).
 /// assert!((frame.amplitude[1] - 0.5).abs() < 1e-3 && frame.amplitude[0] < 5e-3);
 /// assert_eq!(tracker.lag_seconds(), 0.5);
-/// # Ok::<(), brake_corner::analysis::stft::AnalysisError>(())
+/// # Ok::<(), brake_corner::analysis::AnalysisError>(())
 /// ```
 pub struct OrderTracker {
     config: OrderConfig,

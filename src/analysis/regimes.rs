@@ -6,6 +6,7 @@
 
 use serde::Serialize;
 
+use super::AnalysisError;
 use crate::model::clearance::contact_side;
 use crate::model::rad_s_to_rpm;
 
@@ -185,18 +186,18 @@ impl RegimeRow {
 
 /// The regime table of one stop from sampled signals. `b` is the clearance [rad] that decides
 /// the contact state of each sample (δ > b, |δ| ≤ b, δ < −b).
-pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, String> {
+pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, AnalysisError> {
     let n = time.len();
     if n < 2 || t_norm.len() != n || omega1.len() != n || delta.len() != n {
-        return Err(format!(
-            "regime table needs equally long columns of at least 2 samples (time {n}, T_norm {}, omega1 {}, delta {})",
-            t_norm.len(),
-            omega1.len(),
-            delta.len()
-        ));
+        return Err(AnalysisError::RegimeColumns {
+            time: n,
+            t_norm: t_norm.len(),
+            omega1: omega1.len(),
+            delta: delta.len(),
+        });
     }
     if let Some(i) = (1..n).find(|&i| !(time[i] > time[i - 1])) {
-        return Err(format!("time is not increasing at sample {i} (t = {} after {})", time[i], time[i - 1]));
+        return Err(AnalysisError::RegimeTimeNotIncreasing { index: i, previous: time[i - 1], value: time[i] });
     }
     // Comparisons over the stop end at the rotor's standstill (SPEC §3).
     let end = omega1.iter().position(|&w| w <= 0.0).map_or(n, |i| (i + 1).max(2).min(n));
@@ -436,6 +437,7 @@ mod tests {
     #[test]
     fn rejects_non_increasing_time() {
         let e = regime_table(&[0.0, 1.0, 1.0], &[0.0; 3], &[1.0; 3], &[0.0; 3], 0.01).unwrap_err();
-        assert!(e.contains("sample 2"));
+        assert!(matches!(e, AnalysisError::RegimeTimeNotIncreasing { index: 2, .. }), "{e:?}");
+        assert!(e.to_string().contains("sample 2"));
     }
 }

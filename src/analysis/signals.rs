@@ -5,111 +5,49 @@
 //! double quotes), then one line of comma-separated numbers per sample. Blank lines are skipped.
 //! Every error names the file, and where it applies the line (1-based) and the column.
 
-use std::fmt;
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// What went wrong while reading, writing or querying a [`Table`].
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum SignalError {
-    Io {
-        path: PathBuf,
-        message: String,
-    },
-    EmptyFile {
-        path: PathBuf,
-    },
-    BadHeader {
-        path: PathBuf,
-        message: String,
-    },
+    #[error("{}: {message}", .path.display())]
+    Io { path: PathBuf, message: String },
+    #[error("{}: empty file (expected a header line such as `time,T_norm`)", .path.display())]
+    EmptyFile { path: PathBuf },
+    #[error("{}:1: bad header: {message}", .path.display())]
+    BadHeader { path: PathBuf, message: String },
+    #[error("{}:{line}: {found} fields, the header has {expected}", .path.display())]
     FieldCount {
         path: PathBuf,
         line: usize,
         expected: usize,
         found: usize,
     },
+    #[error("{}:{line}: column `{column}`: `{text}` is not a finite number", .path.display())]
     BadNumber {
         path: PathBuf,
         line: usize,
         column: String,
         text: String,
     },
+    #[error("{}:{line}: time {value} does not increase (previous line {previous})", .path.display())]
     TimeNotIncreasing {
         path: PathBuf,
         line: usize,
         previous: f64,
         value: f64,
     },
-    MissingColumn {
-        name: String,
-        available: Vec<String>,
-    },
+    #[error("no column `{name}`; available: {}", .available.join(", "))]
+    MissingColumn { name: String, available: Vec<String> },
+    #[error("column `{name}` has {found} values, expected {expected}")]
     ColumnLength {
         name: String,
         expected: usize,
         found: usize,
     },
 }
-
-impl fmt::Display for SignalError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SignalError::Io { path, message } => write!(f, "{}: {message}", path.display()),
-            SignalError::EmptyFile { path } => {
-                write!(
-                    f,
-                    "{}: empty file (expected a header line such as `time,T_norm`)",
-                    path.display()
-                )
-            }
-            SignalError::BadHeader { path, message } => {
-                write!(f, "{}:1: bad header: {message}", path.display())
-            }
-            SignalError::FieldCount {
-                path,
-                line,
-                expected,
-                found,
-            } => write!(
-                f,
-                "{}:{line}: {found} fields, the header has {expected}",
-                path.display()
-            ),
-            SignalError::BadNumber {
-                path,
-                line,
-                column,
-                text,
-            } => write!(
-                f,
-                "{}:{line}: column `{column}`: `{text}` is not a finite number",
-                path.display()
-            ),
-            SignalError::TimeNotIncreasing {
-                path,
-                line,
-                previous,
-                value,
-            } => write!(
-                f,
-                "{}:{line}: time {value} does not increase (previous line {previous})",
-                path.display()
-            ),
-            SignalError::MissingColumn { name, available } => {
-                write!(f, "no column `{name}`; available: {}", available.join(", "))
-            }
-            SignalError::ColumnLength {
-                name,
-                expected,
-                found,
-            } => write!(f, "column `{name}` has {found} values, expected {expected}"),
-        }
-    }
-}
-
-impl std::error::Error for SignalError {}
 
 /// Named columns of equal length, as read from (or written to) a CSV file.
 #[derive(Debug, Clone, PartialEq)]

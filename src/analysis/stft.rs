@@ -12,82 +12,12 @@
 //!   at DC and, for even N, at Nyquist), so a sinusoid of amplitude a centred on a bin reads a
 //!   there (scipy: `fft_mode='onesided2X', scale_to='magnitude'`); dB are re 1.0.
 
-use std::fmt;
 use std::sync::Arc;
 
 use realfft::{RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 
-/// Errors of the analysis functions (configuration and input signals).
-#[derive(Debug, Clone, PartialEq)]
-pub enum AnalysisError {
-    BadConfig(String),
-    LengthMismatch {
-        what: &'static str,
-        expected: usize,
-        found: usize,
-    },
-    TooShort {
-        samples: usize,
-        window: usize,
-    },
-    NonFinite {
-        what: &'static str,
-        index: usize,
-    },
-    NotIncreasing {
-        index: usize,
-        previous: f64,
-        value: f64,
-    },
-    NonUniform {
-        index: usize,
-        step: f64,
-        expected: f64,
-    },
-    Fft(String),
-}
-
-impl AnalysisError {
-    /// The sample the error is about, if any (a caller with a file maps it to a line).
-    pub fn sample_index(&self) -> Option<usize> {
-        match self {
-            AnalysisError::NonFinite { index, .. }
-            | AnalysisError::NotIncreasing { index, .. }
-            | AnalysisError::NonUniform { index, .. } => Some(*index),
-            _ => None,
-        }
-    }
-}
-
-impl fmt::Display for AnalysisError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            AnalysisError::BadConfig(message) => write!(f, "bad analysis setting: {message}"),
-            AnalysisError::LengthMismatch { what, expected, found } => {
-                write!(f, "{what} has {found} samples, expected {expected}")
-            }
-            AnalysisError::TooShort { samples, window } => write!(
-                f,
-                "{samples} samples are fewer than one window of {window}"
-            ),
-            AnalysisError::NonFinite { what, index } => {
-                write!(f, "sample {index}: {what} is not a finite number")
-            }
-            AnalysisError::NotIncreasing { index, previous, value } => write!(
-                f,
-                "sample {index}: time {value} does not increase (previous {previous})"
-            ),
-            AnalysisError::NonUniform { index, step, expected } => write!(
-                f,
-                "sample {index}: time step {step} s differs from the uniform {expected} s by more than 1 %"
-            ),
-            AnalysisError::Fft(message) => write!(f, "FFT failed: {message}"),
-        }
-    }
-}
-
-impl std::error::Error for AnalysisError {}
+use super::AnalysisError;
 
 /// Window shapes, all periodic (DFT-even), as `scipy.signal.get_window` makes them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,7 +6,7 @@ pub mod clearance;
 pub mod friction;
 pub mod params;
 
-pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError, Params, N_ORDERS};
+pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError, ParamProblem, Params, N_ORDERS};
 
 use friction::Distortion;
 use nalgebra::Vector4;
@@ -27,17 +27,32 @@ pub struct Inputs {
     pub t_ext: f64,
 }
 
+/// An input a co-simulation may not drive.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum InputError {
+    #[error("{name} = {value} is not a finite number")]
+    NotFinite { name: &'static str, value: f64 },
+    #[error("p_r = {0} Pa is negative")]
+    NegativePressure(f64),
+}
+
+/// Callers that still report in strings (the CLI, the FMU's log) keep using `?`.
+impl From<InputError> for String {
+    fn from(e: InputError) -> String {
+        e.to_string()
+    }
+}
+
 impl Inputs {
-    /// Finite values and a pressure that does not pull; the reason names the input.
-    pub fn validate(&self) -> Result<(), String> {
-        if !self.p_r.is_finite() {
-            return Err(format!("p_r = {} is not a finite number", self.p_r));
-        }
-        if !self.t_ext.is_finite() {
-            return Err(format!("T_ext = {} is not a finite number", self.t_ext));
+    /// Finite values and a pressure that does not pull; the error names the input.
+    pub fn validate(&self) -> Result<(), InputError> {
+        for (name, value) in [("p_r", self.p_r), ("T_ext", self.t_ext)] {
+            if !value.is_finite() {
+                return Err(InputError::NotFinite { name, value });
+            }
         }
         if self.p_r < 0.0 {
-            return Err(format!("p_r = {} Pa is negative", self.p_r));
+            return Err(InputError::NegativePressure(self.p_r));
         }
         Ok(())
     }

@@ -4,8 +4,6 @@
 //! `shared/paper-params.json`); every derived quantity is computed here from physical data,
 //! with its formula beside it, never typed in.
 
-use std::fmt;
-
 /// Number of distortion orders carried by the friction model (n = 1..=N_ORDERS).
 pub const N_ORDERS: usize = 5;
 
@@ -44,22 +42,39 @@ impl ClearanceModel {
 }
 
 /// A parameter that was rejected, with the reason.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("parameter `{name}`: {problem}")]
 pub struct ParamError {
     pub name: String,
-    pub reason: String,
+    pub problem: ParamProblem,
 }
 
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "parameter `{}`: {}", self.name, self.reason)
+/// Why a parameter value was rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ParamProblem {
+    #[error("unknown parameter name")]
+    UnknownName,
+    #[error("value {0} is not a finite number")]
+    NotFinite(f64),
+    #[error("must be > 0 (got {0})")]
+    NotPositive(f64),
+    #[error("must be >= 0 (got {0})")]
+    Negative(f64),
+    #[error("an amplitude must be >= 0 (got {0}); shift its phase by π instead")]
+    NegativeAmplitude(f64),
+    #[error("must be an integer: 1 exact events, 2 tanh, 3 none")]
+    ClearanceNotInteger,
+    #[error("{0} is not 1 (exact), 2 (tanh) or 3 (none)")]
+    UnknownClearance(f64),
+    /// A condition stated in words (the closed form's inputs, which are no `Params`).
+    #[error("{0}")]
+    Requirement(&'static str),
+}
+
+impl ParamError {
+    pub fn new(name: &str, problem: ParamProblem) -> ParamError {
+        ParamError { name: name.to_string(), problem }
     }
-}
-
-impl std::error::Error for ParamError {}
-
-fn param_error(name: &str, reason: impl Into<String>) -> ParamError {
-    ParamError { name: name.to_string(), reason: reason.into() }
 }
 
 /// The model's free parameters, under the names of the FMU and of `--set`.
@@ -293,21 +308,21 @@ impl Params {
     /// [`Params::validate`].
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
         if !value.is_finite() {
-            return Err(param_error(name, format!("value {value} is not a finite number")));
+            return Err(ParamError::new(name, ParamProblem::NotFinite(value)));
         }
         if name == "clearance_model" {
             if value.fract() != 0.0 {
-                return Err(param_error(name, "must be an integer: 1 exact events, 2 tanh, 3 none"));
+                return Err(ParamError::new(name, ParamProblem::ClearanceNotInteger));
             }
             self.clearance = ClearanceModel::from_code(value as i64)
-                .ok_or_else(|| param_error(name, format!("{value} is not 1 (exact), 2 (tanh) or 3 (none)")))?;
+                .ok_or_else(|| ParamError::new(name, ParamProblem::UnknownClearance(value)))?;
             return Ok(());
         }
         // Set on a copy so that a rejected value leaves the parameters as they were.
         let mut next = self.clone();
         match next.slot(name) {
             Some(slot) => *slot = value,
-            None => return Err(param_error(name, "unknown parameter name")),
+            None => return Err(ParamError::new(name, ParamProblem::UnknownName)),
         }
         next.validate_one(name)?;
         *self = next;
@@ -315,9 +330,9 @@ impl Params {
     }
 
     fn validate_one(&self, name: &str) -> Result<(), ParamError> {
-        let v = self.get(name).ok_or_else(|| param_error(name, "unknown parameter name"))?;
+        let v = self.get(name).ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?;
         if !v.is_finite() {
-            return Err(param_error(name, format!("value {v} is not a finite number")));
+            return Err(ParamError::new(name, ParamProblem::NotFinite(v)));
         }
         let positive = [
             "shaft_length", "shaft_radius", "G_shaft", "rotor_radius", "rotor_thickness", "rho_rotor",
@@ -325,13 +340,13 @@ impl Params {
         ];
         let non_negative = ["zeta1", "zeta_pad", "mu", "b", "Td", "Omega0"];
         if positive.contains(&name) && v <= 0.0 {
-            return Err(param_error(name, format!("must be > 0 (got {v})")));
+            return Err(ParamError::new(name, ParamProblem::NotPositive(v)));
         }
         if non_negative.contains(&name) && v < 0.0 {
-            return Err(param_error(name, format!("must be >= 0 (got {v})")));
+            return Err(ParamError::new(name, ParamProblem::Negative(v)));
         }
         if (name.starts_with("X[") || name.starts_with("Xp[")) && v < 0.0 {
-            return Err(param_error(name, format!("an amplitude must be >= 0 (got {v}); shift its phase by π instead")));
+            return Err(ParamError::new(name, ParamProblem::NegativeAmplitude(v)));
         }
         Ok(())
     }

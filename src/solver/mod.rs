@@ -172,22 +172,13 @@ impl Default for Control {
 }
 
 /// Why the integrator could not go on.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SolverError {
+    #[error("step size {h:e} s too small at t = {t} s")]
     StepTooSmall { t: f64, h: f64 },
+    #[error("state became non-finite at t = {t} s")]
     NonFinite { t: f64 },
 }
-
-impl std::fmt::Display for SolverError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SolverError::StepTooSmall { t, h } => write!(f, "step size {h:e} s too small at t = {t} s"),
-            SolverError::NonFinite { t } => write!(f, "state became non-finite at t = {t} s"),
-        }
-    }
-}
-
-impl std::error::Error for SolverError {}
 
 /// Work counters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

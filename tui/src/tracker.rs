@@ -5,7 +5,7 @@ use brake_corner::analysis::orders::{Bandwidth, OrderConfig, OrderTracker as Str
 use brake_corner::analysis::stft::{StftConfig, Window};
 
 pub use brake_corner::analysis::orders::OrderFrame;
-pub use brake_corner::analysis::stft::AnalysisError;
+pub use brake_corner::analysis::AnalysisError;
 
 /// Order tracking of a stream as the app uses it (the analysis tracker, or a test double).
 pub trait OrderTracker {

@@ -7,12 +7,13 @@ use brake_corner::analysis::orders::{
     order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM,
 };
 use brake_corner::analysis::regimes::centred_average;
+use brake_corner::analysis::AnalysisError;
 use brake_corner::model::rad_s_to_rpm;
 use brake_corner::analysis::signals::{
     write_csv, CsvWriter, Table,
 };
 use brake_corner::analysis::stft::{
-    check_signal, for_each_frame, kept_bins, to_db, AnalysisError, StftConfig, Window,
+    check_signal, for_each_frame, kept_bins, to_db, StftConfig, Window,
 };
 
 const USAGE: &str = "\
