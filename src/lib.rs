@@ -29,6 +29,7 @@ pub mod analysis;
 pub mod analytic;
 pub mod model;
 pub mod record;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod sim;
 pub mod snapshot;

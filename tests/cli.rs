@@ -29,6 +29,21 @@ fn bad_parameters_are_named() {
 }
 
 #[test]
+fn usage_errors_and_failed_runs_exit_2_and_help_exits_0() {
+    let usage_errors: [&[&str]; 5] =
+        [&[], &["frobnicate"], &["simulate", "--bogus"], &["regimes"], &["analyze", "run.csv", "--orders", "five"]];
+    for args in usage_errors {
+        assert_eq!(brake_corner(args).status.code(), Some(2), "{args:?}");
+    }
+    assert_eq!(brake_corner(&["regimes", "/no/such/file.csv"]).status.code(), Some(2));
+    for args in [&["--help"][..], &["help"], &["analyze", "--help"]] {
+        let out = brake_corner(args);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success() && stdout.contains("Usage: brake-corner"), "{args:?}: {stdout}");
+    }
+}
+
+#[test]
 fn bad_files_are_named() {
     let dir = std::env::temp_dir().join(format!("brake-corner-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

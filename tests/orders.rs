@@ -371,7 +371,7 @@ mod command {
         let (ok, _, stderr) = analyze(&["/nonexistent/run.csv"]);
         assert!(!ok && stderr.contains("/nonexistent/run.csv"), "{stderr}");
         let (ok, _, stderr) = analyze(&[input, "--orders", "five"]);
-        assert!(!ok && stderr.contains("--orders five"), "{stderr}");
+        assert!(!ok && stderr.contains("'five' for '--orders"), "{stderr}");
         let (ok, _, stderr) = analyze(&[input, "--window", "1000000"]);
         assert!(!ok && stderr.contains("fewer than one window"), "{stderr}");
         let short = temp("gap.csv");

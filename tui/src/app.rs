@@ -329,7 +329,7 @@ impl App {
         self.recording.push(time);
         self.recording.extend_from_slice(&self.row);
         let r = self.readout;
-        if self.steps % TORQUE_SPEED_DECIMATION == 0 {
+        if self.steps.is_multiple_of(TORQUE_SPEED_DECIMATION) {
             self.torque_speed.push((r.rpm, r.t_norm));
             self.torque_range = (self.torque_range.0.min(r.t_norm), self.torque_range.1.max(r.t_norm));
         }
@@ -364,7 +364,8 @@ impl App {
             self.orders_now[n] = amplitude;
             if amplitude.is_finite() {
                 self.order_tracks[n].push((frame.rpm, amplitude));
-                if !(self.orders_peak[n] >= amplitude) {
+                // The peak starts as NaN (no frame yet).
+                if self.orders_peak[n].is_nan() || self.orders_peak[n] < amplitude {
                     self.orders_peak[n] = amplitude;
                 }
             }

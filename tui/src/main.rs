@@ -3,11 +3,12 @@
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use clap::Parser as _;
 use crossterm::event::{self, Event, KeyEventKind};
 use ratatui::DefaultTerminal;
 
 use brake_tui::app::{App, TrackerFactory};
-use brake_tui::cli::{Options, BENCH_RTF, USAGE};
+use brake_tui::cli::{Options, BENCH_RTF};
 use brake_tui::fmu_plant::FmuPlant;
 use brake_tui::plant::{Plant, PlantError};
 use brake_tui::sim_plant::SimPlant;
@@ -22,7 +23,7 @@ const STEP_BUDGET: Duration = Duration::from_millis(24);
 fn open(options: &Options) -> Result<App, PlantError> {
     let plant: Box<dyn Plant> =
         if options.engine { Box::new(SimPlant::paper()?) } else { Box::new(FmuPlant::open(&options.fmu)?) };
-    let (window, sample_rate) = (options.window, 1.0 / plant.info().step_size);
+    let (window, sample_rate) = (options.window(), 1.0 / plant.info().step_size);
     // Check the window once here, so that the factory's later calls cannot fail.
     live_tracker(&window, sample_rate).map_err(|e| PlantError(format!("order tracker: {e}")))?;
     let factory: TrackerFactory = Box::new(move || live_tracker(&window, sample_rate).expect("checked at start"));
@@ -55,17 +56,8 @@ fn run_dashboard(terminal: &mut DefaultTerminal, app: &mut App) -> std::io::Resu
 }
 
 fn main() -> ExitCode {
-    let options = match Options::parse(std::env::args().skip(1)) {
-        Ok(Some(options)) => options,
-        Ok(None) => {
-            println!("{USAGE}");
-            return ExitCode::SUCCESS;
-        }
-        Err(message) => {
-            eprintln!("brake-tui: {message}\n{USAGE}");
-            return ExitCode::from(2);
-        }
-    };
+    // Usage errors exit 2 from clap, as they always did.
+    let options = Options::parse();
     let mut app = match open(&options) {
         Ok(app) => app,
         Err(e) => {

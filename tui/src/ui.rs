@@ -88,9 +88,9 @@ impl Widget for OrderBars<'_> {
             return;
         }
         let bar_width = inner.width - LABEL - VALUE;
-        for n in 0..ORDERS.min(inner.height as usize) {
+        for (n, color) in ORDER_COLORS.iter().copied().enumerate().take(inner.height as usize) {
             let y = inner.y + n as u16;
-            let style = Style::new().fg(ORDER_COLORS[n]);
+            let style = Style::new().fg(color);
             buf.set_string(inner.x, y, format!("order {} ", n + 1), style.add_modifier(Modifier::BOLD));
             let x0 = inner.x + LABEL;
             let eighths = |v: f64| if v.is_finite() { ((v / scale).clamp(0.0, 1.0) * (bar_width as f64 * 8.0)).round() as usize } else { 0 };

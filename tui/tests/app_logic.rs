@@ -41,7 +41,7 @@ fn a_step_budget_drops_what_cannot_be_done_in_time() {
     let mut app = scripted_app(always_in_contact);
     app.rtf = 100.0;
     let taken = app.advance(10.0, Duration::ZERO);
-    assert!(taken < 2048 * 1000 && taken >= 64, "stopped early after {taken} steps");
+    assert!((64..2048 * 1000).contains(&taken), "stopped early after {taken} steps");
     // The backlog is dropped: the next short frame asks for its own share only.
     let next = app.advance(0.001, NO_LIMIT);
     assert_eq!(next, (0.001 * 100.0 * 2048.0_f64).floor() as u64);

@@ -49,8 +49,8 @@ fn bars_are_labelled_and_scaled_with_value_and_peak_marker() {
     let lines = render(OrderBars { now: &now, peak: &peak }, 66, 8);
     let bar_width = 48;
     assert!(lines[7].contains("full scale 5"), "scale in the bottom border: {}", lines[7]);
-    for n in 1..=5 {
-        assert!(lines[n].contains(&format!("order {n}")), "row {n} labelled: {}", lines[n]);
+    for (n, line) in lines.iter().enumerate().take(6).skip(1) {
+        assert!(line.contains(&format!("order {n}")), "row {n} labelled: {line}");
     }
     assert!(lines[2].trim_end_matches('│').trim_end().ends_with("2.500"), "value shown: {}", lines[2]);
     assert!(lines[4].contains('—'), "an unresolved order shows a dash: {}", lines[4]);

@@ -1,5 +1,5 @@
 //! `brake-corner analyze`: order tracks, the order table at chosen speeds, the STFT map and
-//! the signal-against-speed diagram of a recorded CSV (SPEC.md §6).
+//! the signal-against-speed diagram of a recorded CSV (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
 
@@ -15,26 +15,74 @@ use brake_corner::analysis::stft::{
     check_signal, for_each_frame, kept_bins, to_db, AnalysisError, StftConfig, Window,
 };
 
-const USAGE: &str = "\
-usage: brake-corner analyze FILE.csv [options]
-  --signal NAME        column to analyse (default T_norm)
-  --speed NAME         rotor speed column in rad/s (default omega1)
-  --angle NAME         rotor angle column in rad for the phases (default: integrate the speed)
-  --orders N           track orders 1..N (default 5)
-  --bandwidth W        band per order: W Hz (default 5), or W% of the order's frequency
-                       (never narrower than the window's main lobe)
-  --window N           STFT window length in samples (default 4096)
-  --window-shape S     hamming (default), hann or rectangular (all periodic)
-  --hop N              STFT hop in samples (default 98)
-  --keep-mean          do not remove each frame's mean before the FFT
-  --csv OUT            write time,rpm,order1,...,orderN (amplitudes in the signal's units)
-  --phases             with --csv: add phase1,...,phaseN [rad] against sin(n*theta1)
-  --stft OUT           write the STFT map: time,frequency,magnitude,magnitude_db
-                       (single-sided amplitude in signal units, dB re 1.0)
-  --max-frequency HZ   with --stft: keep bins up to HZ (default: all)
-  --speed-diagram OUT  write time,rpm,SIGNAL with rpm averaged over a centred 0.25 s
-  --at R1,R2,...       speeds [rev/min] of the printed order table (default 975,635)
-frames lie fully inside the signal; a frame's time is that of its centre sample";
+use crate::cli;
+
+/// Analyse a recorded CSV: order tracks and table, STFT map, signal against speed
+///
+/// Order tracks, the order table at chosen speeds, the STFT map and the signal-against-speed
+/// diagram of a recorded CSV (docs/model.md §6). Frames lie fully inside the signal; a frame's time is that of its centre sample.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The recorded signal
+    #[arg(value_name = "FILE.csv")]
+    file: PathBuf,
+    /// Column to analyse
+    #[arg(long, value_name = "NAME", default_value = "T_norm")]
+    signal: String,
+    /// Rotor speed column in rad/s
+    #[arg(long, value_name = "NAME", default_value = "omega1")]
+    speed: String,
+    /// Rotor angle column in rad for the phases (default: integrate the speed)
+    #[arg(long, value_name = "NAME")]
+    angle: Option<String>,
+    /// Track orders 1..N
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    orders: usize,
+    /// Band per order: W Hz, or W% of the order's frequency (never narrower than the
+    /// window's main lobe)
+    #[arg(long, value_name = "W", default_value = "5", value_parser = bandwidth)]
+    bandwidth: BandwidthArg,
+    /// STFT window length in samples
+    #[arg(long = "window", value_name = "N", default_value_t = StftConfig::default().window_len)]
+    window_len: usize,
+    /// hamming (default), hann or rectangular (all periodic)
+    #[arg(long, value_name = "S", value_parser = window_shape)]
+    window_shape: Option<Window>,
+    /// STFT hop in samples
+    #[arg(long, value_name = "N", default_value_t = StftConfig::default().hop)]
+    hop: usize,
+    /// Do not remove each frame's mean before the FFT
+    #[arg(long)]
+    keep_mean: bool,
+    /// Write time,rpm,order1,...,orderN (amplitudes in the signal's units)
+    #[arg(long, value_name = "OUT")]
+    csv: Option<PathBuf>,
+    /// With --csv: add phase1,...,phaseN [rad] against sin(n*theta1)
+    #[arg(long)]
+    phases: bool,
+    /// Write the STFT map: time,frequency,magnitude,magnitude_db (single-sided amplitude in
+    /// signal units, dB re 1.0)
+    #[arg(long = "stft", value_name = "OUT")]
+    stft_out: Option<PathBuf>,
+    /// With --stft: keep bins up to HZ (default: all)
+    #[arg(long, value_name = "HZ", value_parser = cli::positive, allow_negative_numbers = true)]
+    max_frequency: Option<f64>,
+    /// Write time,rpm,SIGNAL with rpm averaged over a centred 0.25 s
+    #[arg(long, value_name = "OUT")]
+    speed_diagram: Option<PathBuf>,
+    /// Speeds [rev/min] of the printed order table
+    #[arg(
+        long,
+        value_name = "R1,R2,...",
+        value_delimiter = ',',
+        default_values_t = TABLE_2_RPM,
+        value_parser = cli::positive,
+        allow_negative_numbers = true,
+        // A second --at replaces the first list rather than adding to it.
+        action = clap::ArgAction::Set
+    )]
+    at: Vec<f64>,
+}
 
 #[derive(Debug, Clone, Copy)]
 enum BandwidthArg {
@@ -42,31 +90,35 @@ enum BandwidthArg {
     Percent(f64),
 }
 
-#[derive(Debug)]
-struct Options {
-    file: PathBuf,
-    signal: String,
-    speed: String,
-    angle: Option<String>,
-    orders: usize,
-    bandwidth: BandwidthArg,
-    stft: StftConfig,
-    remove_mean: bool,
-    csv: Option<PathBuf>,
-    phases: bool,
-    stft_out: Option<PathBuf>,
-    max_frequency: Option<f64>,
-    speed_diagram: Option<PathBuf>,
-    at: Vec<f64>,
+fn bandwidth(text: &str) -> Result<BandwidthArg, String> {
+    match text.strip_suffix('%') {
+        Some(percent) => cli::positive(percent).map(BandwidthArg::Percent),
+        None => cli::positive(text).map(BandwidthArg::Hz),
+    }
 }
 
-/// Runs `analyze` with the arguments after the word `analyze`.
-pub fn run(args: &[String]) -> Result<(), String> {
-    if args.iter().any(|a| a == "--help" || a == "-h") {
-        crate::outln!("{USAGE}");
-        return Ok(());
+fn window_shape(name: &str) -> Result<Window, String> {
+    Window::parse(name).ok_or_else(|| "unknown (hamming, hann or rectangular)".into())
+}
+
+impl Args {
+    fn stft(&self) -> StftConfig {
+        let default = StftConfig::default();
+        StftConfig {
+            window: self.window_shape.unwrap_or(default.window),
+            window_len: self.window_len,
+            hop: self.hop,
+        }
     }
-    let options = parse(args)?;
+}
+
+/// Runs `analyze`.
+pub fn run(options: &Args) -> Result<(), String> {
+    if options.orders == 0 {
+        return Err("--orders 0: track at least order 1".into());
+    }
+    let stft = options.stft();
+    stft.validate().map_err(|e| e.to_string())?;
     let table = Table::read_csv(&options.file).map_err(|e| e.to_string())?;
     let column = |name: &str| {
         table
@@ -77,19 +129,18 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let signal = column(&options.signal)?;
     let speed = column(&options.speed)?;
     let in_file = |e: AnalysisError| located(&options.file, &table, e);
-    let sample_rate = check_signal(time, signal, &options.stft).map_err(in_file)?;
+    let sample_rate = check_signal(time, signal, &stft).map_err(in_file)?;
     let config = OrderConfig {
-        stft: options.stft.clone(),
+        stft: stft.clone(),
         orders: options.orders,
         bandwidth: match options.bandwidth {
             BandwidthArg::Hz(width) => Bandwidth::Constant(width),
             BandwidthArg::Percent(percent) => Bandwidth::PercentOfOrder {
                 percent,
-                min_hz: options.stft.window.main_lobe_bins() * sample_rate
-                    / options.stft.window_len as f64,
+                min_hz: stft.window.main_lobe_bins() * sample_rate / stft.window_len as f64,
             },
         },
-        remove_mean: options.remove_mean,
+        remove_mean: !options.keep_mean,
     };
     let tracks = match &options.angle {
         Some(name) => order_tracks_with_angle(time, signal, speed, column(name)?, &config),
@@ -105,14 +156,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
             out,
             time,
             signal,
-            &options.stft,
+            &stft,
             sample_rate,
             options.max_frequency,
         )
         .map_err(in_file)?;
     }
     if let Some(out) = &options.speed_diagram {
-        // The regime table's speed axis (SPEC §6a): Ω1 averaged over a centred 0.25 s.
+        // The regime table's speed axis (docs/model.md §6a): Ω1 averaged over a centred 0.25 s.
         let rpm: Vec<f64> = centred_average(time, speed, 0.125).into_iter().map(rad_s_to_rpm).collect();
         write_csv(
             out,
@@ -121,7 +172,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         )
         .map_err(|e| e.to_string())?;
     }
-    crate::cli::emit(&order_table(&options, &config, sample_rate, &tracks));
+    crate::cli::emit(&order_table(options, &config, sample_rate, &tracks));
     Ok(())
 }
 
@@ -130,95 +181,6 @@ fn located(file: &Path, table: &Table, error: AnalysisError) -> String {
     match error.sample_index().and_then(|row| table.line_of_row(row)) {
         Some(line) => format!("{}:{line}: {error}", file.display()),
         None => format!("{}: {error}", file.display()),
-    }
-}
-
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut file = None;
-    let mut options = Options {
-        file: PathBuf::new(),
-        signal: "T_norm".into(),
-        speed: "omega1".into(),
-        angle: None,
-        orders: 5,
-        bandwidth: BandwidthArg::Hz(5.0),
-        stft: StftConfig::default(),
-        remove_mean: true,
-        csv: None,
-        phases: false,
-        stft_out: None,
-        max_frequency: None,
-        speed_diagram: None,
-        at: TABLE_2_RPM.to_vec(),
-    };
-    let mut rest = args.iter();
-    while let Some(arg) = rest.next() {
-        let mut value = || {
-            rest.next()
-                .ok_or_else(|| format!("{arg} needs a value\n{USAGE}"))
-        };
-        match arg.as_str() {
-            "--signal" => options.signal = value()?.clone(),
-            "--speed" => options.speed = value()?.clone(),
-            "--angle" => options.angle = Some(value()?.clone()),
-            "--orders" => options.orders = number(arg, value()?)?,
-            "--bandwidth" => options.bandwidth = bandwidth(value()?)?,
-            "--window" => options.stft.window_len = number(arg, value()?)?,
-            "--window-shape" => {
-                let name = value()?;
-                options.stft.window = Window::parse(name).ok_or_else(|| {
-                    format!("--window-shape {name}: unknown (hamming, hann or rectangular)")
-                })?
-            }
-            "--hop" => options.stft.hop = number(arg, value()?)?,
-            "--keep-mean" => options.remove_mean = false,
-            "--csv" => options.csv = Some(value()?.into()),
-            "--phases" => options.phases = true,
-            "--stft" => options.stft_out = Some(value()?.into()),
-            "--max-frequency" => options.max_frequency = Some(positive(arg, value()?)?),
-            "--speed-diagram" => options.speed_diagram = Some(value()?.into()),
-            "--at" => {
-                options.at = value()?
-                    .split(',')
-                    .map(|s| positive(arg, s))
-                    .collect::<Result<_, _>>()?;
-            }
-            flag if flag.starts_with("--") => {
-                return Err(format!("unknown option {flag}\n{USAGE}"))
-            }
-            path if file.is_none() => file = Some(PathBuf::from(path)),
-            extra => {
-                return Err(format!(
-                    "unexpected argument `{extra}` (one FILE.csv only)\n{USAGE}"
-                ))
-            }
-        }
-    }
-    options.file = file.ok_or_else(|| format!("no FILE.csv given\n{USAGE}"))?;
-    if options.orders == 0 {
-        return Err("--orders 0: track at least order 1".into());
-    }
-    options.stft.validate().map_err(|e| e.to_string())?;
-    Ok(options)
-}
-
-fn number<T: std::str::FromStr>(option: &str, text: &str) -> Result<T, String> {
-    text.trim()
-        .parse()
-        .map_err(|_| format!("{option} {text}: not a valid number"))
-}
-
-fn positive(option: &str, text: &str) -> Result<f64, String> {
-    match number::<f64>(option, text)? {
-        v if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("{option} {text}: must be a positive number")),
-    }
-}
-
-fn bandwidth(text: &str) -> Result<BandwidthArg, String> {
-    match text.strip_suffix('%') {
-        Some(percent) => positive("--bandwidth", percent).map(BandwidthArg::Percent),
-        None => positive("--bandwidth", text).map(BandwidthArg::Hz),
     }
 }
 
@@ -267,7 +229,7 @@ fn write_stft(
 }
 
 fn order_table(
-    options: &Options,
+    options: &Args,
     config: &OrderConfig,
     sample_rate: f64,
     tracks: &OrderTracks,

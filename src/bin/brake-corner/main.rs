@@ -1,4 +1,6 @@
-//! `brake-corner`: the headless command line (ARCHITECTURE.md, "Headless command line").
+//! `brake-corner`: the headless command line (docs/architecture.md, "Headless command line").
+
+use clap::{Parser, Subcommand};
 
 mod analyze;
 mod cli;
@@ -6,37 +8,35 @@ mod regimes;
 mod report;
 mod simulate;
 
-const USAGE: &str = "\
-brake-corner — brake-judder model of Sen, Dreyer & Singh (J. Sound Vib. 2012)
+/// brake-corner — brake-judder model of Sen, Dreyer & Singh (J. Sound Vib. 2012)
+#[derive(Parser)]
+#[command(name = "brake-corner", version, arg_required_else_help = true)]
+// A repeated option takes its last value, as `--rate 100 --rate 200` always did.
+#[command(args_override_self = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-usage:
-  brake-corner simulate [--set NAME=VALUE]... [--stop-time S] [--rate HZ] [--rtol R] [--csv FILE] [--json]
-  brake-corner regimes FILE.csv [--b RAD] [--json]
-  brake-corner analyze FILE.csv [--signal T_norm] [--speed omega1] [--orders 5] [--bandwidth 5] [--csv OUT]
-                                (see brake-corner analyze --help)
-  brake-corner params            list every parameter name with its value
-  brake-corner report [--out DIR]  the paper's Tables 2-4 and figures (PNG) into DIR (default report-out)
-
-simulate runs the paper's stop (to the rotor's standstill unless --stop-time is given),
-writes `time,<every output>` at HZ samples per second (default 2048) to FILE and prints the
-regime table of SPEC.md §6a. NAME is any parameter of `brake-corner params` or an input
-(p_r, T_ext).";
+#[derive(Subcommand)]
+enum Command {
+    Simulate(simulate::Args),
+    Regimes(regimes::Args),
+    Analyze(analyze::Args),
+    /// List every parameter name with its value
+    Params,
+    Report(report::Args),
+}
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("simulate") => simulate::run(&args[1..]),
-        Some("regimes") => regimes::run(&args[1..]),
-        Some("analyze") => analyze::run(&args[1..]),
-        Some("params") => simulate::list_params(),
-        Some("report") => report::run(&args[1..]),
-        Some("-h") | Some("--help") | Some("help") => {
-            crate::outln!("{USAGE}");
-            Ok(())
-        }
-        Some(other) => Err(format!("unknown command `{other}`\n\n{USAGE}")),
-        None => Err(USAGE.to_string()),
+    let result = match Cli::parse().command {
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Regimes(args) => regimes::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
+        Command::Params => simulate::list_params(),
+        Command::Report(args) => report::run(&args),
     };
+    // Usage errors exit 2 from clap; a failed run exits 2 as well.
     if let Err(message) = result {
         eprintln!("brake-corner: {message}");
         std::process::exit(2);

@@ -5,22 +5,20 @@ use std::time::Instant;
 
 use brake_corner::report::write_report;
 
-use crate::cli;
-
 const DEFAULT_DIR: &str = "report-out";
 
-pub fn run(args: &[String]) -> Result<(), String> {
-    if args.iter().any(|a| a == "--help" || a == "-h") {
-        println!("usage: brake-corner report [--out DIR]   (default DIR: {DEFAULT_DIR})");
-        return Ok(());
-    }
-    let parsed = cli::parse(args, &["--out"], &[])?;
-    if let Some(word) = parsed.positional.first() {
-        return Err(format!("report: unexpected argument `{word}`"));
-    }
-    let dir = PathBuf::from(parsed.last("--out").unwrap_or(DEFAULT_DIR));
+/// Write the paper's Tables 2-4 (tables.md) and figures (PNG) into a directory
+#[derive(clap::Args)]
+pub struct Args {
+    /// The directory to write into
+    #[arg(long, value_name = "DIR", default_value = DEFAULT_DIR)]
+    out: PathBuf,
+}
+
+pub fn run(args: &Args) -> Result<(), String> {
+    let dir = &args.out;
     let started = Instant::now();
-    let summary = write_report(&dir)?;
+    let summary = write_report(dir)?;
     let tables = &summary.tables;
     match tables.standstill_time {
         Some(t) => println!("method B stop: rotor standstill at t = {t:.4} s after {} contact switches", tables.contact_switches),

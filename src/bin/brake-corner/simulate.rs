@@ -1,5 +1,6 @@
 //! `brake-corner simulate`: one stop, sampled, with its regime table.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use brake_corner::analysis::regimes::PaperColumn;
@@ -9,15 +10,52 @@ use brake_corner::sim::{Simulation, SolverOptions};
 
 use crate::cli;
 
+/// Run the paper's stop and print its regime table (docs/model.md §6a)
+///
+/// The stop runs to the rotor's standstill unless --stop-time is given; --csv writes
+/// `time,<every output>` at --rate samples per second.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Set a parameter (any name of `brake-corner params`) or an input (p_r, T_ext)
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = setting)]
+    sets: Vec<Setting>,
+    /// Stop at this time [s] instead of at the rotor's standstill
+    #[arg(long, value_name = "S", value_parser = cli::positive, allow_negative_numbers = true)]
+    stop_time: Option<f64>,
+    /// Samples per second of the CSV and of the regime table
+    #[arg(long, value_name = "HZ", default_value_t = 2048.0, value_parser = cli::positive, allow_negative_numbers = true)]
+    rate: f64,
+    /// The solver's relative tolerance
+    #[arg(long, value_name = "R", value_parser = cli::finite, allow_negative_numbers = true)]
+    rtol: Option<f64>,
+    /// Write the samples to this CSV file
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Print a JSON summary instead of the text
+    #[arg(long)]
+    json: bool,
+}
+
+/// One `--set NAME=VALUE`.
+#[derive(Clone, Debug)]
+struct Setting {
+    name: String,
+    value: f64,
+}
+
+fn setting(text: &str) -> Result<Setting, String> {
+    let (name, value) = text.split_once('=').ok_or("expected NAME=VALUE")?;
+    Ok(Setting { name: name.to_string(), value: cli::finite(value)? })
+}
+
 /// Parameters and inputs from `--set NAME=VALUE` pairs.
-pub fn apply_sets<'a>(sets: impl Iterator<Item = &'a str>) -> Result<(Params, Inputs), String> {
+fn apply_sets(sets: &[Setting]) -> Result<(Params, Inputs), String> {
     let mut params = Params::paper();
     let mut p_r = None;
     let mut t_ext = 0.0;
-    for set in sets {
-        let (name, value) = set.split_once('=').ok_or_else(|| format!("--set `{set}`: expected NAME=VALUE"))?;
-        let value = cli::parse_number(value).map_err(|e| format!("--set {name}: {e}"))?;
-        match name {
+    for Setting { name, value } in sets {
+        let value = *value;
+        match name.as_str() {
             "p_r" if value < 0.0 => return Err(format!("--set p_r: pressure must be >= 0 (got {value})")),
             "p_r" => p_r = Some(value),
             "T_ext" => t_ext = value,
@@ -28,34 +66,26 @@ pub fn apply_sets<'a>(sets: impl Iterator<Item = &'a str>) -> Result<(Params, In
     Ok((params, inputs))
 }
 
-pub fn run(args: &[String]) -> Result<(), String> {
-    let parsed = cli::parse(args, &["--set", "--stop-time", "--rate", "--csv", "--rtol"], &["--json"])?;
-    if let Some(word) = parsed.positional.first() {
-        return Err(format!("simulate: unexpected argument `{word}`"));
-    }
-    let (params, inputs) = apply_sets(parsed.all("--set"))?;
-    let rate = parsed.number("--rate")?.unwrap_or(2048.0);
-    if rate <= 0.0 {
-        return Err(format!("--rate: must be > 0 (got {rate})"));
-    }
-    let stop = match parsed.number("--stop-time")? {
-        Some(t) if t <= 0.0 => return Err(format!("--stop-time: must be > 0 (got {t})")),
+pub fn run(args: &Args) -> Result<(), String> {
+    let (params, inputs) = apply_sets(&args.sets)?;
+    let rate = args.rate;
+    let stop = match args.stop_time {
         Some(t) => StopAt::Time(t),
         None => StopAt::Standstill { max_time: 120.0 },
     };
     let mut options = SolverOptions::default();
-    if let Some(rtol) = parsed.number("--rtol")? {
+    if let Some(rtol) = args.rtol {
         options.rtol = rtol;
     }
     let started = Instant::now();
     let mut sim: Simulation = Simulation::with_inputs(params, inputs, options).map_err(|e| e.to_string())?;
     let recording = record(&mut sim, rate, stop).map_err(|e| e.to_string())?;
     let wall = started.elapsed().as_secs_f64();
-    if let Some(path) = parsed.last("--csv") {
-        recording.write_csv(std::path::Path::new(path)).map_err(|e| e.to_string())?;
+    if let Some(path) = &args.csv {
+        recording.write_csv(path).map_err(|e| e.to_string())?;
     }
     let table = recording.regime_table()?;
-    if parsed.has("--json") {
+    if args.json {
         let json = serde_json::json!({
             "standstill_time": recording.standstill_time,
             "contact_switches": recording.contact_switches,

@@ -102,7 +102,7 @@ impl FixedTracker {
 impl OrderTracker for FixedTracker {
     fn push(&mut self, time: f64, _signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError> {
         self.pushed += 1;
-        Ok((self.pushed % self.every == 0).then(|| OrderFrame {
+        Ok(self.pushed.is_multiple_of(self.every).then(|| OrderFrame {
             time,
             rpm: speed * 30.0 / std::f64::consts::PI,
             amplitude: self.amplitudes.clone(),
