@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use brake_corner::analysis::regimes::ContactKind;
+use brake_corner::model::ClearanceModel;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use crate::plant::{Plant, PlantError, RunSetup};
@@ -30,31 +32,12 @@ pub const MAX_RUN_TIME: f64 = 300.0;
 /// The displayed frame rate and real-time factor are averages over this much wall time [s].
 const RATE_WINDOW: f64 = 0.5;
 
-/// Kind of contact over the last [`REGIME_MEMORY`] seconds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Regime {
-    FullContact,
-    SingleSided,
-    DoubleSided,
-}
-
-impl Regime {
-    pub fn label(self) -> &'static str {
-        match self {
-            Regime::FullContact => "full contact",
-            Regime::SingleSided => "single-sided impacts",
-            Regime::DoubleSided => "double-sided impacts",
-        }
-    }
-}
-
-/// The clearance models by their FMU code.
-pub fn clearance_label(code: i32) -> &'static str {
-    match code {
-        1 => "exact events",
-        2 => "tanh smoothing",
-        3 => "no clearance",
-        _ => "unknown model",
+/// The model the m key switches to: exact → tanh → none → exact.
+pub fn next_clearance_model(model: ClearanceModel) -> ClearanceModel {
+    match model {
+        ClearanceModel::Exact => ClearanceModel::Tanh,
+        ClearanceModel::Tanh => ClearanceModel::None,
+        ClearanceModel::None => ClearanceModel::Exact,
     }
 }
 
@@ -237,16 +220,17 @@ impl App {
         60.0 * self.plant.info().omega_n / (2.0 * std::f64::consts::PI * order as f64)
     }
 
-    /// The contact regime, decided from the contact output over the last second.
-    pub fn regime(&self) -> Regime {
+    /// The kind of contact over the last [`REGIME_MEMORY`] seconds, decided from the contact
+    /// output (the regime table's kinds, docs/model.md §6a).
+    pub fn regime(&self) -> ContactKind {
         let now = self.readout.time;
         let recent = |seen: Option<f64>| seen.is_some_and(|t| now - t <= REGIME_MEMORY);
         if recent(self.last_positive_contact) {
-            Regime::DoubleSided
+            ContactKind::DoubleSided
         } else if recent(self.last_free_flight) {
-            Regime::SingleSided
+            ContactKind::SingleSided
         } else {
-            Regime::FullContact
+            ContactKind::FullContact
         }
     }
 
@@ -436,7 +420,7 @@ impl App {
             KeyCode::Char('b') => self.restart_with(RunSetup { b: (setup.b - BACKLASH_STEP).max(0.0), ..setup }),
             KeyCode::Char('B') => self.restart_with(RunSetup { b: setup.b + BACKLASH_STEP, ..setup }),
             KeyCode::Char('m') => {
-                let next = setup.clearance_model % 3 + 1;
+                let next = next_clearance_model(setup.clearance_model);
                 self.restart_with(RunSetup { clearance_model: next, ..setup })
             }
             KeyCode::Char('s') => {
@@ -460,7 +444,7 @@ impl App {
             "brakecorner-p{:.0}kPa-b{:.3}deg-m{}-{stamp}.csv",
             self.setup.p_r / 1e3,
             self.setup.b.to_degrees(),
-            self.setup.clearance_model
+            self.setup.clearance_model.code()
         )
     }
 

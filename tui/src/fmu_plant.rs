@@ -9,6 +9,8 @@ use fmi::fmi2::instance::{CoSimulation as _, Common as _};
 use fmi::fmi2::schema::{Causality, Fmi2ModelDescription, ScalarVariable, ScalarVariableElement};
 use fmi::traits::FmiImport as _;
 
+use brake_corner::model::ClearanceModel;
+
 use crate::plant::{Plant, PlantError, PlantInfo, RunSetup};
 use crate::sim_plant::DEFAULT_STEP;
 
@@ -113,10 +115,14 @@ impl FmuPlant {
         if p_r.causality != Causality::Input {
             return Err(PlantError(format!("{}: `p_r` is not an input", path.display())));
         }
+        let code = integer_start(clearance).ok_or_else(|| wrong_type(path, "clearance_model", "Integer"))?;
+        let clearance_model = ClearanceModel::from_code(code.into()).ok_or_else(|| {
+            PlantError(format!("{}: `clearance_model` starts at {code}, not a clearance model code", path.display()))
+        })?;
         let defaults = RunSetup {
             p_r: real_start(p_r).ok_or_else(|| wrong_type(path, "p_r", "Real"))?,
             b: real_start(b).ok_or_else(|| wrong_type(path, "b", "Real"))?,
-            clearance_model: integer_start(clearance).ok_or_else(|| wrong_type(path, "clearance_model", "Integer"))?,
+            clearance_model,
         };
         let settings =
             SettingRefs { p_r: p_r.value_reference, b: b.value_reference, clearance_model: clearance.value_reference };
@@ -188,7 +194,7 @@ impl Plant for FmuPlant {
         let s = &self.settings;
         self.instance.set_real(&[s.b, s.p_r], &[setup.b, setup.p_r]).map_err(|e| fmi_error("fmi2SetReal(b, p_r)", e))?;
         self.instance
-            .set_integer(&[s.clearance_model], &[setup.clearance_model])
+            .set_integer(&[s.clearance_model], &[setup.clearance_model.code() as i32])
             .map_err(|e| fmi_error("fmi2SetInteger(clearance_model)", e))?;
         // No stop time: a lowered pressure makes the stop longer than the default experiment.
         self.instance.setup_experiment(None, 0.0, None).map_err(|e| fmi_error("fmi2SetupExperiment", e))?;

@@ -4,6 +4,8 @@
 
 use std::fmt;
 
+use brake_corner::model::ClearanceModel;
+
 /// Settings a run starts with. `b` and `clearance_model` are parameters (fixed for a run, a
 /// change restarts it); `p_r` is an input and may change between steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,8 +14,8 @@ pub struct RunSetup {
     pub p_r: f64,
     /// Backlash [rad].
     pub b: f64,
-    /// 1 exact events, 2 tanh smoothing, 3 no clearance.
-    pub clearance_model: i32,
+    /// How the backlash enters the equations of motion.
+    pub clearance_model: ClearanceModel,
 }
 
 /// What the dashboard learns about a plant once, when it opens it.

@@ -21,7 +21,7 @@ fn engine_error(e: impl std::fmt::Display) -> PlantError {
 fn paper_params_with(setup: &RunSetup) -> Result<Params, PlantError> {
     let mut params = Params::paper();
     params.set("b", setup.b).map_err(engine_error)?;
-    params.set("clearance_model", setup.clearance_model as f64).map_err(engine_error)?;
+    params.clearance = setup.clearance_model;
     Ok(params)
 }
 
@@ -35,7 +35,7 @@ impl SimPlant {
     pub fn paper() -> Result<SimPlant, PlantError> {
         let params = Params::paper();
         let defaults =
-            RunSetup { p_r: params.p_nom, b: params.b, clearance_model: params.clearance.code() as i32 };
+            RunSetup { p_r: params.p_nom, b: params.b, clearance_model: params.clearance };
         let info = PlantInfo {
             source: "engine (in-process)".into(),
             output_names: OUTPUT_NAMES.iter().map(|s| s.to_string()).collect(),

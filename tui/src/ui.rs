@@ -9,7 +9,10 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Widget};
 use ratatui::Frame;
 
-use crate::app::{clearance_label, App, Regime};
+use brake_corner::analysis::regimes::ContactKind;
+use brake_corner::model::ClearanceModel;
+
+use crate::app::App;
 use crate::tracker::ORDERS;
 
 /// One colour per order, the same in the bars and in the tracks.
@@ -165,12 +168,12 @@ impl Widget for SpeedPanel<'_> {
 /// Contact state, regime, event count and the run's settings.
 pub struct ContactPanel {
     pub contact: i32,
-    pub regime: Regime,
+    pub regime: ContactKind,
     pub events: u64,
     pub stuck: bool,
     pub p_r: f64,
     pub b: f64,
-    pub clearance_model: i32,
+    pub clearance_model: ClearanceModel,
 }
 
 impl ContactPanel {
@@ -188,11 +191,11 @@ impl ContactPanel {
     }
 }
 
-pub fn regime_color(regime: Regime) -> Color {
+pub fn regime_color(regime: ContactKind) -> Color {
     match regime {
-        Regime::FullContact => Color::Green,
-        Regime::SingleSided => Color::Yellow,
-        Regime::DoubleSided => Color::Red,
+        ContactKind::FullContact => Color::Green,
+        ContactKind::SingleSided => Color::Yellow,
+        ContactKind::DoubleSided => Color::Red,
     }
 }
 
@@ -215,7 +218,7 @@ impl Widget for ContactPanel {
             Line::from(vec![name("rotor   "), Span::raw(if self.stuck { "at rest" } else { "sliding" })]),
             Line::from(vec![name("p_r     "), Span::raw(format!("{:.3} MPa", self.p_r / 1e6))]),
             Line::from(vec![name("b       "), Span::raw(format!("{:.3}°", self.b.to_degrees()))]),
-            Line::from(vec![name("model   "), Span::raw(clearance_label(self.clearance_model))]),
+            Line::from(vec![name("model   "), Span::raw(self.clearance_model.label())]),
         ];
         Paragraph::new(lines).block(Block::bordered().title(" Contact ")).render(area, buf);
     }

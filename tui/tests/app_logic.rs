@@ -6,7 +6,9 @@ use std::time::Duration;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
-use brake_tui::app::{App, Regime, BACKLASH_STEP, DEFAULT_RTF, PRESSURE_STEP};
+use brake_corner::analysis::regimes::ContactKind;
+use brake_corner::model::ClearanceModel;
+use brake_tui::app::{App, BACKLASH_STEP, DEFAULT_RTF, PRESSURE_STEP};
 use brake_tui::sim_plant::SimPlant;
 
 use common::*;
@@ -86,7 +88,7 @@ fn restart_starts_the_stop_again_with_clean_histories() {
     assert_eq!(app.torque_speed.len(), 1, "only the start point");
     assert!(app.order_tracks.iter().all(Vec::is_empty));
     assert!(app.orders_peak.iter().all(|p| p.is_nan()));
-    assert_eq!(app.regime(), Regime::FullContact);
+    assert_eq!(app.regime(), ContactKind::FullContact);
     assert_eq!(app.recorded_rows(), 1);
 }
 
@@ -101,7 +103,7 @@ fn backlash_and_clearance_keys_restart_with_the_new_parameter() {
     press(&mut app, 'b');
     press(&mut app, 'b');
     assert!((app.setup.b - (b0 - BACKLASH_STEP)).abs() < 1e-15);
-    for expected in [2, 3, 1] {
+    for expected in [ClearanceModel::Tanh, ClearanceModel::None, ClearanceModel::Exact] {
         press(&mut app, 'm');
         assert_eq!(app.setup.clearance_model, expected);
     }
@@ -168,13 +170,13 @@ fn regime_looks_back_one_second_at_the_contact_output() {
         app.step_n(target - app.steps()).unwrap();
         app.regime()
     };
-    assert_eq!(at(&mut app, 0.9), Regime::FullContact);
-    assert_eq!(at(&mut app, 1.05), Regime::SingleSided);
-    assert_eq!(at(&mut app, 2.05), Regime::SingleSided);
-    assert_eq!(at(&mut app, 2.2), Regime::FullContact);
-    assert_eq!(at(&mut app, 3.02), Regime::DoubleSided);
-    assert_eq!(at(&mut app, 3.9), Regime::DoubleSided);
-    assert_eq!(at(&mut app, 4.2), Regime::FullContact);
+    assert_eq!(at(&mut app, 0.9), ContactKind::FullContact);
+    assert_eq!(at(&mut app, 1.05), ContactKind::SingleSided);
+    assert_eq!(at(&mut app, 2.05), ContactKind::SingleSided);
+    assert_eq!(at(&mut app, 2.2), ContactKind::FullContact);
+    assert_eq!(at(&mut app, 3.02), ContactKind::DoubleSided);
+    assert_eq!(at(&mut app, 3.9), ContactKind::DoubleSided);
+    assert_eq!(at(&mut app, 4.2), ContactKind::FullContact);
 }
 
 #[test]

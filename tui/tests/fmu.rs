@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use brake_corner::model::ClearanceModel;
 use brake_tui::fmu_plant::{FmuPlant, FMU_BUILD_COMMAND};
 use brake_tui::plant::Plant;
 
@@ -43,7 +44,7 @@ fn the_real_fmu_steps_reports_and_takes_the_pressure_live() {
     }
     assert_eq!(info.step_size, 1.0 / 2048.0, "DefaultExperiment stepSize");
     assert!((info.omega_n - 146.56).abs() < 0.1, "ωn from K12 and I1: {}", info.omega_n);
-    assert_eq!(info.defaults.clearance_model, 1);
+    assert_eq!(info.defaults.clearance_model, ClearanceModel::Exact);
     assert!((info.defaults.p_r - 0.17e6).abs() < 1e-6);
 
     let omega1 = info.output_names.iter().position(|n| n == "omega1").unwrap();
@@ -76,7 +77,7 @@ fn the_real_fmu_steps_reports_and_takes_the_pressure_live() {
     assert!((seen / expected - 1.0).abs() < 0.05, "Tf rose by {seen}, expected ≈ {expected}");
 
     // A restart with other parameters starts again at t = 0.
-    let setup = brake_tui::plant::RunSetup { b: 2.0 * info.defaults.b, clearance_model: 2, ..info.defaults };
+    let setup = brake_tui::plant::RunSetup { b: 2.0 * info.defaults.b, clearance_model: ClearanceModel::Tanh, ..info.defaults };
     plant.restart(&setup).unwrap();
     plant.read_outputs(&mut row).unwrap();
     assert_eq!(row[omega1], start_speed);

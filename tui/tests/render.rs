@@ -8,7 +8,9 @@ use ratatui::layout::Rect;
 use ratatui::widgets::Widget;
 use ratatui::Terminal;
 
-use brake_tui::app::{App, Regime};
+use brake_corner::analysis::regimes::ContactKind;
+use brake_corner::model::ClearanceModel;
+use brake_tui::app::App;
 use brake_tui::ui::{self, nice_full_scale, ContactPanel, OrderBars, SpeedPanel};
 
 use common::*;
@@ -77,13 +79,14 @@ fn speed_panel_marks_the_critical_speeds_of_orders_2_and_3() {
 #[test]
 fn contact_panel_names_the_regime_and_counts_events() {
     for (regime, words) in [
-        (Regime::FullContact, "full contact"),
-        (Regime::SingleSided, "single-sided impacts"),
-        (Regime::DoubleSided, "double-sided impacts"),
+        (ContactKind::FullContact, "full contact"),
+        (ContactKind::SingleSided, "single-sided impacts"),
+        (ContactKind::DoubleSided, "double-sided impacts"),
     ] {
-        let panel = ContactPanel { contact: 1, regime, events: 137, stuck: false, p_r: 0.17e6, b: 6.98e-3, clearance_model: 1 };
+        let panel = ContactPanel { contact: 1, regime, events: 137, stuck: false, p_r: 0.17e6, b: 6.98e-3, clearance_model: ClearanceModel::Exact };
         let text = render(panel, 40, 9).join("\n");
         assert!(text.contains(words), "{text}");
+        assert!(text.contains(ClearanceModel::Exact.label()), "the library's name of the model: {text}");
         assert!(text.contains("137") && text.contains("+1") && text.contains("0.170 MPa") && text.contains("0.400°"), "{text}");
     }
 }

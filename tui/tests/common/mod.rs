@@ -1,6 +1,7 @@
 //! Test doubles: a plant that plays a script and a tracker that reports fixed amplitudes.
 #![allow(dead_code)]
 
+use brake_corner::model::ClearanceModel;
 use brake_tui::app::App;
 use brake_tui::plant::{Plant, PlantError, PlantInfo, RunSetup};
 use brake_tui::tracker::{AnalysisError, OrderFrame, OrderTracker};
@@ -23,7 +24,7 @@ pub struct ScriptedPlant {
 
 impl ScriptedPlant {
     pub fn new(contact: fn(f64) -> i32) -> ScriptedPlant {
-        let defaults = RunSetup { p_r: 0.17e6, b: 6.98e-3, clearance_model: 1 };
+        let defaults = RunSetup { p_r: 0.17e6, b: 6.98e-3, clearance_model: ClearanceModel::Exact };
         ScriptedPlant {
             info: PlantInfo {
                 source: "script".into(),
