@@ -30,6 +30,7 @@ pub mod analytic;
 pub mod model;
 pub mod paper;
 pub mod record;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod sim;
 pub mod snapshot;
