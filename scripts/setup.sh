@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs what building and testing need on a fresh machine: Debian packages (libclang for the
 # `fmi` crate's bindgen, tmux for the dashboard's terminal test, fonts for the report's
-# figures) and a Python venv at .venv with the pinned fmpy/numpy/scipy/pytest.
+# figures, TBB for the ecos co-simulation master) and a Python venv at .venv with the pinned
+# fmpy/numpy/scipy/pytest and the masters libcosimpy/ecospy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(libclang1-14 libclang-common-14-dev tmux fonts-dejavu-core)
+packages=(libclang1-14 libclang-common-14-dev tmux fonts-dejavu-core libtbb12)
 missing=()
 for pkg in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
@@ -18,7 +19,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-if ! .venv/bin/python -c "import fmpy, numpy, scipy, pytest" 2>/dev/null; then
+if ! .venv/bin/python -c "import fmpy, numpy, scipy, pytest, libcosimpy, ecospy" 2>/dev/null; then
   echo "setup: creating .venv with tests/python/requirements.txt"
   python3 -m venv .venv
   .venv/bin/pip install -q --upgrade pip
