@@ -1,0 +1,89 @@
+//! The quarter vehicle the corner brakes in a vehicle co-simulation (docs/model.md §8): a mass
+//! on one wheel, a Magic-Formula tire with transient slip, a straight flat road.
+//!
+//! ```text
+//!     σ·κ̇ = (r_w·ω_w − v) − |v|·κ          transient slip, relaxation length σ
+//!     Fx   = Fz·D·sin(C·atan(B·κ)) + F_low   Fz = m·g
+//!     F_low = c_low(v)·(r_w·ω_w − v)         optional low-speed damping, off by default
+//!     m·v̇  = Fx,  ẋ = v
+//!     T_wheel = −r_w·Fx                      the road's torque on the wheel (→ the corner's T_ext)
+//! ```
+//!
+//! The wheel's inertia lives in the corner (its flywheel); the vehicle only takes the wheel
+//! speed ω_w as input. Physics only, like [`crate::model`]; [`sim::QuarterVehicle`] steps it.
+
+pub mod params;
+pub mod sim;
+
+pub use params::{corner_as_wheel, VehicleParams, WHEEL_INERTIA};
+pub use sim::{QuarterVehicle, VehicleOutputs};
+
+use nalgebra::Vector3;
+
+/// The integrated state [κ, v, x].
+pub type VehicleState = Vector3<f64>;
+pub const KAPPA: usize = 0;
+pub const SPEED: usize = 1;
+pub const DISTANCE: usize = 2;
+
+/// The vehicle's equations, built once from the parameters.
+#[derive(Clone, Debug)]
+pub struct VehicleModel {
+    pub params: VehicleParams,
+    normal_force: f64,
+}
+
+impl VehicleModel {
+    pub fn new(params: VehicleParams) -> Result<VehicleModel, crate::model::ParamError> {
+        params.validate()?;
+        Ok(VehicleModel { normal_force: params.normal_force(), params })
+    }
+
+    /// The Magic Formula's steady-state longitudinal force at slip κ [N].
+    pub fn magic_formula(&self, kappa: f64) -> f64 {
+        let p = &self.params;
+        self.normal_force * p.d * (p.c * (p.b * kappa).atan()).sin()
+    }
+
+    /// The damping coefficient of the low-speed term at speed v [N·s/m]: c_low at rest,
+    /// fading out as ½(1 + cos(π|v|/v_low)) to 0 at v_low (smooth at both ends), 0 above.
+    pub fn low_speed_damping(&self, v: f64) -> f64 {
+        let p = &self.params;
+        if p.c_low == 0.0 || v.abs() >= p.v_low {
+            return 0.0;
+        }
+        0.5 * p.c_low * (1.0 + (std::f64::consts::PI * v.abs() / p.v_low).cos())
+    }
+
+    /// The tire's longitudinal force [N] at state y with wheel speed ω_w. The low-speed term
+    /// acts on the slip velocity r_w·ω_w − v: the transient-slip equation alone has no damping
+    /// at v = 0, where a braked vehicle would otherwise rock on its tire after the stop.
+    pub fn longitudinal_force(&self, omega_w: f64, y: &VehicleState) -> f64 {
+        let v = y[SPEED];
+        let slip_velocity = self.params.r_w * omega_w - v;
+        self.magic_formula(y[KAPPA]) + self.low_speed_damping(v) * slip_velocity
+    }
+
+    /// dy/dt at wheel speed ω_w.
+    pub fn rhs(&self, omega_w: f64, y: &VehicleState) -> VehicleState {
+        let p = &self.params;
+        let (kappa, v) = (y[KAPPA], y[SPEED]);
+        let kappa_rate = ((p.r_w * omega_w - v) - v.abs() * kappa) / p.sigma;
+        VehicleState::new(kappa_rate, self.longitudinal_force(omega_w, y) / p.m, v)
+    }
+
+    /// The road's torque on the wheel, positive along the rotation [N·m].
+    pub fn wheel_torque(&self, fx: f64) -> f64 {
+        -self.params.r_w * fx
+    }
+
+    /// The start: κ0 = 0, v0, x = 0.
+    pub fn initial_state(&self) -> VehicleState {
+        VehicleState::new(0.0, self.params.v0, 0.0)
+    }
+
+    /// The wheel speed of free rolling at the start, v0/r_w [rad/s].
+    pub fn free_rolling_omega(&self) -> f64 {
+        self.params.v0 / self.params.r_w
+    }
+}

@@ -1,0 +1,173 @@
+//! `QuarterVehicle`: the vehicle in time, stepped like the corner's [`crate::sim::Simulation`].
+//!
+//! The integrator keeps its own step sequence; `advance_to(t)` takes steps until one reaches
+//! past t and reads the outputs at t from that step's dense output, so the outputs at a time do
+//! not depend on how the caller sliced the way there. Only a changed input ω_w restarts the
+//! integrator (at the current time), since the right-hand side changes there.
+
+use crate::sim::{SimError, SolverOptions};
+use crate::solver::dop853::Dop853;
+use crate::solver::{Control, Dense, Integrator, Stats, Tolerances};
+
+use super::{VehicleModel, VehicleParams, VehicleState, DISTANCE, KAPPA, SPEED};
+
+/// The outputs at the current time (the vehicle FMU's output variables).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleOutputs {
+    pub time: f64,
+    /// The road's torque on the wheel, positive along the rotation [N·m] (→ the corner's T_ext).
+    pub t_wheel: f64,
+    /// Vehicle speed [m/s].
+    pub v: f64,
+    /// Longitudinal slip κ.
+    pub kappa: f64,
+    /// Tire force on the vehicle [N], negative while braking.
+    pub fx: f64,
+    /// Distance travelled [m].
+    pub x: f64,
+}
+
+/// The quarter vehicle with its input ω_w held between changes.
+#[derive(Clone, Debug)]
+pub struct QuarterVehicle {
+    model: VehicleModel,
+    options: SolverOptions,
+    omega_w: f64,
+    time: f64,
+    integrator: Integrator<Dop853<3>, 3>,
+    /// The last accepted step, which the outputs are read from (None right after a restart).
+    step: Option<Dense<3>>,
+    /// Work of integrators already replaced by restarts.
+    past_stats: Stats,
+}
+
+fn tolerances(options: &SolverOptions) -> Tolerances<3> {
+    // Absolute floors [κ, v m/s, x m]: the slip lives on the scale of 1e-2, the others of one unit.
+    Tolerances { rtol: options.rtol, atol: VehicleState::new(1e-3, 1.0, 1.0) * options.rtol }
+}
+
+fn check_omega(omega_w: f64) -> Result<(), SimError> {
+    if omega_w.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::BadInput(format!("omega_w = {omega_w} is not a finite number")))
+    }
+}
+
+impl QuarterVehicle {
+    /// The vehicle from its start (κ0 = 0, v0, x = 0) at t = 0, rolling freely: ω_w = v0/r_w
+    /// until [`QuarterVehicle::set_omega_w`] says otherwise.
+    pub fn new(params: VehicleParams, options: SolverOptions) -> Result<Self, SimError> {
+        // Written so that NaN fails too.
+        let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
+        if !usable {
+            return Err(SimError::BadInput(format!(
+                "solver options: rtol must be in (0, 1e-2) and max_step > 0 (got {options:?})"
+            )));
+        }
+        let model = VehicleModel::new(params)?;
+        let omega_w = model.free_rolling_omega();
+        let y0 = model.initial_state();
+        let integrator = Self::start_integrator(&model, &options, omega_w, 0.0, y0, None);
+        Ok(QuarterVehicle { model, options, omega_w, time: 0.0, integrator, step: None, past_stats: Stats::default() })
+    }
+
+    fn start_integrator(
+        model: &VehicleModel,
+        options: &SolverOptions,
+        omega_w: f64,
+        t: f64,
+        y: VehicleState,
+        h_guess: Option<f64>,
+    ) -> Integrator<Dop853<3>, 3> {
+        let mut rhs = |_t: f64, y: &VehicleState| model.rhs(omega_w, y);
+        let control = Control { max_step: options.max_step, ..Control::default() };
+        Integrator::new(&mut rhs, t, y, h_guess, tolerances(options), control)
+    }
+
+    pub fn model(&self) -> &VehicleModel {
+        &self.model
+    }
+    pub fn params(&self) -> &VehicleParams {
+        &self.model.params
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn omega_w(&self) -> f64 {
+        self.omega_w
+    }
+
+    /// Integrator work so far.
+    pub fn stats(&self) -> Stats {
+        let s = self.integrator.stats;
+        Stats {
+            accepted: self.past_stats.accepted + s.accepted,
+            rejected: self.past_stats.rejected + s.rejected,
+            rhs_evals: self.past_stats.rhs_evals + s.rhs_evals,
+        }
+    }
+
+    /// The state [κ, v, x] at the current time.
+    pub fn state(&self) -> VehicleState {
+        match &self.step {
+            Some(dense) => dense.at(self.time),
+            None => self.integrator.y,
+        }
+    }
+
+    pub fn outputs(&self) -> VehicleOutputs {
+        let y = self.state();
+        let fx = self.model.longitudinal_force(self.omega_w, &y);
+        VehicleOutputs {
+            time: self.time,
+            t_wheel: self.model.wheel_torque(fx),
+            v: y[SPEED],
+            kappa: y[KAPPA],
+            fx,
+            x: y[DISTANCE],
+        }
+    }
+
+    /// Sets the wheel speed ω_w [rad/s], held until the next change; a change restarts the
+    /// integrator at the current time (an unchanged value keeps the step sequence).
+    pub fn set_omega_w(&mut self, omega_w: f64) -> Result<(), SimError> {
+        check_omega(omega_w)?;
+        if omega_w == self.omega_w {
+            return Ok(());
+        }
+        let y = self.state();
+        // Seed with the size of the last step taken rather than the (up to 6× larger) proposal.
+        let h_guess = Some(self.step.map_or(self.integrator.h, |dense| dense.h.min(self.integrator.h)));
+        let s = self.integrator.stats;
+        self.past_stats.accepted += s.accepted;
+        self.past_stats.rejected += s.rejected;
+        self.past_stats.rhs_evals += s.rhs_evals;
+        self.omega_w = omega_w;
+        self.integrator = Self::start_integrator(&self.model, &self.options, omega_w, self.time, y, h_guess);
+        self.step = None;
+        Ok(())
+    }
+
+    /// Advances to time `t` (≥ the current time) with ω_w held.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
+        if !t.is_finite() {
+            return Err(SimError::BadInput(format!("time {t} is not finite")));
+        }
+        if t < self.time {
+            return Err(SimError::BackInTime { now: self.time, requested: t });
+        }
+        let mut steps = 0u64;
+        while self.step.map_or(t > self.integrator.t, |dense| t > dense.t1()) {
+            steps += 1;
+            if steps > self.options.max_steps_per_advance {
+                return Err(SimError::TooMuchWork { t: self.integrator.t, steps: steps - 1 });
+            }
+            let QuarterVehicle { model, integrator, omega_w, .. } = self;
+            let mut rhs = |_t: f64, y: &VehicleState| model.rhs(*omega_w, y);
+            self.step = Some(integrator.step(&mut rhs)?.dense);
+        }
+        self.time = t;
+        Ok(())
+    }
+}
