@@ -1,5 +1,8 @@
 """The monolithic reference of the corner braking a quarter vehicle (tests/python/vehicle_reference.py)
-against docs/model.md §8; ≈ 20 s in all (the stiff-tire run alone ≈ 12 s)."""
+against docs/model.md §8, and the Rust Gauss–Seidel co-simulation against it; ≈ 30 s in all (the
+stiff-tire run alone ≈ 12 s)."""
+import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -105,3 +108,17 @@ def test_stiff_tire_approaches_the_rig(rig, coupled):
     # r_w w_w -> v: a hundredfold slip stiffness leaves a few hundredths of the slip (the
     # torque swings are larger than with the soft tire: the rig's double-sided impacts are back).
     assert stiff["kappa_abs_max"] < 0.05 * coupled["kappa_abs_max"]
+
+
+def test_rust_gauss_seidel_coupling_matches_the_reference(coupled, tmp_path):
+    # examples/vehicle_coupling.rs couples brake_corner's Simulation and QuarterVehicle; at
+    # h = 2^-11 s it must be within 1 % per regime and 1e-3 m/s of this reference.
+    reference = tmp_path / "vehicle_reference.json"
+    reference.write_text(json.dumps(coupled))
+    subprocess.run(["cargo", "build", "--release", "--example", "vehicle_coupling"], cwd=vr.ROOT, check=True,
+                   capture_output=True)
+    out = subprocess.run([str(vr.ROOT / "target" / "release" / "examples" / "vehicle_coupling"), "--reference",
+                          str(reference), "--scheme", "gs", "--h", "2^-11", "--check"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "check passed" in out.stdout
