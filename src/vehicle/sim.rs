@@ -7,7 +7,7 @@
 
 use crate::sim::{SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
-use crate::solver::{Control, Dense, Integrator, Stats, Tolerances};
+use crate::solver::{Control, Dense, Integrator, Tolerances};
 
 use super::{VehicleModel, VehicleParams, VehicleState, DISTANCE, KAPPA, SPEED};
 
@@ -37,8 +37,6 @@ pub struct QuarterVehicle {
     integrator: Integrator<Dop853<3>, 3>,
     /// The last accepted step, which the outputs are read from (None right after a restart).
     step: Option<Dense<3>>,
-    /// Work of integrators already replaced by restarts.
-    past_stats: Stats,
 }
 
 fn tolerances(options: &SolverOptions) -> Tolerances<3> {
@@ -69,7 +67,7 @@ impl QuarterVehicle {
         let omega_w = model.free_rolling_omega();
         let y0 = model.initial_state();
         let integrator = Self::start_integrator(&model, &options, omega_w, 0.0, y0, None);
-        Ok(QuarterVehicle { model, options, omega_w, time: 0.0, integrator, step: None, past_stats: Stats::default() })
+        Ok(QuarterVehicle { model, options, omega_w, time: 0.0, integrator, step: None })
     }
 
     fn start_integrator(
@@ -96,16 +94,6 @@ impl QuarterVehicle {
     }
     pub fn omega_w(&self) -> f64 {
         self.omega_w
-    }
-
-    /// Integrator work so far.
-    pub fn stats(&self) -> Stats {
-        let s = self.integrator.stats;
-        Stats {
-            accepted: self.past_stats.accepted + s.accepted,
-            rejected: self.past_stats.rejected + s.rejected,
-            rhs_evals: self.past_stats.rhs_evals + s.rhs_evals,
-        }
     }
 
     /// The state [κ, v, x] at the current time.
@@ -139,10 +127,6 @@ impl QuarterVehicle {
         let y = self.state();
         // Seed with the size of the last step taken rather than the (up to 6× larger) proposal.
         let h_guess = Some(self.step.map_or(self.integrator.h, |dense| dense.h.min(self.integrator.h)));
-        let s = self.integrator.stats;
-        self.past_stats.accepted += s.accepted;
-        self.past_stats.rejected += s.rejected;
-        self.past_stats.rhs_evals += s.rhs_evals;
         self.omega_w = omega_w;
         self.integrator = Self::start_integrator(&self.model, &self.options, omega_w, self.time, y, h_guess);
         self.step = None;
