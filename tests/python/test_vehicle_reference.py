@@ -1,6 +1,6 @@
 """The monolithic reference of the corner braking a quarter vehicle (tests/python/vehicle_reference.py)
-against docs/model.md §8, and the Rust Gauss–Seidel co-simulation against it; ≈ 30 s in all (the
-stiff-tire run alone ≈ 12 s)."""
+against docs/model.md §8, and the Rust Gauss–Seidel co-simulation against it; ≈ 25 s of CPU in all,
+the stiff-tire run alone ≈ 12 s (its ≈ 1e4 rad/s wheel-tire loop bounds the explicit steps)."""
 import json
 import subprocess
 import sys
