@@ -35,3 +35,4 @@ pub mod report;
 pub mod sim;
 pub mod snapshot;
 pub mod solver;
+pub mod vehicle;
