@@ -1,3 +1,25 @@
-//! The FMI layer shared by every FMU of the workspace.
+//! The FMI layer shared by every FMU of the workspace: one wrapper, many models.
+//!
+//! A model implements [`model::Model`] (variables by value reference, validation, stepping,
+//! state bytes, the Model Exchange hooks); its build.rs generates the variable table from its
+//! modelDescription.xml with [`build`] (feature `build`); [`export_fmu!`] emits the C symbols
+//! of the interfaces it serves; [`package`] zips the library and the XML into the .fmu.
+//!
+//! Inside: [`phases`] (the state machines of the four interfaces as data), [`fmi2`] (the
+//! FMI 2.0 C types and Co-Simulation functions over any model), [`fmi3`] (the FMI 3.0 C
+//! types), [`args`] (pointer checks), [`log`], [`state`] (the versioned, checksummed state
+//! envelope), [`variables`] (the generated table's types).
 
+pub mod args;
+#[cfg(feature = "build")]
+pub mod build;
+pub mod crc32;
+mod export;
+pub mod fmi2;
+pub mod fmi3;
+pub mod log;
+pub mod model;
+pub mod package;
 pub mod phases;
+pub mod state;
+pub mod variables;

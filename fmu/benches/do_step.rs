@@ -10,8 +10,9 @@ use std::ffi::CString;
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
-use BrakeCorner::ffi::*;
-use BrakeCorner::variables::{Binding, Kind, GUID, VARIABLES};
+use fmi_export::variables::{Causality, Kind};
+use BrakeCorner::fmi2::*;
+use BrakeCorner::variables::{GUID, VARIABLES};
 
 const H: f64 = 0.00048828125;
 const STEPS: u32 = 43008; // 21 s
@@ -57,7 +58,7 @@ fn fmu_stop(read_outputs: bool) {
     let guid = CString::new(GUID).unwrap();
     let callbacks = fmi2CallbackFunctions::default();
     let real_outputs: Vec<u32> =
-        VARIABLES.iter().filter(|v| matches!(v.binding, Binding::Output(_)) && v.kind == Kind::Real).map(|v| v.vr).collect();
+        VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.kind == Kind::Real).map(|v| v.vr).collect();
     let mut values = vec![0.0; real_outputs.len()];
     unsafe {
         let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);

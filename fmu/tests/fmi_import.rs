@@ -10,7 +10,8 @@ use fmi::traits::FmiImport as _;
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
-use BrakeCorner::package::write_fmu;
+use fmi_export::package::build_cdylib;
+use BrakeCorner::FMU;
 
 /// The cdylib, freshly built: `cargo test` links the tests against the rlib and leaves an
 /// older cdylib in place, which would then be compared with the current engine. Cargo's lock is
@@ -22,15 +23,8 @@ fn library() -> PathBuf {
         .get_or_init(|| {
             let exe = std::env::current_exe().expect("test executable");
             let profile_dir = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps");
-            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-            let mut build = std::process::Command::new(cargo);
-            build.args(["build", "-q", "-p", "fmu", "--lib"]);
-            if profile_dir.file_name().is_some_and(|d| d == "release") {
-                build.arg("--release");
-            }
-            let status = build.status().expect("run cargo build for the FMU library");
-            assert!(status.success(), "cargo build -p fmu --lib failed: {status}");
-            profile_dir.join("libBrakeCorner.so")
+            build_cdylib("fmu", profile_dir, true).expect("build the FMU library");
+            FMU.library_in(profile_dir)
         })
         .clone()
 }
@@ -39,7 +33,7 @@ fn library() -> PathBuf {
 fn import(tag: &str) -> (tempfile_dir::Dir, Fmi2Import) {
     let dir = tempfile_dir::Dir::new(tag);
     let fmu = dir.0.join("BrakeCorner.fmu");
-    write_fmu(&library(), &fmu).expect("package the FMU");
+    FMU.write(&library(), &fmu).expect("package the FMU");
     let import: Fmi2Import = fmi::import::from_path(&fmu).expect("the fmi crate imports BrakeCorner.fmu");
     (dir, import)
 }

@@ -2,7 +2,8 @@
 //! as bindgen reads it for the `fmi` crate): a wrong argument type or order fails to compile.
 
 use fmi::fmi2::binding as standard;
-use BrakeCorner::ffi;
+// The symbols that `export_fmu!` emitted, with the layer's C types beside them.
+use BrakeCorner::fmi2 as ffi;
 
 macro_rules! same_type {
     ($($name:ident : $ty:ident),* $(,)?) => {

@@ -1,0 +1,49 @@
+//! The C layer's argument checks: raw pointers to slices, references and strings, where a NULL
+//! that should carry data is a rejection (logged, fmiError), never a crash.
+//!
+//! Safety of all of them: a pointer that is not NULL must point to what the standard says
+//! (`len` valid elements, a NUL-terminated string) for as long as the result is used; that is
+//! the importer's part of the contract.
+#![allow(clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, CStr};
+
+use crate::model::Rejection;
+
+pub unsafe fn input_slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T], Rejection> {
+    match (len, ptr.is_null()) {
+        (0, _) => Ok(&[]),
+        (_, true) => Err(format!("{what} is NULL")),
+        _ => Ok(std::slice::from_raw_parts(ptr, len)),
+    }
+}
+
+pub unsafe fn output_slice<'a, T>(ptr: *mut T, len: usize, what: &str) -> Result<&'a mut [T], Rejection> {
+    match (len, ptr.is_null()) {
+        (0, _) => Ok(&mut []),
+        (_, true) => Err(format!("{what} is NULL")),
+        _ => Ok(std::slice::from_raw_parts_mut(ptr, len)),
+    }
+}
+
+pub unsafe fn write_out<T>(ptr: *mut T, what: &str, value: T) -> Result<(), Rejection> {
+    let slot = ptr.as_mut().ok_or_else(|| format!("{what} is NULL"))?;
+    *slot = value;
+    Ok(())
+}
+
+pub unsafe fn text<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Rejection> {
+    if ptr.is_null() {
+        return Err(format!("{what} is NULL"));
+    }
+    CStr::from_ptr(ptr).to_str().map_err(|_| format!("{what} is not UTF-8"))
+}
+
+/// The message of a caught panic.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without message".into())
+}

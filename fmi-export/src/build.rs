@@ -1,0 +1,326 @@
+//! The build.rs helper of every FMU (feature `build`): reads the FMU's modelDescription.xml
+//! (the single source of truth for its variables) and generates the variable table
+//! `model_description.rs` into OUT_DIR, which the FMU includes:
+//!
+//! ```ignore
+//! // build.rs
+//! fn main() {
+//!     fmi_export::build::variable_table("modelDescription.xml");
+//! }
+//! // src/lib.rs
+//! include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
+//! ```
+//!
+//! The generated file defines `GUID`, `MODEL_IDENTIFIER`, `LOG_CATEGORIES`, `DEFAULT_*`,
+//! `VARIABLES`, `ROW_OF_VR` and `DESCRIPTION` (a [`crate::variables::Description`]).
+//! Whatever the table cannot express consistently fails the build here: a duplicate name or
+//! value reference, a type or causality the layer does not implement, a missing or superfluous
+//! start value, a ModelStructure that does not list exactly the outputs and initial unknowns.
+//! Whether the model knows each name is for the model to check (by const evaluation over
+//! `VARIABLES`, or in its tests).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    fmi_version: String,
+    #[serde(rename = "@guid")]
+    guid: String,
+    #[serde(rename = "CoSimulation")]
+    co_simulation: Option<CoSimulation>,
+    #[serde(rename = "LogCategories")]
+    log_categories: Option<LogCategories>,
+    #[serde(rename = "DefaultExperiment")]
+    default_experiment: Option<DefaultExperiment>,
+    #[serde(rename = "ModelVariables")]
+    model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    model_structure: ModelStructure,
+}
+
+#[derive(Deserialize)]
+struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: String,
+}
+
+#[derive(Deserialize)]
+struct LogCategories {
+    #[serde(rename = "Category", default)]
+    categories: Vec<Category>,
+}
+
+#[derive(Deserialize)]
+struct Category {
+    #[serde(rename = "@name")]
+    name: String,
+}
+
+#[derive(Deserialize)]
+struct DefaultExperiment {
+    #[serde(rename = "@stopTime")]
+    stop_time: Option<f64>,
+    #[serde(rename = "@tolerance")]
+    tolerance: Option<f64>,
+    #[serde(rename = "@stepSize")]
+    step_size: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct ModelVariables {
+    #[serde(rename = "ScalarVariable", default)]
+    variables: Vec<ScalarVariable>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScalarVariable {
+    #[serde(rename = "@name")]
+    name: String,
+    #[serde(rename = "@valueReference")]
+    value_reference: u32,
+    #[serde(rename = "@description")]
+    _description: Option<String>,
+    #[serde(rename = "@causality")]
+    causality: Option<String>,
+    #[serde(rename = "@variability")]
+    variability: Option<String>,
+    #[serde(rename = "@initial")]
+    initial: Option<String>,
+    #[serde(rename = "Real")]
+    real: Option<TypeAttributes>,
+    #[serde(rename = "Integer")]
+    integer: Option<TypeAttributes>,
+    #[serde(rename = "Boolean")]
+    boolean: Option<TypeAttributes>,
+    #[serde(rename = "String")]
+    string: Option<TypeAttributes>,
+    #[serde(rename = "Enumeration")]
+    enumeration: Option<TypeAttributes>,
+}
+
+#[derive(Deserialize)]
+struct TypeAttributes {
+    #[serde(rename = "@start")]
+    start: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct ModelStructure {
+    #[serde(rename = "Outputs")]
+    outputs: Option<UnknownList>,
+    #[serde(rename = "Derivatives")]
+    derivatives: Option<UnknownList>,
+    #[serde(rename = "InitialUnknowns")]
+    initial_unknowns: Option<UnknownList>,
+}
+
+#[derive(Deserialize)]
+struct UnknownList {
+    #[serde(rename = "Unknown", default)]
+    unknowns: Vec<Unknown>,
+}
+
+#[derive(Deserialize)]
+struct Unknown {
+    #[serde(rename = "@index")]
+    index: usize,
+}
+
+/// One row of the generated table, as Rust source.
+struct Row {
+    name: String,
+    vr: u32,
+    kind: &'static str,
+    causality: &'static str,
+    variability: &'static str,
+    start: Option<f64>,
+}
+
+fn kind_of(v: &ScalarVariable) -> Result<(&'static str, Option<&str>), String> {
+    let declared = [
+        ("Real", &v.real),
+        ("Integer", &v.integer),
+        ("Boolean", &v.boolean),
+        ("String", &v.string),
+        ("Enumeration", &v.enumeration),
+    ];
+    let present: Vec<_> = declared.iter().filter(|(_, t)| t.is_some()).collect();
+    let [(kind, attrs)] = present.as_slice() else {
+        return Err(format!("`{}` must have exactly one type element (has {})", v.name, present.len()));
+    };
+    let start = attrs.as_ref().and_then(|a| a.start.as_deref());
+    match *kind {
+        "Real" | "Integer" | "Boolean" => Ok((kind, start)),
+        other => Err(format!("`{}` has type {other}, which this FMU does not implement", v.name)),
+    }
+}
+
+fn parse_start(name: &str, kind: &str, text: &str) -> Result<f64, String> {
+    let bad = || format!("`{name}`: start \"{text}\" is not a valid {kind}");
+    match kind {
+        "Real" => text.trim().parse::<f64>().map_err(|_| bad()).and_then(|v| v.is_finite().then_some(v).ok_or_else(bad)),
+        "Integer" => text.trim().parse::<i32>().map(f64::from).map_err(|_| bad()),
+        "Boolean" => match text.trim() {
+            "true" | "1" => Ok(1.0),
+            "false" | "0" => Ok(0.0),
+            _ => Err(bad()),
+        },
+        _ => Err(bad()),
+    }
+}
+
+fn row(v: &ScalarVariable) -> Result<Row, String> {
+    let (kind, start_text) = kind_of(v)?;
+    let causality = v.causality.as_deref().unwrap_or("local");
+    let variability = v.variability.as_deref().unwrap_or("continuous");
+    let causality = match causality {
+        "input" => "Input",
+        "parameter" => "Parameter",
+        "calculatedParameter" => "CalculatedParameter",
+        "output" => "Output",
+        other => return Err(format!("`{}` has causality \"{other}\", which this FMU does not implement", v.name)),
+    };
+    let variability = match variability {
+        "fixed" => "Fixed",
+        "tunable" => "Tunable",
+        "discrete" => "Discrete",
+        "continuous" => "Continuous",
+        other => return Err(format!("`{}` has variability \"{other}\", which this FMU does not implement", v.name)),
+    };
+    let start = start_text.map(|t| parse_start(&v.name, kind, t)).transpose()?;
+    let needs_start = matches!(causality, "Input" | "Parameter");
+    match (needs_start, start.is_some()) {
+        (true, false) => return Err(format!("`{}` ({causality}) needs a start value", v.name)),
+        (false, true) => return Err(format!("`{}` ({causality}) is calculated and must not have a start value", v.name)),
+        _ => {}
+    }
+    if causality == "Parameter" && v.initial.as_deref().is_some_and(|i| i != "exact") {
+        return Err(format!("parameter `{}` must have initial=\"exact\"", v.name));
+    }
+    Ok(Row { name: v.name.clone(), vr: v.value_reference, kind, causality, variability, start })
+}
+
+fn check_structure(md: &ModelDescription, rows: &[Row]) -> Result<(), String> {
+    let indices = |list: &Option<UnknownList>| -> Vec<usize> {
+        list.as_ref().map(|l| l.unknowns.iter().map(|u| u.index).collect()).unwrap_or_default()
+    };
+    // ScalarVariable indices are 1-based; both lists are ordered by index.
+    let expected_outputs: Vec<usize> =
+        rows.iter().enumerate().filter(|(_, r)| r.causality == "Output").map(|(i, _)| i + 1).collect();
+    let expected_initial: Vec<usize> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| matches!(r.causality, "Output" | "CalculatedParameter"))
+        .map(|(i, _)| i + 1)
+        .collect();
+    let s = &md.model_structure;
+    if indices(&s.outputs) != expected_outputs {
+        return Err(format!("ModelStructure/Outputs must be {expected_outputs:?} (the outputs in order)"));
+    }
+    if indices(&s.initial_unknowns) != expected_initial {
+        return Err(format!(
+            "ModelStructure/InitialUnknowns must be {expected_initial:?} (outputs and calculated parameters in order)"
+        ));
+    }
+    if !indices(&s.derivatives).is_empty() {
+        return Err("a Co-Simulation FMU without exposed states has no ModelStructure/Derivatives".into());
+    }
+    Ok(())
+}
+
+fn generate(md: &ModelDescription) -> Result<String, String> {
+    if md.fmi_version != "2.0" {
+        return Err(format!("fmiVersion is \"{}\", this FMU implements \"2.0\"", md.fmi_version));
+    }
+    let cs = md.co_simulation.as_ref().ok_or("the FMU must declare <CoSimulation>")?;
+    let rows: Vec<Row> = md.model_variables.variables.iter().map(row).collect::<Result<_, _>>()?;
+    let mut names = BTreeSet::new();
+    let mut by_vr = BTreeMap::new();
+    for (i, r) in rows.iter().enumerate() {
+        if !names.insert(r.name.as_str()) {
+            return Err(format!("variable name `{}` appears twice", r.name));
+        }
+        if let Some(other) = by_vr.insert(r.vr, i) {
+            return Err(format!("value reference {} is used by `{}` and `{}`", r.vr, rows[other].name, r.name));
+        }
+    }
+    check_structure(md, &rows)?;
+    let categories: Vec<&str> =
+        md.log_categories.iter().flat_map(|c| c.categories.iter().map(|c| c.name.as_str())).collect();
+    if categories.len() > 64 {
+        return Err(format!("{} log categories: the layer keeps at most 64", categories.len()));
+    }
+    let experiment = md.default_experiment.as_ref().ok_or("the FMU must declare <DefaultExperiment>")?;
+
+    let mut out = String::new();
+    let w = &mut out;
+    writeln!(w, "// Generated by fmi_export::build from modelDescription.xml; do not edit.").unwrap();
+    writeln!(w, "pub const GUID: &str = {:?};", md.guid).unwrap();
+    writeln!(w, "pub const MODEL_IDENTIFIER: &str = {:?};", cs.model_identifier).unwrap();
+    writeln!(w, "pub const LOG_CATEGORIES: [&str; {}] = {:?};", categories.len(), categories).unwrap();
+    writeln!(w, "pub const DEFAULT_STOP_TIME: Option<f64> = {:?};", experiment.stop_time).unwrap();
+    writeln!(w, "pub const DEFAULT_STEP_SIZE: Option<f64> = {:?};", experiment.step_size).unwrap();
+    writeln!(w, "pub const DEFAULT_TOLERANCE: Option<f64> = {:?};", experiment.tolerance).unwrap();
+    let t = "::fmi_export::variables";
+    writeln!(w, "pub const VARIABLES: [{t}::Variable; {}] = [", rows.len()).unwrap();
+    for r in &rows {
+        writeln!(
+            w,
+            "    {t}::Variable {{ name: {:?}, vr: {}, kind: {t}::Kind::{}, causality: {t}::Causality::{}, variability: {t}::Variability::{}, start: {:?} }},",
+            r.name, r.vr, r.kind, r.causality, r.variability, r.start
+        )
+        .unwrap();
+    }
+    writeln!(w, "];").unwrap();
+    // A dense table from value reference to row: lookups in get/set are one index.
+    let max_vr = rows.iter().map(|r| r.vr).max().unwrap_or(0) as usize;
+    if max_vr > 4096 {
+        return Err(format!("value references up to {max_vr}: keep them below 4096 (the lookup table is dense)"));
+    }
+    let mut slots = vec![u16::MAX; max_vr + 1];
+    for (i, r) in rows.iter().enumerate() {
+        slots[r.vr as usize] = i as u16;
+    }
+    writeln!(w, "pub const ROW_OF_VR: [u16; {}] = {:?};", slots.len(), slots).unwrap();
+    writeln!(
+        w,
+        "pub static DESCRIPTION: {t}::Description = {t}::Description {{ guid: GUID, model_identifier: MODEL_IDENTIFIER, \
+         log_categories: &LOG_CATEGORIES, default_stop_time: DEFAULT_STOP_TIME, default_step_size: DEFAULT_STEP_SIZE, \
+         default_tolerance: DEFAULT_TOLERANCE, variables: &VARIABLES, row_of_vr: &ROW_OF_VR }};"
+    )
+    .unwrap();
+    Ok(out)
+}
+
+/// For a build.rs: generates the variable table from `xml` (relative to the package's
+/// manifest directory) into OUT_DIR/model_description.rs, or fails the build with the reason.
+pub fn variable_table(xml: impl AsRef<Path>) {
+    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let xml_path = manifest.join(xml);
+    println!("cargo:rerun-if-changed={}", xml_path.display());
+    println!("cargo:rerun-if-changed=build.rs");
+    // Thread-local destructors of a Rust cdylib can run after dlclose unmapped the code;
+    // nodelete keeps the library mapped, so load/unload cycles cannot crash.
+    println!("cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete");
+
+    let fail = |msg: String| -> ! {
+        eprintln!("error: {}: {msg}", xml_path.display());
+        std::process::exit(1);
+    };
+    let text = std::fs::read_to_string(&xml_path).unwrap_or_else(|e| fail(format!("cannot read: {e}")));
+    let code = generate_from_text(&text).unwrap_or_else(|e| fail(e));
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("model_description.rs");
+    std::fs::write(&out, code).unwrap_or_else(|e| fail(format!("cannot write {}: {e}", out.display())));
+}
+
+/// The generated Rust source for the model description `text`.
+pub fn generate_from_text(text: &str) -> Result<String, String> {
+    let md: ModelDescription = serde_xml_rs::from_str(text).map_err(|e| format!("cannot parse: {e}"))?;
+    generate(&md)
+}

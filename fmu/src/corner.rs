@@ -1,0 +1,289 @@
+//! The corner as an `fmi_export` model: `Simulation` behind the model trait. The layer checks
+//! phases, arguments and value references; this adapter binds variables to the engine and
+//! decides when the engine is (re)built.
+//!
+//! - Parameters and inputs set before the end of initialization rebuild the simulation on
+//!   demand; after it, inputs take effect at the next step (outputs read before it already
+//!   show their direct effect on `Tf` and `p`), and an unchanged input does not restart the
+//!   integrator, so results do not depend on the communication step.
+//! - The state bytes are the engine's own (versioned, checksummed); the layer keeps the
+//!   inputs and the experiment around them.
+
+use brake_corner::model::{Inputs, Params};
+use brake_corner::sim::{Outputs, Simulation, SolverOptions};
+use fmi_export::log::Logger;
+use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
+use fmi_export::phases::Status;
+use fmi_export::variables::Description;
+
+use crate::variables::{self, Binding};
+
+pub struct Corner {
+    params: Params,
+    /// Inputs as set by the importer; applied to the simulation at the next step.
+    inputs: Inputs,
+    /// The inputs were set since the simulation last took them (so the step passes them on).
+    inputs_pending: bool,
+    experiment: Experiment,
+    /// The engine: built at the end of initialization (earlier on demand, and dropped again
+    /// whenever a parameter or input changes before then).
+    sim: Option<Simulation>,
+    /// Outputs at the current time, computed on the first read after a change.
+    outputs: Option<Outputs>,
+}
+
+impl Corner {
+    fn new() -> Corner {
+        Corner {
+            params: Params::paper(),
+            inputs: variables::start_inputs(),
+            inputs_pending: false,
+            experiment: Experiment::NONE,
+            sim: None,
+            outputs: None,
+        }
+    }
+
+    fn options(&self) -> SolverOptions {
+        let default = SolverOptions::default();
+        SolverOptions { rtol: self.experiment.tolerance.unwrap_or(default.rtol), ..default }
+    }
+
+    /// The simulation, built from the current parameters and inputs if there is none yet.
+    #[inline]
+    fn simulation(&mut self) -> Result<&mut Simulation, Rejection> {
+        if self.sim.is_none() {
+            let sim = Simulation::with_inputs(self.params.clone(), self.inputs, self.options())
+                .map_err(|e| format!("cannot start the simulation: {e}"))?;
+            self.sim = Some(sim);
+            self.inputs_pending = false;
+        }
+        Ok(self.sim.as_mut().expect("just built"))
+    }
+
+    fn current_outputs(&mut self) -> Result<Outputs, Rejection> {
+        if let Some(outputs) = self.outputs {
+            return Ok(outputs);
+        }
+        let (inputs, pending) = (self.inputs, self.inputs_pending);
+        let sim = self.simulation()?;
+        let outputs = if !pending || sim.inputs() == inputs {
+            sim.outputs()
+        } else {
+            // Inputs set since the last step act on the outputs at once (Tf and p feed
+            // through); the simulation itself switches to them at the next step.
+            let mut preview = sim.clone();
+            preview.set_inputs(inputs).map_err(|e| e.to_string())?;
+            preview.outputs()
+        };
+        self.outputs = Some(outputs);
+        Ok(outputs)
+    }
+
+    /// Reads variables; `convert` turns the engine's number into the value of the type.
+    fn read<T>(&mut self, vrs: &[u32], out: &mut [T], convert: fn(f64) -> T) -> Result<(), Rejection> {
+        // Outputs and derived parameters are computed once per call, and only if asked for
+        // (without allocating: this runs after every step).
+        let (mut needs_outputs, mut needs_derived) = (false, false);
+        for &vr in vrs {
+            let (_, binding) = variables::by_vr(vr)?;
+            needs_outputs |= matches!(binding, Binding::Output(_));
+            needs_derived |= matches!(binding, Binding::Calculated(_));
+        }
+        let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
+        let derived = needs_derived.then(|| self.params.derived());
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let (v, binding) = variables::by_vr(vr)?;
+            let value = match binding {
+                Binding::Input(input) => input.get(&self.inputs),
+                Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
+                Binding::Calculated(d) => d.get(derived.as_ref().expect("computed above")),
+                Binding::Output(i) => outputs.expect("read above")[i],
+            };
+            *slot = convert(value);
+        }
+        Ok(())
+    }
+
+    /// Sets inputs and parameters, all or none.
+    fn write(&mut self, vrs: &[u32], values: impl Iterator<Item = f64>, stage: Stage) -> Result<(), Rejection> {
+        let mut params = self.params.clone();
+        let mut inputs = self.inputs;
+        for (&vr, value) in vrs.iter().zip(values) {
+            match variables::by_vr(vr)? {
+                (_, Binding::Input(slot)) => slot.set(&mut inputs, value),
+                (v, Binding::Parameter) if stage == Stage::Setup => params.set(v.name, value).map_err(|e| e.to_string())?,
+                (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
+            }
+        }
+        // A negative pressure is refused here, at the call that sets it, not one step later.
+        inputs.validate()?;
+        if params != self.params || inputs != self.inputs {
+            self.outputs = None;
+            self.inputs_pending = true;
+            if stage == Stage::Setup {
+                // Before initialization ends the simulation is rebuilt from the new values.
+                self.sim = None;
+            }
+        }
+        self.params = params;
+        self.inputs = inputs;
+        Ok(())
+    }
+
+    fn log_new_events(&self, log: &Logger, count: u64) {
+        let Some(sim) = &self.sim else { return };
+        let events = sim.event_log();
+        let shown = (count as usize).min(events.len());
+        for e in events.iter().skip(events.len() - shown) {
+            let at = self.experiment.start_time + e.time;
+            log.log(Status::Ok, "logEvents", &format!("t = {at:.9} s: {:?}, now {:?} (delta = {:.6e} rad)", e.kind, e.mode, e.delta));
+        }
+    }
+}
+
+impl Model for Corner {
+    fn description() -> &'static Description {
+        &variables::DESCRIPTION
+    }
+
+    fn instantiate(_: &Instantiation) -> Result<Corner, Rejection> {
+        Ok(Corner::new())
+    }
+
+    fn reset(&mut self) {
+        *self = Corner::new();
+    }
+
+    fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
+        if let Some(tol) = experiment.tolerance {
+            // The engine's relative tolerance must lie in (0, 1e-2).
+            if !(tol > 0.0 && tol < 1e-2) {
+                return Err(format!("tolerance {tol} must lie in (0, 0.01)"));
+            }
+        }
+        self.experiment = *experiment;
+        self.sim = None;
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), Rejection> {
+        self.simulation().map(|_| ())
+    }
+
+    fn time(&mut self) -> Result<f64, Rejection> {
+        let start = self.experiment.start_time;
+        Ok(start + self.simulation()?.time())
+    }
+
+    fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Rejection> {
+        self.read(vrs, values, |v| v)
+    }
+
+    fn get_integers(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), Rejection> {
+        // Saturating: the switch counter is a u64 in the engine.
+        self.read(vrs, values, |v| v as i64)
+    }
+
+    fn get_booleans(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), Rejection> {
+        self.read(vrs, values, |v| v != 0.0)
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64], stage: Stage) -> Result<(), Rejection> {
+        self.write(vrs, values.iter().copied(), stage)
+    }
+
+    fn set_integers(&mut self, vrs: &[u32], values: &[i64], stage: Stage) -> Result<(), Rejection> {
+        self.write(vrs, values.iter().map(|&v| v as f64), stage)
+    }
+
+    fn set_booleans(&mut self, vrs: &[u32], values: &[bool], stage: Stage) -> Result<(), Rejection> {
+        self.write(vrs, values.iter().map(|&v| if v { 1.0 } else { 0.0 }), stage)
+    }
+
+    /// Every contact switch is located inside the step, so it never stops early.
+    #[inline]
+    fn advance_to(&mut self, target: f64, _: Until, log: &Logger) -> Result<Advance, Rejection> {
+        let start = self.experiment.start_time;
+        let (inputs, pending) = (self.inputs, self.inputs_pending);
+        let events_logged = log.logs("logEvents");
+        self.simulation()?;
+        // The field itself, so that the other fields stay assignable while it is borrowed.
+        let sim = self.sim.as_mut().expect("built above");
+        if pending {
+            // Restarts the integrator only if a value really changed.
+            let applied = sim.set_inputs(inputs);
+            self.inputs_pending = false;
+            if let Err(e) = applied {
+                // Nothing changed in the simulation: the inputs fall back to those it runs with.
+                self.inputs = sim.inputs();
+                self.outputs = None;
+                return Err(e.to_string());
+            }
+        }
+        let events_before = sim.all_events();
+        let advanced = sim.advance_to(target - start);
+        let (time, events_after) = (start + sim.time(), sim.all_events());
+        self.outputs = None;
+        if events_logged {
+            self.log_new_events(log, events_after - events_before);
+        }
+        let stop = match advanced {
+            Ok(_) => Stop::Reached,
+            Err(e) => Stop::Failed(e.to_string()),
+        };
+        Ok(Advance { time, stop })
+    }
+
+    fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
+        Ok(self.simulation()?.save_state())
+    }
+
+    fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Corner, Rejection> {
+        let sim = Simulation::restore_state(bytes).map_err(|e| format!("engine {e}"))?;
+        let mut restored = Inputs { p_r: 0.0, t_ext: 0.0 };
+        for (slot, &value) in variables::input_slots().zip(inputs) {
+            slot.set(&mut restored, value);
+        }
+        Ok(Corner {
+            params: sim.params().clone(),
+            inputs: restored,
+            inputs_pending: true,
+            experiment: *experiment,
+            sim: Some(sim),
+            outputs: None,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_restored_state_continues_bit_identically() {
+        let mut corner = Corner::new();
+        corner.setup_experiment(&Experiment { start_time: 0.0, stop_time: Some(21.0), tolerance: None }).unwrap();
+        corner.set_reals(&[0], &[1.5e5], Stage::Setup).unwrap();
+        corner.exit_initialization_mode().unwrap();
+        let log = Logger::new(Box::new(Silent), Corner::description(), false);
+        corner.advance_to(0.37, Until::Target, &log).unwrap();
+        let bytes = corner.save_state().unwrap();
+        let mut inputs = [0.0; 2];
+        corner.get_reals(&[0, 1], &mut inputs).unwrap();
+        let mut restored = Corner::restore_state(&bytes, &corner.experiment, &inputs).unwrap();
+        assert_eq!(restored.inputs, corner.inputs);
+        for model in [&mut corner, &mut restored] {
+            assert_eq!(model.advance_to(1.0, Until::Target, &log).unwrap().stop, Stop::Reached);
+        }
+        let outputs = |c: &mut Corner| c.current_outputs().unwrap().values().map(f64::to_bits);
+        assert_eq!(outputs(&mut corner), outputs(&mut restored));
+        assert!(Corner::restore_state(&bytes[..bytes.len() - 1], &corner.experiment, &inputs).is_err());
+    }
+
+    struct Silent;
+
+    impl fmi_export::log::LogSink for Silent {
+        fn log(&self, _: Status, _: &str, _: &str) {}
+    }
+}
