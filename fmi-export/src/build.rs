@@ -268,6 +268,8 @@ fn generate(md: &ModelDescription) -> Result<String, String> {
     writeln!(w, "pub const DEFAULT_STEP_SIZE: Option<f64> = {:?};", experiment.step_size).unwrap();
     writeln!(w, "pub const DEFAULT_TOLERANCE: Option<f64> = {:?};", experiment.tolerance).unwrap();
     let t = "::fmi_export::variables";
+    // Start values are the XML's numbers, whatever constants they come close to.
+    writeln!(w, "#[allow(clippy::approx_constant)]").unwrap();
     writeln!(w, "pub const VARIABLES: [{t}::Variable; {}] = [", rows.len()).unwrap();
     for r in &rows {
         writeln!(

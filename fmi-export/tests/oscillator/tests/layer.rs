@@ -1,0 +1,135 @@
+//! The layer's C boundary with the oscillator in-process: panics, foreign pointers, the phase
+//! table's transitions, FMU states, and the closed-form solution.
+
+use std::ffi::CString;
+
+use fmi_export::fmi2::{instance, types::*, with_instance};
+use fmi_export::phases::{Function, Phase};
+use Oscillator::description::GUID;
+use Oscillator::fmi2::*;
+use Oscillator::Oscillator as Model;
+
+const OK: fmi2Status = 0;
+const ERROR: fmi2Status = 3;
+const X: u32 = 0;
+
+fn instantiate() -> fmi2Component {
+    let callbacks = fmi2CallbackFunctions::default();
+    let guid = CString::new(GUID).unwrap();
+    let c = unsafe { fmi2Instantiate(c"unit".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0) };
+    assert!(!c.is_null());
+    c
+}
+
+fn phase(c: fmi2Component) -> Phase {
+    unsafe { instance::<Model>(c) }.expect("an instance").phase()
+}
+
+fn initialized() -> fmi2Component {
+    let c = instantiate();
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+    }
+    c
+}
+
+fn x_at(c: fmi2Component) -> f64 {
+    let mut x = 0.0;
+    assert_eq!(unsafe { fmi2GetReal(c, &X, 1, &mut x) }, OK);
+    x
+}
+
+/// The closed form of the underdamped oscillator at the XML's start values.
+fn closed_form(t: f64) -> f64 {
+    let (omega, zeta, x0, v0): (f64, f64, f64, f64) = (std::f64::consts::TAU, 0.1, 1.0, 0.0);
+    let damped = omega * (1.0 - zeta * zeta).sqrt();
+    (-zeta * omega * t).exp() * (x0 * (damped * t).cos() + (v0 + zeta * omega * x0) / damped * (damped * t).sin())
+}
+
+#[test]
+fn a_panic_is_caught_and_leaves_the_instance_in_the_error_phase() {
+    let c = instantiate();
+    unsafe {
+        let status = with_instance::<Model>(c, Function::Fmi2SetDebugLogging, |_| panic!("deliberate"));
+        assert_eq!(status, ERROR);
+        assert_eq!(phase(c), Phase::Error);
+        // Only what the error phase allows: no setup, but a reset.
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), ERROR);
+        assert_eq!(fmi2Reset(c), OK);
+        assert_eq!(phase(c), Phase::Instantiated);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn pointers_that_are_not_instances_are_refused() {
+    let mut not_an_instance = [0u64; 64];
+    let c = not_an_instance.as_mut_ptr() as fmi2Component;
+    unsafe {
+        assert_eq!(fmi2Reset(c), ERROR);
+        fmi2FreeInstance(c);
+    }
+    assert_eq!(not_an_instance, [0; 64], "nothing was written");
+}
+
+#[test]
+fn the_phases_follow_the_table_and_refusals_change_nothing() {
+    let c = instantiate();
+    unsafe {
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), ERROR, "no step before initialization");
+        assert_eq!(phase(c), Phase::Instantiated, "a refused call has no transition");
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(phase(c), Phase::InitializationMode);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        assert_eq!(phase(c), Phase::StepComplete);
+        let omega = 3;
+        assert_eq!(fmi2SetReal(c, &omega, 1, &1.0), ERROR, "a fixed parameter after initialization");
+        assert_eq!(fmi2DoStep(c, 0.0, 0.5, 1), OK);
+        assert_eq!(fmi2Terminate(c), OK);
+        assert_eq!(phase(c), Phase::Terminated);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn steps_follow_the_closed_form_and_states_restore_bit_for_bit() {
+    let c = initialized();
+    let h = 0.01;
+    unsafe {
+        for k in 0..300 {
+            assert_eq!(fmi2DoStep(c, f64::from(k) * h, h, 1), OK);
+        }
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), OK);
+        let mut size = 0;
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), OK);
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size), OK);
+        let run = |from: u32| -> Vec<u64> {
+            (from..from + 200)
+                .map(|k| {
+                    assert_eq!(fmi2DoStep(c, f64::from(k) * h, h, 1), OK);
+                    let x = x_at(c);
+                    assert!((x - closed_form(f64::from(k + 1) * h)).abs() < 1e-9, "x at {}", f64::from(k + 1) * h);
+                    x.to_bits()
+                })
+                .collect()
+        };
+        let first = run(300);
+        let mut restored: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut restored), OK);
+        assert_eq!(fmi2SetFMUstate(c, restored), OK);
+        assert_eq!(run(300), first);
+        bytes[size / 2] ^= 1;
+        let mut damaged: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut damaged), ERROR);
+        assert!(damaged.is_null());
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), OK);
+        assert_eq!(fmi2FreeFMUstate(c, &mut restored), OK);
+        fmi2FreeInstance(c);
+    }
+}
