@@ -144,10 +144,10 @@ fn outputs_do_not_depend_on_how_the_way_is_sliced() {
 #[test]
 fn bad_calls_are_errors() {
     let mut v = vehicle(VehicleParams::default());
-    assert!(matches!(v.set_omega_w(f64::NAN), Err(SimError::BadInput(_))));
+    assert!(matches!(v.set_omega_w(f64::NAN), Err(SimError::Input(_))));
     v.advance_to(1.0).unwrap();
     assert!(matches!(v.advance_to(0.5), Err(SimError::BackInTime { .. })));
-    assert!(matches!(v.advance_to(f64::INFINITY), Err(SimError::BadInput(_))));
+    assert!(matches!(v.advance_to(f64::INFINITY), Err(SimError::NonFiniteTime(_))));
     let p = VehicleParams { sigma: -1.0, ..VehicleParams::default() };
     assert!(matches!(QuarterVehicle::new(p, SolverOptions::default()), Err(SimError::Param(e)) if e.name == "sigma"));
     let options = SolverOptions { rtol: f64::NAN, ..SolverOptions::default() };

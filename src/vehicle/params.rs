@@ -1,6 +1,6 @@
 //! The quarter vehicle's parameters under the names of docs/model.md §8 (and of its FMU).
 
-use crate::model::{ParamError, Params};
+use crate::model::{ParamError, ParamProblem, Params};
 
 /// Inertia of the wheel and hub [kg·m²]: the corner's I2 in the coupled run (docs/model.md §8).
 pub const WHEEL_INERTIA: f64 = 1.0;
@@ -86,7 +86,7 @@ impl VehicleParams {
         let mut next = self.clone();
         match next.slot(name) {
             Some(slot) => *slot = value,
-            None => return Err(ParamError { name: name.into(), reason: "unknown parameter name".into() }),
+            None => return Err(ParamError::new(name, ParamProblem::UnknownName)),
         }
         next.validate_one(name)?;
         *self = next;
@@ -94,18 +94,18 @@ impl VehicleParams {
     }
 
     fn validate_one(&self, name: &str) -> Result<(), ParamError> {
-        let v = self.get(name).ok_or_else(|| ParamError { name: name.into(), reason: "unknown parameter name".into() })?;
-        let reason = if !v.is_finite() {
-            Some(format!("value {v} is not a finite number"))
+        let v = self.get(name).ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?;
+        let problem = if !v.is_finite() {
+            Some(ParamProblem::NotFinite(v))
         } else if name == "c_low" && v < 0.0 {
-            Some(format!("must be >= 0 (got {v})"))
+            Some(ParamProblem::Negative(v))
         } else if !["v0", "c_low"].contains(&name) && v <= 0.0 {
             // D may be any positive peak factor; a zero radius, mass, σ or fade speed is no vehicle.
-            Some(format!("must be > 0 (got {v})"))
+            Some(ParamProblem::NotPositive(v))
         } else {
             None
         };
-        reason.map_or(Ok(()), |reason| Err(ParamError { name: name.into(), reason }))
+        problem.map_or(Ok(()), |problem| Err(ParamError::new(name, problem)))
     }
 
     /// Checks every parameter; the first bad one is named.

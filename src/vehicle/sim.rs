@@ -5,6 +5,7 @@
 //! not depend on how the caller sliced the way there. Only a changed input ω_w restarts the
 //! integrator (at the current time), since the right-hand side changes there.
 
+use crate::model::InputError;
 use crate::sim::{SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
 use crate::solver::{Control, Dense, Integrator, Tolerances};
@@ -48,7 +49,7 @@ fn check_omega(omega_w: f64) -> Result<(), SimError> {
     if omega_w.is_finite() {
         Ok(())
     } else {
-        Err(SimError::BadInput(format!("omega_w = {omega_w} is not a finite number")))
+        Err(SimError::Input(InputError::NotFinite { name: "omega_w", value: omega_w }))
     }
 }
 
@@ -59,9 +60,7 @@ impl QuarterVehicle {
         // Written so that NaN fails too.
         let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
         if !usable {
-            return Err(SimError::BadInput(format!(
-                "solver options: rtol must be in (0, 1e-2) and max_step > 0 (got {options:?})"
-            )));
+            return Err(SimError::BadOptions(options));
         }
         let model = VehicleModel::new(params)?;
         let omega_w = model.free_rolling_omega();
@@ -136,7 +135,7 @@ impl QuarterVehicle {
     /// Advances to time `t` (≥ the current time) with ω_w held.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
         if !t.is_finite() {
-            return Err(SimError::BadInput(format!("time {t} is not finite")));
+            return Err(SimError::NonFiniteTime(t));
         }
         if t < self.time {
             return Err(SimError::BackInTime { now: self.time, requested: t });
