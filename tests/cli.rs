@@ -45,23 +45,20 @@ fn usage_errors_and_failed_runs_exit_2_and_help_exits_0() {
 
 #[test]
 fn bad_files_are_named() {
-    let dir = std::env::temp_dir().join(format!("brake-corner-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tempfile::tempdir().unwrap();
     fails_naming(&["regimes", "/no/such/file.csv"], "/no/such/file.csv");
-    let missing = dir.join("missing-column.csv");
+    let missing = dir.path().join("missing-column.csv");
     std::fs::write(&missing, "time,T_norm,omega1\n0,1,2\n0.1,1,2\n").unwrap();
     fails_naming(&["regimes", missing.to_str().unwrap()], "delta");
-    let garbled = dir.join("garbled.csv");
+    let garbled = dir.path().join("garbled.csv");
     std::fs::write(&garbled, "time,T_norm,omega1,delta\n0,1,2,0\n0.1,x,2,0\n").unwrap();
     fails_naming(&["regimes", garbled.to_str().unwrap()], "garbled.csv:3: column `T_norm`");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn simulate_json_and_regimes_of_its_csv_agree() {
-    let dir = std::env::temp_dir().join(format!("brake-corner-cli-agree-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let csv = dir.join("stop.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("stop.csv");
     let out = brake_corner(&["simulate", "--json", "--csv", csv.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let sim: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -72,5 +69,4 @@ fn simulate_json_and_regimes_of_its_csv_agree() {
     assert_eq!(table["rows"], sim["table"]["rows"]);
     let header = std::fs::read_to_string(&csv).unwrap();
     assert!(header.starts_with("time,T,T_norm,theta1,omega1,theta2,omega2,delta,contact,events,Tf,p,dtv,stuck\n"));
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -292,12 +292,8 @@ fn spectrogram_peaks_at_the_orders() {
 
 mod command {
     use super::*;
-    use std::path::PathBuf;
+    use std::path::{Path, PathBuf};
     use std::process::Command;
-
-    fn temp(name: &str) -> PathBuf {
-        std::env::temp_dir().join(format!("brake-analyze-{}-{name}", std::process::id()))
-    }
 
     fn analyze(args: &[&str]) -> (bool, String, String) {
         let out = Command::new(env!("CARGO_BIN_EXE_brake-corner"))
@@ -312,7 +308,7 @@ mod command {
         )
     }
 
-    fn write_run_down() -> PathBuf {
+    fn write_run_down(dir: &Path) -> PathBuf {
         let [time, x, speed, angle] = run_down(4096.0, 60.0, 30.0).columns();
         let table = Table::new(
             ["time", "T_norm", "omega1", "theta1"]
@@ -321,15 +317,16 @@ mod command {
             vec![time, x, speed, angle],
         )
         .unwrap();
-        let path = temp("run-down.csv");
+        let path = dir.join("run-down.csv");
         table.write_csv(&path).unwrap();
         path
     }
 
     #[test]
     fn writes_tracks_and_prints_the_order_table() {
-        let input = write_run_down();
-        let out = temp("tracks.csv");
+        let dir = tempfile::tempdir().unwrap();
+        let input = write_run_down(dir.path());
+        let out = dir.path().join("tracks.csv");
         let (ok, stdout, stderr) = analyze(&[
             input.to_str().unwrap(),
             "--csv",
@@ -361,7 +358,8 @@ mod command {
 
     #[test]
     fn errors_name_what_is_wrong() {
-        let input = write_run_down();
+        let dir = tempfile::tempdir().unwrap();
+        let input = write_run_down(dir.path());
         let input = input.to_str().unwrap();
         let (ok, _, stderr) = analyze(&[input, "--signal", "torque"]);
         assert!(
@@ -374,7 +372,7 @@ mod command {
         assert!(!ok && stderr.contains("'five' for '--orders"), "{stderr}");
         let (ok, _, stderr) = analyze(&[input, "--window", "1000000"]);
         assert!(!ok && stderr.contains("fewer than one window"), "{stderr}");
-        let short = temp("gap.csv");
+        let short = dir.path().join("gap.csv");
         // Sample 10 (line 12) is 0.2 s late on a 0.5 s grid.
         let rows: String = (0..40)
             .map(|i| format!("{},1,1\n", i as f64 * 0.5 + if i == 10 { 0.2 } else { 0.0 }))

@@ -35,30 +35,14 @@ fn library() -> PathBuf {
         .clone()
 }
 
-/// The FMU packaged into a directory of its own (`tag`: tests run in parallel) and imported.
-fn import(tag: &str) -> (tempfile_dir::Dir, Fmi2Import) {
-    let dir = tempfile_dir::Dir::new(tag);
-    let fmu = dir.0.join("BrakeCorner.fmu");
+/// The FMU packaged into a directory of its own (tests run in parallel) and imported; the
+/// directory goes when the returned guard is dropped.
+fn import() -> (tempfile::TempDir, Fmi2Import) {
+    let dir = tempfile::tempdir().expect("scratch directory");
+    let fmu = dir.path().join("BrakeCorner.fmu");
     write_fmu(&library(), &fmu).expect("package the FMU");
     let import: Fmi2Import = fmi::import::from_path(&fmu).expect("the fmi crate imports BrakeCorner.fmu");
     (dir, import)
-}
-
-/// A scratch directory removed at the end (no extra dependency for one directory).
-mod tempfile_dir {
-    pub struct Dir(pub std::path::PathBuf);
-    impl Dir {
-        pub fn new(tag: &str) -> Dir {
-            let path = std::env::temp_dir().join(format!("brake-corner-{tag}-{}", std::process::id()));
-            std::fs::create_dir_all(&path).expect("scratch directory");
-            Dir(path)
-        }
-    }
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
 }
 
 fn vr(import: &Fmi2Import, name: &str) -> u32 {
@@ -67,7 +51,7 @@ fn vr(import: &Fmi2Import, name: &str) -> u32 {
 
 #[test]
 fn model_description_parses_strictly_and_declares_the_contract() {
-    let (_dir, import) = import("schema");
+    let (_dir, import) = import();
     let md = import.model_description();
     assert_eq!(md.fmi_version, "2.0");
     let cs = md.co_simulation.as_ref().expect("Co-Simulation");
@@ -85,7 +69,7 @@ fn model_description_parses_strictly_and_declares_the_contract() {
 
 #[test]
 fn the_paper_stop_through_the_fmi_crate_is_the_engine_stop() {
-    let (_dir, import) = import("stop");
+    let (_dir, import) = import();
     let h = 2f64.powi(-11);
     let outputs = ["T", "T_norm", "omega1", "delta"].map(|n| vr(&import, n));
     let (events, stuck) = (vr(&import, "events"), vr(&import, "stuck"));
@@ -129,7 +113,7 @@ fn the_paper_stop_through_the_fmi_crate_is_the_engine_stop() {
 
 #[test]
 fn states_round_trip_through_the_fmi_crate() {
-    let (_dir, import) = import("states");
+    let (_dir, import) = import();
     let h = 1.0 / 256.0;
     let omega1 = vr(&import, "omega1");
     let mut fmu = import.instantiate_cs("states", false, false).expect("instantiate");

@@ -485,11 +485,14 @@ impl GaussianNoise {
 mod tests {
     use super::*;
 
-    fn temp_file(name: &str, text: &str) -> PathBuf {
-        let path =
-            std::env::temp_dir().join(format!("brake-signals-{}-{name}", std::process::id()));
-        std::fs::write(&path, text).unwrap();
-        path
+    /// A scratch file whose name ends in `name`, removed when dropped.
+    fn temp_file(name: &str, text: &str) -> tempfile::NamedTempFile {
+        let file = tempfile::Builder::new()
+            .suffix(&format!("-{name}"))
+            .tempfile()
+            .unwrap();
+        std::fs::write(file.path(), text).unwrap();
+        file
     }
 
     #[test]
@@ -498,13 +501,13 @@ mod tests {
             "ok.csv",
             "# time, T_norm ,\"omega1\"\n0,2.5,110\n\n0.5,1e-3,109.5\n",
         );
-        let table = Table::read_csv(&path).unwrap();
+        let table = Table::read_csv(path.path()).unwrap();
         assert_eq!(table.names(), ["time", "T_norm", "omega1"]);
         assert_eq!(table.column("T_norm").unwrap(), [2.5, 1e-3]);
         assert_eq!(table.line_of_row(1), Some(4));
         let copy = temp_file("copy.csv", "");
-        table.write_csv(&copy).unwrap();
-        let again = Table::read_csv(&copy).unwrap();
+        table.write_csv(copy.path()).unwrap();
+        let again = Table::read_csv(copy.path()).unwrap();
         assert_eq!(
             again.column("omega1").unwrap(),
             table.column("omega1").unwrap()
@@ -516,7 +519,7 @@ mod tests {
     }
 
     fn error_of(name: &str, text: &str) -> String {
-        Table::read_csv(&temp_file(name, text))
+        Table::read_csv(temp_file(name, text).path())
             .unwrap_err()
             .to_string()
     }
@@ -546,9 +549,10 @@ mod tests {
         assert!(e.contains("appears twice"), "{e}");
         let e = error_of("nohead.csv", "0,1\n");
         assert!(e.contains("header"), "{e}");
-        let missing = std::env::temp_dir().join("brake-signals-does-not-exist.csv");
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("does-not-exist.csv");
         let e = Table::read_csv(&missing).unwrap_err().to_string();
-        assert!(e.contains("brake-signals-does-not-exist.csv"), "{e}");
+        assert!(e.contains("does-not-exist.csv"), "{e}");
     }
 
     #[test]

@@ -205,10 +205,10 @@ fn peak_hold_keeps_the_largest_amplitude() {
 fn save_writes_time_and_every_output() {
     let mut app = engine_app();
     app.step_n(100).unwrap();
-    let path = std::env::temp_dir().join(format!("brake-tui-save-{}.csv", std::process::id()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.csv");
     let rows = app.save_csv(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    std::fs::remove_file(&path).ok();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert_eq!(header, format!("time,{}", brake_corner::record::OUTPUT_NAMES.join(",")));

@@ -28,10 +28,10 @@ fn a_missing_fmu_names_the_build_command() {
 
 #[test]
 fn a_file_that_is_no_fmu_is_named_as_such() {
-    let path = std::env::temp_dir().join(format!("brake-tui-not-an-fmu-{}.fmu", std::process::id()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("not-an-fmu.fmu");
     std::fs::write(&path, b"just text").unwrap();
     let message = open_error(&path);
-    std::fs::remove_file(&path).ok();
     assert!(message.contains("is not an FMI 2.0 FMU"), "{message}");
 }
 
