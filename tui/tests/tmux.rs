@@ -1,5 +1,5 @@
-//! Runs tests/tui_tmux.sh on the built dashboard: the test a person would do, in tmux.
-//! It opens the real FMU (built by `cargo run --release -p fmu`); BRAKE_TUI_TMUX_ENGINE=1
+//! Runs tui_tmux.sh (beside this file) on the built dashboard: the test a person would do, in
+//! tmux. It opens the real FMU (built by `cargo run --release -p fmu`); BRAKE_TUI_TMUX_ENGINE=1
 //! runs it on the in-process engine instead.
 
 use std::path::Path;
@@ -7,13 +7,14 @@ use std::process::Command;
 
 #[test]
 fn dashboard_in_tmux_runs_pauses_helps_and_quits_cleanly() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    // The script works from the workspace root itself.
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tui_tmux.sh");
     let mut command = Command::new("bash");
-    command.current_dir(root).arg("tests/tui_tmux.sh").args(["--bin", env!("CARGO_BIN_EXE_brake-tui")]);
+    command.arg(&script).args(["--bin", env!("CARGO_BIN_EXE_brake-tui")]);
     if std::env::var_os("BRAKE_TUI_TMUX_ENGINE").is_some() {
         command.args(["--", "--engine"]);
     }
-    let output = command.output().expect("bash runs tests/tui_tmux.sh");
+    let output = command.output().expect("bash runs tui/tests/tui_tmux.sh");
     let said = format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
-    assert!(output.status.success(), "tests/tui_tmux.sh failed:\n{said}");
+    assert!(output.status.success(), "tui/tests/tui_tmux.sh failed:\n{said}");
 }

@@ -4,10 +4,11 @@
 # it runs, that space pauses, that ? shows the help, that a resize redraws, and that q gives
 # back a sane shell.
 #
-#   tests/tui_tmux.sh [--bin PATH] [--save-screen FILE] [-- ARGS FOR brake-tui]
-#   (default bin target/release/brake-tui; default args: the FMU at target/fmu/BrakeCorner.fmu)
+#   tui/tests/tui_tmux.sh [--bin PATH] [--save-screen FILE] [-- ARGS FOR brake-tui]
+#   (default bin target/release/brake-tui; default args: the FMU at target/fmu/BrakeCorner.fmu;
+#   paths are taken from the workspace root, two folders up from this script)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 
 bin=target/release/brake-tui
 save_screen=""
