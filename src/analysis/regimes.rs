@@ -4,10 +4,12 @@
 //! Every face (simulate, regimes on an fmpy or rig CSV, the report) computes it here, from
 //! samples, so they report the same numbers for the same samples.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use super::AnalysisError;
 use crate::model::clearance::contact_side;
 use crate::model::rad_s_to_rpm;
+use crate::paper::{Table4Row, TABLE_4};
 
 /// Free-flight or +b contact intervals closer than this belong to one impact regime [s].
 const CLUSTER_GAP: f64 = 1.0;
@@ -21,7 +23,7 @@ const SHORT_CORE: f64 = 0.5;
 /// The speed axis: rotor speed averaged over a centred window of this length [s].
 const SPEED_WINDOW: f64 = 0.25;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactKind {
     FullContact,
@@ -39,34 +41,8 @@ impl ContactKind {
     }
 }
 
-/// The paper's Table 4 row for a regime.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct PaperRow {
-    pub label: &'static str,
-    pub measured: f64,
-    pub method_a_s1e6: f64,
-    pub method_a_s100: f64,
-    pub method_b: f64,
-}
-
-/// Table 4 of the paper, in the order the regimes occur on the stop.
-pub const PAPER_TABLE_4: [PaperRow; 6] = [
-    PaperRow { label: "ΩB<Ω1<ΩA", measured: 1.37, method_a_s1e6: 1.32, method_a_s100: 1.49, method_b: 1.32 },
-    PaperRow { label: "ΩC<Ω1<ΩB", measured: 4.87, method_a_s1e6: 4.53, method_a_s100: 4.63, method_b: 4.53 },
-    PaperRow { label: "ΩD<Ω1<ΩC", measured: 15.92, method_a_s1e6: 15.62, method_a_s100: 15.69, method_b: 15.60 },
-    PaperRow { label: "ΩE<Ω1<ΩD", measured: 2.33, method_a_s1e6: 2.18, method_a_s100: 2.38, method_b: 2.18 },
-    PaperRow { label: "ΩF<Ω1<ΩE", measured: 5.40, method_a_s1e6: 4.41, method_a_s100: 5.38, method_b: 4.41 },
-    PaperRow { label: "Ω1<ΩF", measured: 1.99, method_a_s1e6: 1.50, method_a_s100: 5.79, method_b: 1.50 },
-];
-
-const PAPER_SEQUENCE: [ContactKind; 6] = [
-    ContactKind::FullContact,
-    ContactKind::SingleSided,
-    ContactKind::DoubleSided,
-    ContactKind::FullContact,
-    ContactKind::SingleSided,
-    ContactKind::FullContact,
-];
+/// Table 4 of the paper (`crate::paper`), under the name the tests know it by.
+pub use crate::paper::TABLE_4 as PAPER_TABLE_4;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeRow {
@@ -83,7 +59,7 @@ pub struct RegimeRow {
     /// Times the shaft entered contact (either side) inside the regime.
     pub impacts: usize,
     /// The paper's row, where the regime sequence matches the paper's.
-    pub paper: Option<PaperRow>,
+    pub paper: Option<Table4Row>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -185,18 +161,18 @@ impl RegimeRow {
 
 /// The regime table of one stop from sampled signals. `b` is the clearance [rad] that decides
 /// the contact state of each sample (δ > b, |δ| ≤ b, δ < −b).
-pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, String> {
+pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, AnalysisError> {
     let n = time.len();
     if n < 2 || t_norm.len() != n || omega1.len() != n || delta.len() != n {
-        return Err(format!(
-            "regime table needs equally long columns of at least 2 samples (time {n}, T_norm {}, omega1 {}, delta {})",
-            t_norm.len(),
-            omega1.len(),
-            delta.len()
-        ));
+        return Err(AnalysisError::RegimeColumns {
+            time: n,
+            t_norm: t_norm.len(),
+            omega1: omega1.len(),
+            delta: delta.len(),
+        });
     }
     if let Some(i) = (1..n).find(|&i| !(time[i] > time[i - 1])) {
-        return Err(format!("time is not increasing at sample {i} (t = {} after {})", time[i], time[i - 1]));
+        return Err(AnalysisError::RegimeTimeNotIncreasing { index: i, previous: time[i - 1], value: time[i] });
     }
     // Comparisons over the stop end at the rotor's standstill (SPEC §3).
     let end = omega1.iter().position(|&w| w <= 0.0).map_or(n, |i| (i + 1).max(2).min(n));
@@ -284,9 +260,9 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
     }
     let paper_rows: Vec<&mut RegimeRow> = rows.iter_mut().filter(|r| !r.startup).collect();
     let matches_paper =
-        paper_rows.len() == PAPER_SEQUENCE.len() && paper_rows.iter().zip(PAPER_SEQUENCE).all(|(r, k)| r.kind == k);
+        paper_rows.len() == TABLE_4.len() && paper_rows.iter().zip(TABLE_4).all(|(r, paper)| r.kind == paper.contact);
     if matches_paper {
-        for (row, paper) in paper_rows.into_iter().zip(PAPER_TABLE_4) {
+        for (row, paper) in paper_rows.into_iter().zip(TABLE_4) {
             row.paper = Some(paper);
         }
     }
@@ -320,7 +296,7 @@ impl PaperColumn {
             PaperColumn::MethodB => "paper B",
         }
     }
-    pub fn value(self, row: &PaperRow) -> f64 {
+    pub fn value(self, row: &Table4Row) -> f64 {
         match self {
             PaperColumn::Measured => row.measured,
             PaperColumn::MethodAS1e6 => row.method_a_s1e6,
@@ -436,6 +412,7 @@ mod tests {
     #[test]
     fn rejects_non_increasing_time() {
         let e = regime_table(&[0.0, 1.0, 1.0], &[0.0; 3], &[1.0; 3], &[0.0; 3], 0.01).unwrap_err();
-        assert!(e.contains("sample 2"));
+        assert!(matches!(e, AnalysisError::RegimeTimeNotIncreasing { index: 2, .. }), "{e:?}");
+        assert!(e.to_string().contains("sample 2"));
     }
 }
