@@ -31,7 +31,7 @@ fn start(setup: &RunSetup) -> Result<Simulation, PlantError> {
 }
 
 impl SimPlant {
-    /// The paper's stop (SPEC §4).
+    /// The paper's stop (docs/model.md §4).
     pub fn paper() -> Result<SimPlant, PlantError> {
         let params = Params::paper();
         let defaults =
