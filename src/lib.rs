@@ -31,5 +31,4 @@ pub mod model;
 pub mod record;
 pub mod report;
 pub mod sim;
-pub mod snapshot;
 pub mod solver;

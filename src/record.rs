@@ -5,32 +5,7 @@ use crate::analysis::regimes::{regime_table, RegimeTable};
 use crate::analysis::AnalysisError;
 use crate::analysis::signals::{CsvWriter, SignalError};
 use crate::model::Params;
-use crate::sim::{Outputs, SimError, Simulation, SolverOptions};
-
-/// The output columns, in CSV order, under the FMU's variable names.
-pub const OUTPUT_NAMES: [&str; 13] =
-    ["T", "T_norm", "theta1", "omega1", "theta2", "omega2", "delta", "contact", "events", "Tf", "p", "dtv", "stuck"];
-
-impl Outputs {
-    /// The outputs as numbers in [`OUTPUT_NAMES`] order.
-    pub fn values(&self) -> [f64; 13] {
-        [
-            self.t,
-            self.t_norm,
-            self.theta1,
-            self.omega1,
-            self.theta2,
-            self.omega2,
-            self.delta,
-            self.contact as f64,
-            self.events as f64,
-            self.tf,
-            self.p,
-            self.dtv,
-            if self.stuck { 1.0 } else { 0.0 },
-        ]
-    }
-}
+use crate::sim::{Outputs, SimError, Simulation, SolverOptions, OUTPUT_COUNT, OUTPUT_NAMES};
 
 /// Where a recorded run ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,7 +57,7 @@ impl Recording {
         let mut names = vec!["time"];
         names.extend(OUTPUT_NAMES);
         let mut out = CsvWriter::create(path, &names).map_err(io)?;
-        let mut row = [0.0; OUTPUT_NAMES.len() + 1];
+        let mut row = [0.0; OUTPUT_COUNT + 1];
         for o in &self.samples {
             row[0] = o.time;
             row[1..].copy_from_slice(&o.values());

@@ -3,7 +3,7 @@
 //! an output or calculated parameter that the engine does not know fails the build.
 
 use brake_corner::model::{Derived, Inputs};
-use brake_corner::record::OUTPUT_NAMES;
+use brake_corner::sim::OUTPUT_NAMES;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
@@ -58,7 +58,7 @@ pub enum Binding {
     /// A parameter of `Params`, under the variable's name.
     Parameter,
     Calculated(DerivedSlot),
-    /// An index into `brake_corner::record::OUTPUT_NAMES` and `Outputs::values()`.
+    /// An index into `brake_corner::sim::OUTPUT_NAMES` and `Outputs::values()`.
     Output(usize),
 }
 
@@ -97,7 +97,7 @@ const fn output_index(name: &str) -> usize {
         }
         i += 1;
     }
-    panic!("modelDescription.xml declares an output that is not in brake_corner::record::OUTPUT_NAMES")
+    panic!("modelDescription.xml declares an output that is not in brake_corner::sim::OUTPUT_NAMES")
 }
 
 const fn input_slot(name: &str) -> InputSlot {
@@ -226,7 +226,7 @@ mod tests {
     #[test]
     fn every_output_is_declared_once_with_the_engines_type() {
         let outputs: Vec<&str> = of(Causality::Output).map(|v| v.name).collect();
-        assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::record::OUTPUT_NAMES");
+        assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::sim::OUTPUT_NAMES");
         for v in of(Causality::Output) {
             let expected = match v.name {
                 "contact" | "events" => Kind::Integer,

@@ -45,7 +45,7 @@ impl Run {
         Run { recording, rpm }
     }
 
-    /// A named output column (see [`crate::record::OUTPUT_NAMES`]).
+    /// A named output column (see [`crate::sim::OUTPUT_NAMES`]).
     pub fn column(&self, name: &str) -> Vec<f64> {
         self.recording.column(name).unwrap_or_default()
     }

@@ -722,13 +722,13 @@ mod tests {
         };
         let tol = Tolerances { rtol, atol: Vector4::repeat(rtol * 1e-2) };
         let mut integ = Integrator::<M, 4>::new(&mut f, 0.0, kepler_exact(0.0), None, tol, Control::default());
-        while period - integ.t > 1e-12 {
-            integ.h = integ.h.min(period - integ.t);
+        while period - integ.t() > 1e-12 {
+            integ.limit_next_step(period - integ.t());
             integ.step(&mut f).expect("integration failed");
         }
         let exact = kepler_exact(period);
-        let rel = (integ.y - exact).norm() / exact.norm();
-        let stats = integ.stats;
+        let rel = (integ.y() - exact).norm() / exact.norm();
+        let stats = integ.stats();
         (rel, stats, calls)
     }
 

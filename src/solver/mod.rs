@@ -188,22 +188,45 @@ pub struct Stats {
     pub rhs_evals: u64,
 }
 
-/// One integration from a start point: proposes step sizes, retries rejected steps, and
-/// returns accepted steps with their dense output. A restart (after an event or an input
-/// change) is a new `Integrator` at the located point, seeded with the last step size.
-#[derive(Clone, Debug)]
-pub struct Integrator<M, const N: usize> {
-    pub method: M,
-    pub tol: Tolerances<N>,
-    pub control: Control,
+impl std::ops::AddAssign for Stats {
+    fn add_assign(&mut self, other: Stats) {
+        self.accepted += other.accepted;
+        self.rejected += other.rejected;
+        self.rhs_evals += other.rhs_evals;
+    }
+}
+
+/// Where an integration stands: with the tolerances and the control settings, everything an
+/// integrator needs to go on bit-identically (a saved simulation restores one from it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Checkpoint<const N: usize> {
     pub t: f64,
     pub y: SVector<f64, N>,
+    /// f(t, y), the next step's first stage.
     pub f: SVector<f64, N>,
     /// Step size to try next.
     pub h: f64,
     pub stats: Stats,
     /// Error norm of the last accepted step (the PI controller's memory).
     pub last_error: f64,
+}
+
+/// One integration from a start point: proposes step sizes, retries rejected steps, and
+/// returns accepted steps with their dense output. A restart (after an event or an input
+/// change) is a new `Integrator` at the located point, seeded with the last step size.
+#[derive(Clone, Debug)]
+pub struct Integrator<M, const N: usize> {
+    method: M,
+    tol: Tolerances<N>,
+    control: Control,
+    t: f64,
+    y: SVector<f64, N>,
+    f: SVector<f64, N>,
+    /// Step size to try next.
+    h: f64,
+    stats: Stats,
+    /// Error norm of the last accepted step (the PI controller's memory).
+    last_error: f64,
 }
 
 impl<M: Method<N>, const N: usize> Integrator<M, N> {
@@ -227,6 +250,41 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
             }
         };
         Integrator { method: M::default(), tol, control, t, y, f: f0, h: h.min(control.max_step), stats, last_error: 1e-4 }
+    }
+
+    /// Goes on from a [`Checkpoint`] of an integrator with the same method and settings.
+    pub fn resume(checkpoint: Checkpoint<N>, tol: Tolerances<N>, control: Control) -> Self {
+        let Checkpoint { t, y, f, h, stats, last_error } = checkpoint;
+        Integrator { method: M::default(), tol, control, t, y, f, h, stats, last_error }
+    }
+
+    pub fn checkpoint(&self) -> Checkpoint<N> {
+        let Integrator { t, y, f, h, stats, last_error, .. } = *self;
+        Checkpoint { t, y, f, h, stats, last_error }
+    }
+
+    /// The time integrated to.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// The state at [`Integrator::t`].
+    pub fn y(&self) -> SVector<f64, N> {
+        self.y
+    }
+
+    /// The step size the next step tries first.
+    pub fn next_step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// Shortens the next step to at most `h_max` (to land on an end time).
+    pub fn limit_next_step(&mut self, h_max: f64) {
+        self.h = self.h.min(h_max);
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.stats
     }
 
     /// Takes one accepted step (retrying with smaller steps as needed).

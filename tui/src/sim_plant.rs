@@ -1,8 +1,7 @@
 //! The engine stepped in-process, behind the same `Plant` calls as the FMU.
 
 use brake_corner::model::{Inputs, Params};
-use brake_corner::record::OUTPUT_NAMES;
-use brake_corner::sim::{Simulation, SolverOptions};
+use brake_corner::sim::{Simulation, SolverOptions, OUTPUT_NAMES};
 
 use crate::plant::{Plant, PlantError, PlantInfo, RunSetup};
 

@@ -209,7 +209,7 @@ fn save_writes_time_and_every_output() {
     std::fs::remove_file(&path).ok();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
-    assert_eq!(header, format!("time,{}", brake_corner::record::OUTPUT_NAMES.join(",")));
+    assert_eq!(header, format!("time,{}", brake_corner::sim::OUTPUT_NAMES.join(",")));
     assert_eq!(rows, 101);
     assert_eq!(lines.clone().count(), 101);
     let last: Vec<f64> = lines.last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();

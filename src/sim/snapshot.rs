@@ -7,8 +7,8 @@
 use std::collections::VecDeque;
 
 use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
-use crate::sim::{EventRecord, Segment, SimError, Simulation, SolverOptions};
-use crate::solver::{Control, Dense, Integrator, Method, Stats, MAX_DEGREE};
+use super::{EventRecord, Segment, SimError, Simulation, SolverOptions, EVENT_LOG_CAPACITY};
+use crate::solver::{Checkpoint, Control, Dense, Integrator, Method, Stats, MAX_DEGREE};
 
 const MAGIC: &[u8; 8] = b"BRKCORN\0";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
@@ -171,7 +171,7 @@ impl<M: Method<4>> Simulation<M> {
         w.f64(self.inputs.t_ext);
         w.mode(&self.mode);
         w.f64(self.time);
-        let it = &self.integrator;
+        let it = self.integrator.checkpoint();
         w.f64(it.t);
         w.state(&it.y);
         w.state(&it.f);
@@ -242,7 +242,7 @@ impl<M: Method<4>> Simulation<M> {
         let control = Control { max_step: options.max_step, ..Control::default() };
         let tol = options.tolerances();
         let last_error = r.f64()?;
-        let integrator = Integrator { method: M::default(), tol, control, t, y, f, h, stats, last_error };
+        let integrator = Integrator::resume(Checkpoint { t, y, f, h, stats, last_error }, tol, control);
         let segment = match r.u64()? {
             0 => None,
             1 => {
@@ -266,7 +266,7 @@ impl<M: Method<4>> Simulation<M> {
         let standstill_switches = r.option_f64()?.map(|n| n as u64);
         let past_stats = r.stats()?;
         let log_len = r.u64()? as usize;
-        if log_len > crate::sim::EVENT_LOG_CAPACITY {
+        if log_len > EVENT_LOG_CAPACITY {
             return Err(StateError::LogTooLong.into());
         }
         let mut log = VecDeque::with_capacity(log_len);

@@ -7,13 +7,18 @@
 //! the step is cut at the first event, the mode switched, and integration restarts from the
 //! located state. Only a changed input (or a restored state) restarts it anywhere else.
 
+mod outputs;
+mod snapshot;
+
 use std::collections::VecDeque;
+
+pub use outputs::{Outputs, OUTPUT_COUNT, OUTPUT_NAMES};
+pub use snapshot::{StateError, STATE_VERSION};
 
 use crate::model::{
     EventFn, EventKind, InputError, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA, OMEGA1, OMEGA2,
     THETA1,
 };
-use crate::snapshot::StateError;
 use crate::solver::dop853::Dop853;
 use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
 use crate::solver::{Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
@@ -49,7 +54,7 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
-    pub(crate) fn tolerances(&self) -> Tolerances<4> {
+    fn tolerances(&self) -> Tolerances<4> {
         // Absolute floors per component [θ1 rad, δ rad, ω1 rad/s, ω2 rad/s]: δ lives on the scale
         // of the clearance (1e-2 rad), the others on the scale of one unit.
         Tolerances { rtol: self.rtol, atol: State::new(1.0, 1e-2, 1.0, 1.0) * self.rtol }
@@ -101,62 +106,35 @@ pub struct EventRecord {
     pub delta: f64,
 }
 
-/// The outputs at the current time (the FMU's output variables).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Outputs {
-    pub time: f64,
-    /// Shaft torque [N·m], positive while braking.
-    pub t: f64,
-    /// T / Tr.
-    pub t_norm: f64,
-    pub theta1: f64,
-    pub omega1: f64,
-    pub theta2: f64,
-    pub omega2: f64,
-    pub delta: f64,
-    /// Contact side −1 / 0 / +1.
-    pub contact: i32,
-    /// Contact switches so far.
-    pub events: u64,
-    /// Friction torque on the rotor [N·m].
-    pub tf: f64,
-    /// Pad pressure [Pa].
-    pub p: f64,
-    /// Distortion at the pads [m].
-    pub dtv: f64,
-    /// The rotor is held at standstill.
-    pub stuck: bool,
-}
-
 /// The piece of the current step that the outputs are read from: [dense.t0, t_end], with the
 /// switch that ends it (if an event cut the step there).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Segment {
-    pub(crate) dense: Dense<4>,
-    pub(crate) t_end: f64,
-    pub(crate) y_end: State,
-    pub(crate) pending: Option<EventKind>,
+struct Segment {
+    dense: Dense<4>,
+    t_end: f64,
+    y_end: State,
+    pending: Option<EventKind>,
 }
 
 /// The brake corner in time.
 #[derive(Clone, Debug)]
 pub struct Simulation<M: Method<4> = EngineMethod> {
-    pub(crate) model: Model,
-    pub(crate) options: SolverOptions,
-    pub(crate) inputs: Inputs,
-    pub(crate) mode: Mode,
+    model: Model,
+    options: SolverOptions,
+    inputs: Inputs,
+    mode: Mode,
     /// The time the outputs are at.
-    pub(crate) time: f64,
-    pub(crate) integrator: Integrator<M, 4>,
-    pub(crate) segment: Option<Segment>,
-    pub(crate) contact_switches: u64,
-    pub(crate) all_events: u64,
-    pub(crate) standstill_time: Option<f64>,
+    time: f64,
+    integrator: Integrator<M, 4>,
+    segment: Option<Segment>,
+    contact_switches: u64,
+    all_events: u64,
+    standstill_time: Option<f64>,
     /// Contact switches counted when the rotor first stuck.
-    pub(crate) standstill_switches: Option<u64>,
-    pub(crate) log: VecDeque<EventRecord>,
+    standstill_switches: Option<u64>,
+    log: VecDeque<EventRecord>,
     /// Work of integrators already replaced by restarts.
-    pub(crate) past_stats: Stats,
+    past_stats: Stats,
 }
 
 impl<M: Method<4>> Simulation<M> {
@@ -261,19 +239,16 @@ impl<M: Method<4>> Simulation<M> {
     }
     /// Integrator work so far.
     pub fn stats(&self) -> Stats {
-        let s = self.integrator.stats;
-        Stats {
-            accepted: self.past_stats.accepted + s.accepted,
-            rejected: self.past_stats.rejected + s.rejected,
-            rhs_evals: self.past_stats.rhs_evals + s.rhs_evals,
-        }
+        let mut total = self.past_stats;
+        total += self.integrator.stats();
+        total
     }
 
     /// The state [θ1, δ, ω1, ω2] at the current time.
     pub fn state(&self) -> State {
         match &self.segment {
             Some(seg) => seg.dense.at(self.time),
-            None => self.integrator.y,
+            None => self.integrator.y(),
         }
     }
 
@@ -346,11 +321,11 @@ impl<M: Method<4>> Simulation<M> {
         if let Some(seg) = self.segment {
             if let (Some(kind), true) = (seg.pending, t == seg.t_end) {
                 self.switch_and_restart(seg.t_end, seg.y_end, kind)?;
-                return Ok((t, self.integrator.y));
+                return Ok((t, self.integrator.y()));
             }
             return Ok((t, seg.dense.at(t)));
         }
-        Ok((t, self.integrator.y))
+        Ok((t, self.integrator.y()))
     }
 
     /// One accepted step, cut at its first event.
@@ -444,11 +419,9 @@ impl<M: Method<4>> Simulation<M> {
     fn restart(&mut self, t: f64, y: State) {
         // Seed with the size of the step that held the switch, not the (up to 6× larger)
         // proposal that followed it: the new mode's first steps would be rejected otherwise.
-        let h_guess = Some(self.segment.map_or(self.integrator.h, |seg| seg.dense.h.min(self.integrator.h)));
-        let s = self.integrator.stats;
-        self.past_stats.accepted += s.accepted;
-        self.past_stats.rejected += s.rejected;
-        self.past_stats.rhs_evals += s.rhs_evals;
+        let next_step = self.integrator.next_step_size();
+        let h_guess = Some(self.segment.map_or(next_step, |seg| seg.dense.h.min(next_step)));
+        self.past_stats += self.integrator.stats();
         self.integrator = Self::start_integrator(&self.model, &self.mode, &self.inputs, &self.options, t, y, h_guess);
         self.segment = None;
     }
@@ -499,7 +472,7 @@ mod tests {
             (SimError::Chattering { t: 2.0 }, format!("more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = 2 s (chattering)")),
             (
                 StateError::Version { found: 99 }.into(),
-                format!("state: version 99, this build reads version {}", crate::snapshot::STATE_VERSION),
+                format!("state: version 99, this build reads version {STATE_VERSION}"),
             ),
             (StateError::Corrupt("event kind").into(), "state: corrupt event kind".into()),
             (StateError::Input(InputError::NegativePressure(-2.0)).into(), "state: input p_r = -2 Pa is negative".into()),

@@ -1,0 +1,56 @@
+//! The simulation's outputs (the FMU's output variables and the CSV's columns) and their names.
+
+/// The output variables, in CSV order, under the FMU's variable names.
+pub const OUTPUT_NAMES: &[&str] =
+    &["T", "T_norm", "theta1", "omega1", "theta2", "omega2", "delta", "contact", "events", "Tf", "p", "dtv", "stuck"];
+
+/// Number of output variables.
+pub const OUTPUT_COUNT: usize = OUTPUT_NAMES.len();
+
+/// The outputs at the current time (the FMU's output variables).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    pub time: f64,
+    /// Shaft torque [N·m], positive while braking.
+    pub t: f64,
+    /// T / Tr.
+    pub t_norm: f64,
+    pub theta1: f64,
+    pub omega1: f64,
+    pub theta2: f64,
+    pub omega2: f64,
+    pub delta: f64,
+    /// Contact side −1 / 0 / +1.
+    pub contact: i32,
+    /// Contact switches so far.
+    pub events: u64,
+    /// Friction torque on the rotor [N·m].
+    pub tf: f64,
+    /// Pad pressure [Pa].
+    pub p: f64,
+    /// Distortion at the pads [m].
+    pub dtv: f64,
+    /// The rotor is held at standstill.
+    pub stuck: bool,
+}
+
+impl Outputs {
+    /// The outputs as numbers in [`OUTPUT_NAMES`] order.
+    pub fn values(&self) -> [f64; OUTPUT_COUNT] {
+        [
+            self.t,
+            self.t_norm,
+            self.theta1,
+            self.omega1,
+            self.theta2,
+            self.omega2,
+            self.delta,
+            self.contact as f64,
+            self.events as f64,
+            self.tf,
+            self.p,
+            self.dtv,
+            if self.stuck { 1.0 } else { 0.0 },
+        ]
+    }
+}
