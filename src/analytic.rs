@@ -5,6 +5,7 @@
 //! Fresnel integrals (Eqs 24–26) and a slowly varying envelope E(t) (Eqs 27, 28).
 
 use crate::model::{ParamError, ParamProblem, Params};
+use crate::numeric::exact_square;
 use nalgebra::Complex;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -130,18 +131,6 @@ fn sin_cos_half_pi_square(z: f64) -> (f64, f64) {
     // πz²/2 has period 2π in z² mod 4; `%` on f64 is exact.
     let reduced = square_hi % 4.0 + square_lo;
     (FRAC_PI_2 * reduced).sin_cos()
-}
-
-/// z² = hi + lo exactly (Dekker's product with Veltkamp's split; `mul_add` would be a slow
-/// library call on x86-64 without the FMA target feature). Exact for |z| < 1e150.
-fn exact_square(z: f64) -> (f64, f64) {
-    const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
-    let scaled = SPLITTER * z;
-    let high = scaled - (scaled - z);
-    let low = z - high;
-    let square = z * z;
-    let error = ((high * high - square) + 2.0 * high * low) + low * low;
-    (square, error)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -547,15 +536,6 @@ mod tests {
         let above = fresnel_continued_fraction(FRESNEL_SERIES_LIMIT);
         assert!((below.0 - above.0).abs() < 1e-14, "{below:?} vs {above:?}");
         assert!((below.1 - above.1).abs() < 1e-14, "{below:?} vs {above:?}");
-    }
-
-    #[test]
-    fn exact_square_matches_fused_multiply_add() {
-        for &z in &[0.1, 1.5, 3.3, 75.3123456789, 123.456, 1e7 + 0.1] {
-            let (hi, lo) = exact_square(z);
-            assert_eq!(hi, z * z);
-            assert_eq!(lo, z.mul_add(z, -hi), "z = {z}");
-        }
     }
 
     #[test]

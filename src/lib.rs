@@ -28,6 +28,7 @@
 pub mod analysis;
 pub mod analytic;
 pub mod model;
+pub mod numeric;
 pub mod record;
 pub mod report;
 pub mod sim;

@@ -3,12 +3,12 @@
 //! Nothing here knows of FMI, files or terminals.
 
 pub mod clearance;
-pub mod friction;
+pub mod distortion;
 pub mod params;
 
 pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError, ParamProblem, Params, N_ORDERS};
 
-use friction::Distortion;
+use distortion::Distortion;
 use nalgebra::Vector4;
 
 /// The integrated state [θ1, δ, ω1, ω2]; δ = θ1 − θ2 is integrated itself (SPEC §2).

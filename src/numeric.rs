@@ -1,53 +1,5 @@
-//! Rotor surface distortion: one Fourier series per pad side (Eqs 4, 5).
-
-use super::params::N_ORDERS;
-
-/// x(θ) = Σn Xn·sin(nθ + φn), stored as sine and cosine coefficients so that one sin/cos of θ
-/// and the angle-addition recurrence give all orders (five sin/cos calls per RHS would be the
-/// hot spot of the whole stop).
-#[derive(Clone, Debug)]
-pub struct Distortion {
-    sin_coef: [f64; N_ORDERS],
-    cos_coef: [f64; N_ORDERS],
-    empty: bool,
-}
-
-impl Distortion {
-    pub fn new(amplitude: &[f64; N_ORDERS], phase: &[f64; N_ORDERS]) -> Distortion {
-        let mut sin_coef = [0.0; N_ORDERS];
-        let mut cos_coef = [0.0; N_ORDERS];
-        for n in 0..N_ORDERS {
-            // X sin(nθ + φ) = X cos φ · sin nθ + X sin φ · cos nθ
-            sin_coef[n] = amplitude[n] * phase[n].cos();
-            cos_coef[n] = amplitude[n] * phase[n].sin();
-        }
-        Distortion { sin_coef, cos_coef, empty: amplitude.iter().all(|&a| a == 0.0) }
-    }
-
-    /// x(θ) and dx/dθ.
-    #[inline]
-    pub fn value_and_slope(&self, theta: f64) -> (f64, f64) {
-        if self.empty {
-            return (0.0, 0.0);
-        }
-        let (s1, c1) = sin_cos(theta);
-        // Multiple angles by doubling and addition, three levels deep instead of a chain of
-        // four: the products of one level are independent.
-        let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
-        let (s3, c3) = (s2 * c1 + c2 * s1, c2 * c1 - s2 * s1);
-        let (s4, c4) = (2.0 * s2 * c2, c2 * c2 - s2 * s2);
-        let (s5, c5) = (s4 * c1 + c4 * s1, c4 * c1 - s4 * s1);
-        let sines = [s1, s2, s3, s4, s5];
-        let cosines = [c1, c2, c3, c4, c5];
-        let (mut x, mut slope) = (0.0, 0.0);
-        for n in 0..N_ORDERS {
-            let order = (n + 1) as f64;
-            x += self.sin_coef[n] * sines[n] + self.cos_coef[n] * cosines[n];
-            slope += order * (self.sin_coef[n] * cosines[n] - self.cos_coef[n] * sines[n]);
-        }
-        (x, slope)
-    }
-}
+//! Floating-point kernels shared by the hot paths: a fast sin/cos of the rotor angle (the
+//! distortion series) and an exact square by compensated arithmetic (the Fresnel phase).
 
 const MASK_32_BITS: u64 = !((1u64 << 21) - 1);
 const PI_2_PART1: f64 = f64::from_bits(std::f64::consts::FRAC_PI_2.to_bits() & MASK_32_BITS);
@@ -65,7 +17,8 @@ const PI_2_PART3: f64 = (PI_2_TAIL - PI_2_PART2) + PI_2_MISSING;
 #[inline]
 pub fn sin_cos(theta: f64) -> (f64, f64) {
     use std::f64::consts::FRAC_2_PI;
-    if !(theta.abs() < 1e5) {
+    let reducible = theta.abs() < 1e5; // false for NaN and infinities too
+    if !reducible {
         return theta.sin_cos();
     }
     // Round to the nearest integer by adding and removing 1.5·2^52 (exact for |x| < 2^51):
@@ -99,6 +52,19 @@ pub fn sin_cos(theta: f64) -> (f64, f64) {
     }
 }
 
+/// z² = hi + lo exactly (Dekker's product with Veltkamp's split; `mul_add` would be a slow
+/// library call on x86-64 without the FMA target feature). Exact for |z| < 1e150.
+#[inline]
+pub fn exact_square(z: f64) -> (f64, f64) {
+    const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
+    let scaled = SPLITTER * z;
+    let high = scaled - (scaled - z);
+    let low = z - high;
+    let square = z * z;
+    let error = ((high * high - square) + 2.0 * high * low) + low * low;
+    (square, error)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,27 +81,17 @@ mod tests {
         }
         // Both are within an ulp or two of the truth; the reduction of θ ≈ 2000 costs ≈ 1e-16.
         assert!(worst < 1e-15, "worst difference {worst:e}");
-        assert_eq!(sin_cos(f64::NAN).0.is_nan(), true);
+        assert!(sin_cos(f64::NAN).0.is_nan());
         assert_eq!(sin_cos(1e6), 1e6f64.sin_cos());
         assert_eq!(PI_2_MISSING, std::f64::consts::FRAC_PI_2.cos());
     }
 
     #[test]
-    fn recurrence_matches_direct_series() {
-        let amp = [1e-6, 3e-6, 0.8e-6, 1e-7, 2.6e-7];
-        let ph = [3.5, 0.0, 5.8, 5.8, 5.6];
-        let d = Distortion::new(&amp, &ph);
-        for &theta in &[0.0, 0.3, 2.0, 100.7, 1099.3] {
-            let (x, slope) = d.value_and_slope(theta);
-            let mut xd = 0.0;
-            let mut sd = 0.0;
-            for n in 0..N_ORDERS {
-                let k = (n + 1) as f64;
-                xd += amp[n] * (k * theta + ph[n]).sin();
-                sd += k * amp[n] * (k * theta + ph[n]).cos();
-            }
-            assert!((x - xd).abs() < 1e-18 + 1e-10 * xd.abs(), "{x} vs {xd}");
-            assert!((slope - sd).abs() < 1e-17 + 1e-10 * sd.abs());
+    fn exact_square_matches_fused_multiply_add() {
+        for &z in &[0.1, 1.5, 3.3, 75.3123456789, 123.456, 1e7 + 0.1] {
+            let (hi, lo) = exact_square(z);
+            assert_eq!(hi, z * z);
+            assert_eq!(lo, z.mul_add(z, -hi), "z = {z}");
         }
     }
 }
