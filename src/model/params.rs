@@ -146,6 +146,39 @@ pub struct Derived {
     pub omega_n: f64,
 }
 
+/// Every derived quantity under its FMU name (a calculated parameter), with where it lives.
+const DERIVED_FIELDS: &[(&str, fn(&Derived) -> f64)] = &[
+    ("K12", |d| d.k12),
+    ("I1", |d| d.i1),
+    ("I2", |d| d.i2),
+    ("C12", |d| d.c12),
+    ("kp", |d| d.kp),
+    ("cp", |d| d.cp),
+    ("A", |d| d.area),
+    ("Trf", |d| d.trf),
+    ("Tr", |d| d.tr),
+    ("omega_n", |d| d.omega_n),
+    ("rotor_mass", |d| d.rotor_mass),
+];
+
+impl Derived {
+    /// The names [`Derived::get`] accepts (the FMU's calculated parameters), in a stable order.
+    pub const NAMES: [&'static str; DERIVED_FIELDS.len()] = {
+        let mut names = [""; DERIVED_FIELDS.len()];
+        let mut i = 0;
+        while i < names.len() {
+            names[i] = DERIVED_FIELDS[i].0;
+            i += 1;
+        }
+        names
+    };
+
+    /// The derived quantity of a name in [`Derived::NAMES`].
+    pub fn get(&self, name: &str) -> Option<f64> {
+        DERIVED_FIELDS.iter().find(|(field, _)| *field == name).map(|(_, value)| value(self))
+    }
+}
+
 #[derive(serde::Deserialize)]
 struct PaperFile {
     shaft_length: f64,
@@ -385,6 +418,19 @@ mod tests {
         // paper-params notes: b·K12/Trf = 0.30 fixes the impact regimes.
         let p = Params::paper();
         assert!(close(p.b * d.k12 / d.trf, 0.30, 0.02));
+    }
+
+    #[test]
+    fn derived_quantities_by_name() {
+        let d = Params::paper().derived();
+        for (i, name) in Derived::NAMES.iter().enumerate() {
+            assert!(!Derived::NAMES[..i].contains(name), "`{name}` listed twice");
+            assert!(d.get(name).is_some_and(f64::is_finite), "`{name}`");
+        }
+        assert_eq!(d.get("A"), Some(d.area));
+        assert_eq!(d.get("omega_n"), Some(d.omega_n));
+        assert_eq!(d.get("Trf"), Some(2.0 * d.tr));
+        assert_eq!(d.get("area"), None);
     }
 
     #[test]
