@@ -196,7 +196,8 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
             delta: delta.len(),
         });
     }
-    if let Some(i) = (1..n).find(|&i| !(time[i] > time[i - 1])) {
+    let increases_at = |i: usize| time[i] > time[i - 1]; // false for NaN
+    if let Some(i) = (1..n).find(|&i| !increases_at(i)) {
         return Err(AnalysisError::RegimeTimeNotIncreasing { index: i, previous: time[i - 1], value: time[i] });
     }
     // Comparisons over the stop end at the rotor's standstill (SPEC §3).

@@ -146,8 +146,10 @@ pub struct Derived {
     pub omega_n: f64,
 }
 
+type DerivedField = (&'static str, fn(&Derived) -> f64);
+
 /// Every derived quantity under its FMU name (a calculated parameter), with where it lives.
-const DERIVED_FIELDS: &[(&str, fn(&Derived) -> f64)] = &[
+const DERIVED_FIELDS: &[DerivedField] = &[
     ("K12", |d| d.k12),
     ("I1", |d| d.i1),
     ("I2", |d| d.i2),

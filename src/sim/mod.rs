@@ -158,7 +158,9 @@ impl<M: Method<4>> Simulation<M> {
         start: Option<State>,
     ) -> Result<Self, SimError> {
         inputs.validate()?;
-        if !(options.rtol > 0.0 && options.rtol < 1e-2) || !(options.max_step > 0.0) {
+        // Written so that NaN settings fail too.
+        let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
+        if !usable {
             return Err(SimError::BadOptions(options));
         }
         let model = Model::new(params)?;

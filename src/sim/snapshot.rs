@@ -279,7 +279,8 @@ impl<M: Method<4>> Simulation<M> {
             return Err(StateError::Size.into());
         }
         let finite = time.is_finite() && t.is_finite() && h > 0.0 && y.iter().chain(f.iter()).all(|v| v.is_finite());
-        if !finite || !(options.rtol > 0.0) || !(options.max_step > 0.0) {
+        let positive_settings = options.rtol > 0.0 && options.max_step > 0.0; // false for NaN
+        if !finite || !positive_settings {
             return Err(StateError::NonPhysical.into());
         }
         Ok(Simulation {

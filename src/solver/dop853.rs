@@ -11,6 +11,10 @@
 //! The error estimate is Hairer's combination of the 5th-order and the 3rd-order embedded
 //! solutions; it behaves like O(h^8) for small h, hence the step-size exponent 1/8.
 
+// The coefficients are written with every digit of dop853.f, so that they can be compared
+// with it line by line; the literals round to the same f64 either way.
+#![allow(clippy::excessive_precision)]
+
 use super::{Attempt, Dense, Method, Tolerances};
 use nalgebra::SVector;
 

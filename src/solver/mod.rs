@@ -73,8 +73,8 @@ impl<const N: usize> Dense<N> {
     /// Power coefficients in θ of the scalar `coef·y(θ) + offset`.
     pub fn affine_poly(&self, coef: &SVector<f64, N>, offset: f64) -> ([f64; MAX_DEGREE + 1], usize) {
         let mut p = [0.0; MAX_DEGREE + 1];
-        for j in 0..=self.degree {
-            p[j] = coef.dot(&self.coef[j]);
+        for (p_j, y_j) in p.iter_mut().zip(&self.coef).take(self.degree + 1) {
+            *p_j = coef.dot(y_j);
         }
         p[0] += offset;
         (p, self.degree)
