@@ -1,4 +1,4 @@
-//! Quasi-linear closed-form response and envelope (SPEC.md §7; paper Section 6, Eqs 13–28).
+//! Quasi-linear closed-form response and envelope (docs/model.md §7; paper Section 6, Eqs 13–28).
 //!
 //! Assumptions of the paper's Section 6: no clearance, θa2 ≈ 0 (I2 ≫ I1), constant
 //! deceleration Λ, C12 = cp = 0. The alternating rotor twist θa1(t) then has a closed form in
@@ -153,7 +153,7 @@ pub struct QuasiLinearInputs {
     pub r_eff: f64,
     /// Pad contact stiffness kp [N/m].
     pub kp: f64,
-    /// Mean friction torque Trf [N·m] (both pads, SPEC §3).
+    /// Mean friction torque Trf [N·m] (both pads, docs/model.md §3).
     pub trf: f64,
     /// Drag torque on the flywheel Td [N·m].
     pub td: f64,
@@ -311,7 +311,7 @@ impl OrderTerm {
 /// is then re-evaluated at the vertex of the parabola through its neighbours.
 const PP_SAMPLES_PER_RADIAN: f64 = 20.0;
 
-/// The quasi-linear closed-form response of SPEC §7: θa1(t) (Eqs 24–26), its envelope
+/// The quasi-linear closed-form response of docs/model.md §7: θa1(t) (Eqs 24–26), its envelope
 /// (Eqs 27, 28) and the shaft torque predicted from it.
 #[derive(Clone, Debug)]
 pub struct QuasiLinear {
@@ -350,7 +350,7 @@ impl QuasiLinear {
             .enumerate()
             .map(|(index, (&amplitude, &phase))| {
                 let n = (index + 1) as f64;
-                // F_n = n·C0 + n·(Λ·I1 − Trf)/K12 + φ_n (Eq 16 with SPEC §3's Trf).
+                // F_n = n·C0 + n·(Λ·I1 − Trf)/K12 + φ_n (Eq 16 with docs/model.md §3's Trf).
                 let combined_phase = n * c0 + n * lag + phase;
                 let n_lambda = n * lambda;
                 let q1_offset = -n * omega0 - omega_n;
@@ -468,12 +468,12 @@ impl QuasiLinear {
     }
 
     /// Shaft torque T(t) = (Trf − Λ·I1) − K12·θa1(t) [N·m], comparable with the simulated
-    /// T = −K12·δ (SPEC §3) of the quasi-linear model with C12 = 0.
+    /// T = −K12·δ (docs/model.md §3) of the quasi-linear model with C12 = 0.
     pub fn torque(&self, t: f64) -> f64 {
         self.mean_torque() + self.torque_fluctuation(t)
     }
 
-    /// T(t)/Tr, Tr = μ·R·pr·A: oscillates about ≈ 2 (SPEC §3).
+    /// T(t)/Tr, Tr = μ·R·pr·A: oscillates about ≈ 2 (docs/model.md §3).
     pub fn torque_norm(&self, t: f64) -> f64 {
         self.torque(t) / self.tr
     }

@@ -45,7 +45,7 @@ impl Recording {
         self.column("time").unwrap_or_default()
     }
 
-    /// The regime table (SPEC §6a) of the samples.
+    /// The regime table (docs/model.md §6a) of the samples.
     pub fn regime_table(&self) -> Result<RegimeTable, AnalysisError> {
         let col = |n: &str| self.column(n).unwrap_or_default();
         regime_table(&self.time(), &col("T_norm"), &col("omega1"), &col("delta"), self.b)

@@ -1,4 +1,4 @@
-//! Tests of the quasi-linear closed form (SPEC §7): Fresnel integrals, θa1 against an
+//! Tests of the quasi-linear closed form (docs/model.md §7): Fresnel integrals, θa1 against an
 //! independent numerical solution, the envelope, and the torque peak-to-peak.
 
 use brake_corner::analytic::{fresnel, QuasiLinear, FRESNEL_SERIES_LIMIT};
@@ -150,7 +150,7 @@ fn fresnel_matches_quadrature_on_a_dense_grid() {
     assert!(worst < 1e-12, "worst {worst:e}");
 }
 
-/// The forced oscillator of SPEC §7, built from `Params` directly (not from `QuasiLinear`):
+/// The forced oscillator of docs/model.md §7, built from `Params` directly (not from `QuasiLinear`):
 /// I1·θ̈ + K12·θ = −μR·kp·Σn Xn·sin(−nΛt²/2 + nΩ0t + Fn).
 struct ForcedOscillator {
     omega_n_sq: f64,
@@ -361,7 +361,7 @@ fn torque_peak_to_peak_before_the_first_resonance() {
         );
         println!("T/Tr pp {high} → {low} rev/min: {band:.4}");
     }
-    // The mean of T/Tr is ≈ 2 (SPEC §3).
+    // The mean of T/Tr is ≈ 2 (docs/model.md §3).
     let mean = closed.mean_torque() / d.tr;
     assert!((mean - 2.0).abs() < 0.05, "mean T/Tr = {mean}");
 }

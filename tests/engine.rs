@@ -33,7 +33,7 @@ fn default_stop_reproduces_table_4_and_the_event_count() {
         let rel = (row.t_norm_pp / paper - 1.0).abs();
         assert!(rel < 0.10, "{}: T̄pp {} vs paper B {paper} ({:.1} %)", row.paper.unwrap().label, row.t_norm_pp, rel * 100.0);
     }
-    // The impact regimes sit where SPEC §4 puts them.
+    // The impact regimes sit where docs/model.md §4 puts them.
     let single = &table.rows[2];
     assert!((single.rpm_start - 740.0).abs() < 15.0 && (single.rpm_end - 680.0).abs() < 15.0);
     let double = &table.rows[3];
@@ -52,7 +52,7 @@ fn event_count_is_the_same_from_rtol_1e8_to_1e11() {
 
 #[test]
 fn the_two_short_excursions_are_found() {
-    // SPEC §4: a sign check at step ends misses two excursions under 2 ms near 6.018 s and
+    // docs/model.md §4: a sign check at step ends misses two excursions under 2 ms near 6.018 s and
     // 7.0765 s; both must be in the event log as a leave/return pair.
     let mut sim: Simulation = Simulation::new(Params::paper(), options(1e-9)).unwrap();
     sim.advance_to(8.0).unwrap();

@@ -1,4 +1,4 @@
-//! Order tracks of the engine's default stop (issue 4): the resonances where SPEC §1 puts them.
+//! Order tracks of the engine's default stop (issue 4): the resonances where docs/model.md §1 puts them.
 
 use brake_corner::analysis::orders::{order_tracks, OrderConfig, TABLE_2_RPM};
 use brake_corner::analysis::stft::StftConfig;

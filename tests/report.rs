@@ -5,12 +5,13 @@ use std::path::Path;
 use std::process::Command;
 use std::sync::OnceLock;
 
-use brake_corner::analysis::regimes::PAPER_TABLE_4;
 use brake_corner::analytic::QuasiLinear;
 use brake_corner::model::{rpm_to_rad_s, ClearanceModel, Params};
-use brake_corner::report::tables::{
-    Tables, PAPER_TABLE_2_DISTORTION, PAPER_TABLE_2_PRESSURE, PAPER_TABLE_2_TORQUE, PAPER_TABLE_3,
+use brake_corner::paper::{
+    TABLE_2_DISTORTION as PAPER_TABLE_2_DISTORTION, TABLE_2_PRESSURE as PAPER_TABLE_2_PRESSURE,
+    TABLE_2_TORQUE as PAPER_TABLE_2_TORQUE, TABLE_3 as PAPER_TABLE_3, TABLE_4 as PAPER_TABLE_4,
 };
+use brake_corner::report::tables::Tables;
 use brake_corner::report::{quasi_linear_run, Runs};
 
 fn runs_and_tables() -> &'static (Runs, Tables) {

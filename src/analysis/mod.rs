@@ -1,4 +1,4 @@
-//! Order-domain analysis of recorded or streamed signals (SPEC.md §6, §6a).
+//! Order-domain analysis of recorded or streamed signals (docs/model.md §6, §6a).
 
 mod error;
 pub mod orders;

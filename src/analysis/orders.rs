@@ -1,4 +1,4 @@
-//! Order tracks from the STFT and the known rotor speed (SPEC.md §6).
+//! Order tracks from the STFT and the known rotor speed (docs/model.md §6).
 //!
 //! In every STFT frame (see `stft` for the frame convention) the fundamental is
 //! f1 = Ω1/2π with Ω1 the rotor speed averaged over the frame's samples; order n is the energy
@@ -54,7 +54,7 @@ impl Bandwidth {
     }
 }
 
-/// Order-track settings; the default is the paper's (SPEC §6).
+/// Order-track settings; the default is the paper's (docs/model.md §6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct OrderConfig {
     pub stft: StftConfig,

@@ -1,4 +1,4 @@
-//! The regime table (SPEC.md §6a): contact regimes found from the sampled contact state, their
+//! The regime table (docs/model.md §6a): contact regimes found from the sampled contact state, their
 //! speed bands and normalized peak-to-peak torque, beside the paper's Table 4.
 //!
 //! Every face (simulate, regimes on an fmpy or rig CSV, the report) computes it here, from
@@ -41,8 +41,6 @@ impl ContactKind {
     }
 }
 
-/// Table 4 of the paper (`crate::paper`), under the name the tests know it by.
-pub use crate::paper::TABLE_4 as PAPER_TABLE_4;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeRow {
@@ -138,7 +136,7 @@ fn index_range(time: &[f64], t0: f64, t1: f64) -> (usize, usize) {
     (a, b.max(a))
 }
 
-/// Where a regime's T̄pp is read (SPEC §6a): all of an impact regime; the core
+/// Where a regime's T̄pp is read (docs/model.md §6a): all of an impact regime; the core
 /// [t0 + 1.7 s, t1 − 1.7 s] of a full-contact one, or its central 0.5 s when shorter.
 pub fn reading_window(kind: ContactKind, t0: f64, t1: f64) -> (f64, f64) {
     if kind != ContactKind::FullContact {
@@ -175,7 +173,7 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
     if let Some(i) = (1..n).find(|&i| !increases_at(i)) {
         return Err(AnalysisError::RegimeTimeNotIncreasing { index: i, previous: time[i - 1], value: time[i] });
     }
-    // Comparisons over the stop end at the rotor's standstill (SPEC §3).
+    // Comparisons over the stop end at the rotor's standstill (docs/model.md §3).
     let end = omega1.iter().position(|&w| w <= 0.0).map_or(n, |i| (i + 1).max(2).min(n));
     let (time, t_norm, omega1, delta) = (&time[..end], &t_norm[..end], &omega1[..end], &delta[..end]);
     let contact: Vec<i8> = delta.iter().map(|&d| contact_side(d, b)).collect();

@@ -1,4 +1,4 @@
-//! Short-time Fourier transform (SPEC.md §6, Eq 1).
+//! Short-time Fourier transform (docs/model.md §6, Eq 1).
 //!
 //! Conventions (the same as `scipy.signal.ShortTimeFFT(win, hop, fs, mfft=N)` called with
 //! `k_offset = N // 2`, `p0 = 0`, `p1 = frame_count`):

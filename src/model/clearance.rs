@@ -65,7 +65,7 @@ mod tests {
             assert!((ge - gt).abs() < 1e-12, "g at {delta}: {ge} vs {gt}");
             assert!((he - ht).abs() < 1e-12, "h at {delta}: {he} vs {ht}");
         }
-        // s·b ≈ 0.7 for s = 100: the smoothing is wider than the clearance (SPEC §2).
+        // s·b ≈ 0.7 for s = 100: the smoothing is wider than the clearance (docs/model.md §2).
         // At the edge δ = b the exact h is 0; s = 100 still carries 11 % of b there.
         let (_, h_edge) = tanh_gh(b, b, 100.0);
         assert!(h_edge > 0.1 * b, "h1(b) = {h_edge}");
@@ -74,7 +74,7 @@ mod tests {
 
     #[test]
     fn tanh_slope_stays_bounded() {
-        // SPEC §2: h1' stays within ≈ [0, 1.2], so large s is steep, not stiff. Measured: the
+        // docs/model.md §2: h1' stays within ≈ [0, 1.2], so large s is steep, not stiff. Measured: the
         // u·sech²(u) overshoot of each edge term dips it to ≈ −0.07 for any s, not below.
         let b = 7e-3;
         for &s in &[100.0, 1e4, 1e6] {

@@ -1,4 +1,4 @@
-//! Physics only: the brake corner's equations of motion (SPEC.md §2, §3), its discrete modes
+//! Physics only: the brake corner's equations of motion (docs/model.md §2, §3), its discrete modes
 //! (clearance contact, stick/slip of rotor and flywheel) and the event functions that end them.
 //! Nothing here knows of FMI, files or terminals.
 
@@ -11,7 +11,7 @@ pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError
 use distortion::Distortion;
 use nalgebra::Vector4;
 
-/// The integrated state [θ1, δ, ω1, ω2]; δ = θ1 − θ2 is integrated itself (SPEC §2).
+/// The integrated state [θ1, δ, ω1, ω2]; δ = θ1 − θ2 is integrated itself (docs/model.md §2).
 pub type State = Vector4<f64>;
 pub const THETA1: usize = 0;
 pub const DELTA: usize = 1;
@@ -189,7 +189,7 @@ impl Model {
         })
     }
 
-    /// Contact side of a twist δ: −1, 0 or +1 (SPEC §8).
+    /// Contact side of a twist δ: −1, 0 or +1 (docs/model.md §9).
     pub fn contact_of(&self, delta: f64) -> i8 {
         clearance::contact_side(delta, self.params.b)
     }
@@ -226,7 +226,7 @@ impl Model {
         self.mu_r * self.pad_normal_force(inputs, theta1, 0.0)
     }
 
-    /// dy/dt in a mode (SPEC §2 Eqs 2, 3 with the co-simulation extras of §3).
+    /// dy/dt in a mode (docs/model.md §2 Eqs 2, 3 with the co-simulation extras of §3).
     #[inline]
     pub fn rhs(&self, mode: &Mode, inputs: &Inputs, y: &State) -> State {
         let (omega1, omega2) = (y[OMEGA1], y[OMEGA2]);

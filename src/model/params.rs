@@ -1,7 +1,7 @@
-//! Parameters: the physical data of SPEC.md §4 and the quantities derived from them.
+//! Parameters: the physical data of docs/model.md §4 and the quantities derived from them.
 //!
-//! The calibrated defaults come from `data/paper-params.json` (a copy of the project's
-//! `shared/paper-params.json`); every derived quantity is computed here from physical data,
+//! The calibrated defaults come from `data/paper-params.json` (docs/model.md §4 says what was
+//! calibrated and why); every derived quantity is computed here from physical data,
 //! with its formula beside it, never typed in.
 
 /// Number of distortion orders carried by the friction model (n = 1..=N_ORDERS).
@@ -9,7 +9,7 @@ pub const N_ORDERS: usize = 5;
 
 const PAPER_PARAMS_JSON: &str = include_str!("../../data/paper-params.json");
 
-/// How the shaft's backlash enters the equations of motion (SPEC.md §2).
+/// How the shaft's backlash enters the equations of motion (docs/model.md §2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ClearanceModel {
     /// Method B: discontinuous g/h, switched at located events (the default).
@@ -261,7 +261,7 @@ impl Params {
         let rotor_mass = self.rho_rotor * PI * self.rotor_radius.powi(2) * self.rotor_thickness;
         let i1 = 0.5 * rotor_mass * self.rotor_radius.powi(2);
         let i2 = self.inertia_ratio * i1;
-        // C12 = 2·ζ1·√(K12·I1) (SPEC §4).
+        // C12 = 2·ζ1·√(K12·I1) (docs/model.md §4).
         let c12 = 2.0 * self.zeta1 * (k12 * i1).sqrt();
         // Pad contact: natural frequency f_pad with the rotor mass: kp = m·(2π f_pad)², cp = 2ζ√(kp·m).
         let kp = rotor_mass * (2.0 * PI * self.f_pad).powi(2);

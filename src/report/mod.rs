@@ -24,7 +24,7 @@ pub const SHARP_TANH: f64 = 1e6;
 pub const SMOOTH_TANH: f64 = 100.0;
 /// Shaft damping ratio of the paper's damped quasi-linear column (Table 3).
 pub const DAMPED_ZETA1: f64 = 0.008;
-/// The speed axis of the figures and bands: Ω1 averaged over a centred 0.25 s (SPEC §6a).
+/// The speed axis of the figures and bands: Ω1 averaged over a centred 0.25 s (docs/model.md §6a).
 const SPEED_AVERAGE_WINDOW: f64 = 0.25;
 /// Longest run [s]; the paper's stop ends at ≈ 20.2 s.
 const MAX_RUN_TIME: f64 = 60.0;

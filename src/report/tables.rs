@@ -18,10 +18,10 @@ use crate::paper::{Table3Row, Table4Row, TABLE_2_RPM, TABLE_3, TABLE_4};
 // Table 2: order amplitudes at 975 and 635 rev/min
 // ---------------------------------------------------------------------------------------------
 
-// The paper's tables (`crate::paper`), under the names the tests know them by.
-pub use crate::paper::{
+// The paper's tables (`crate::paper`), under the names this report's rows read well with.
+use crate::paper::{
     TABLE_2_DISTORTION as PAPER_TABLE_2_DISTORTION, TABLE_2_PRESSURE as PAPER_TABLE_2_PRESSURE,
-    TABLE_2_TORQUE as PAPER_TABLE_2_TORQUE, TABLE_3 as PAPER_TABLE_3,
+    TABLE_2_TORQUE as PAPER_TABLE_2_TORQUE,
 };
 
 /// One normalized signal's order amplitudes at the Table 2 speeds.
@@ -53,7 +53,7 @@ fn orders_at_table_2_speeds(run: &Run, signal: &[f64]) -> Result<Vec<[f64; 2]>, 
     Ok(high.into_iter().zip(low).map(|(h, l)| [h, l]).collect())
 }
 
-/// Order tracks (the paper's settings, SPEC §6) of a signal of the run, on its rotor speed.
+/// Order tracks (the paper's settings, docs/model.md §6) of a signal of the run, on its rotor speed.
 pub fn tracks_of(run: &Run, signal: &[f64]) -> Result<OrderTracks, String> {
     order_tracks(&run.column("time"), signal, &run.column("omega1"), &OrderConfig::default()).map_err(|e| e.to_string())
 }
@@ -294,7 +294,7 @@ impl Tables {
 
     fn table_4_markdown(&self) -> String {
         let t4 = &self.table_4;
-        let mut md = String::from("## Table 4 — nonlinear model, T̄pp per speed regime (SPEC §6a)\n\n");
+        let mut md = String::from("## Table 4 — nonlinear model, T̄pp per speed regime (docs/model.md §6a)\n\n");
         md.push_str("Each cell: this model / the paper. Impact regimes are read over their whole span, full-contact ");
         md.push_str("regimes over their core (1.7 s in from either end).\n\n");
         let method_tables = t4.methods();
@@ -420,7 +420,7 @@ impl Tables {
         let mut md = String::from("## Table 3 — quasi-linear model (no clearance), T̄pp\n\n");
         md.push_str(
             "Read over the method-B run's bands (the same windows as Table 4: the core of a full-contact regime, \
-             the whole of the impact regimes), as the paper does. Analytical: the closed form of SPEC §7 \
+             the whole of the impact regimes), as the paper does. Analytical: the closed form of docs/model.md §7 \
              (C12 = cp = 0, `QuasiLinear::torque_norm_pp`). Numerical: the engine with clearance_model = 3 \
              (no clearance), ζ1 = 0 and ζ1 = 0.008, pad damping as in the parameter set, started on the mean \
              motion δ(0) = (Λ·I1 − Trf)/K12 so that no free oscillation from the start is carried. \
@@ -522,7 +522,7 @@ impl Tables {
         let mut md = String::from("## Table 2 — order amplitudes (normalized) at 975 and 635 rev/min\n\n");
         let _ = write!(
             md,
-            "Order tracks of the method-B stop (4096-point Hamming STFT, hop 98, 5 Hz band per order; SPEC §6), \
+            "Order tracks of the method-B stop (4096-point Hamming STFT, hop 98, 5 Hz band per order; docs/model.md §6), \
              read at Ω1 = {:.0} and {:.0} rev/min. Each cell: this model / the paper's measurement.\n\n",
             t2.speeds_rpm[0], t2.speeds_rpm[1]
         );

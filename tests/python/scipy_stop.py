@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """scipy reference implementation of the paper's full stop (method B, exact clearance switching).
 
-Sen, Dreyer & Singh, J. Sound Vib. 331 (2012) 5040-5053; the model is SPEC.md sections 2-4.
+Sen, Dreyer & Singh, J. Sound Vib. 331 (2012) 5040-5053; the model is docs/model.md §2–§4.
 
 Used for two things:
   * the baseline of the engine benchmark (the Rust engine is timed against it in one invocation);
