@@ -2,7 +2,7 @@
 //!
 //! A model implements [`model::Model`] (variables by value reference, validation, stepping,
 //! state bytes, the Model Exchange hooks); its build.rs generates the variable table from its
-//! modelDescription.xml with [`build`] (feature `build`); [`export_fmu!`] emits the C symbols
+//! modelDescription.xml with `build` (feature `build`); [`export_fmu!`] emits the C symbols
 //! of the interfaces it serves; [`package`] zips the library and the XML into the .fmu.
 //!
 //! Inside: [`phases`] (the state machines of the four interfaces as data), [`fmi2`] (the

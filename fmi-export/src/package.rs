@@ -137,14 +137,14 @@ impl Fmu<'_> {
         std::fs::rename(&partial, fmu)
     }
 
-    /// The library of this FMU in a cargo profile directory (target/<profile>).
+    /// The library of this FMU in a cargo profile directory (`target/<profile>`).
     pub fn library_in(&self, profile_dir: &Path) -> PathBuf {
         profile_dir.join(format!("lib{}.so", self.model_identifier))
     }
 
     /// `cargo run -p <package>`: cargo builds a package's cdylib together with its binary, into
     /// the same directory; should it be missing, it is built here. Writes
-    /// target/fmu/<modelIdentifier>.fmu and prints its path.
+    /// `target/fmu/<modelIdentifier>.fmu` and prints its path.
     pub fn package_main(&self, package: &str) -> ExitCode {
         let run = || -> Result<PathBuf, String> {
             let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;

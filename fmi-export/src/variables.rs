@@ -1,5 +1,5 @@
 //! A model's variable table as its build.rs generates it from modelDescription.xml (see
-//! [`crate::build`]): what the layer checks every get and set against before the model sees
+//! `fmi_export::build`): what the layer checks every get and set against before the model sees
 //! them.
 
 /// The FMI 2.0 value types (FMI 3.0 adds its own with its face).
