@@ -187,3 +187,41 @@ pub fn build_cdylib(package: &str, profile_dir: &Path, quiet: bool) -> Result<()
     let status = command.status().map_err(|e| format!("cannot run cargo: {e}"))?;
     status.success().then_some(()).ok_or_else(|| format!("cargo build -p {package} --lib failed ({status})"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names in the central directory of a stored zip (each entry's header is 46 bytes,
+    /// the name's length at offset 28).
+    fn names(zip: &[u8]) -> Vec<String> {
+        let mut names = Vec::new();
+        let mut at = 0;
+        while let Some(found) = zip[at..].windows(4).position(|w| w == 0x0201_4b50u32.to_le_bytes()) {
+            let header = at + found;
+            let len = u16::from_le_bytes([zip[header + 28], zip[header + 29]]) as usize;
+            names.push(String::from_utf8(zip[header + 46..header + 46 + len].to_vec()).unwrap());
+            at = header + 46 + len;
+        }
+        names
+    }
+
+    #[test]
+    fn the_library_goes_under_every_platform_directory_of_the_fmi_versions_it_serves() {
+        let dir = std::env::temp_dir().join(format!("fmi-export-package-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let library = dir.join("libTest.so");
+        std::fs::write(&library, b"not really a library").unwrap();
+        let fmu = Fmu {
+            model_identifier: "Test",
+            model_description: "<fmiModelDescription/>",
+            platforms: &[Platform::Fmi2Linux64, Platform::Fmi3X86_64Linux],
+        };
+        let archive = dir.join("Test.fmu");
+        fmu.write(&library, &archive).unwrap();
+        let zip = std::fs::read(&archive).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(names(&zip), ["modelDescription.xml", "binaries/linux64/Test.so", "binaries/x86_64-linux/Test.so"]);
+        assert!(zip.windows(20).any(|w| w == b"not really a library"), "the library is stored as it is");
+    }
+}
