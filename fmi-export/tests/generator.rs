@@ -1,9 +1,14 @@
-//! The build.rs helper (`fmi_export::build`) on this model's modelDescription.xml: it generates
-//! the table that the library includes, and refuses what the table cannot express.
+//! The build.rs helper (`fmi_export::build`) on the oscillator's modelDescription.xml: it
+//! generates the table, and refuses what the table cannot express.
 
-use fmi_export::build::generate_from_text;
+// The module itself, compiled here with the parser of the dev-dependencies (see Cargo.toml).
+#[path = "../src/build.rs"]
+#[allow(dead_code)]
+mod build;
 
-const XML: &str = include_str!("../modelDescription.xml");
+use build::generate_from_text;
+
+const XML: &str = include_str!("oscillator/modelDescription.xml");
 
 /// The XML with `from` replaced by `to` (which must occur).
 fn changed(from: &str, to: &str) -> String {
@@ -16,12 +21,14 @@ fn refusal(xml: &str) -> String {
 }
 
 #[test]
-fn the_generated_table_is_the_one_the_library_includes() {
+fn a_consistent_description_gives_its_rows_in_order() {
     let code = generate_from_text(XML).expect("the oscillator's XML is consistent");
-    for v in Oscillator::description::VARIABLES {
-        assert!(code.contains(&format!("name: {:?}, vr: {}", v.name, v.vr)), "row of `{}`", v.name);
-    }
-    assert!(code.contains(&format!("pub const GUID: &str = {:?};", Oscillator::description::GUID)));
+    let rows: Vec<&str> = code.lines().filter(|l| l.trim_start().starts_with("::fmi_export::variables::Variable {")).collect();
+    let names: Vec<&str> = rows.iter().map(|r| r.split('"').nth(1).expect("a quoted name")).collect();
+    assert_eq!(names, ["x", "v", "F", "omega", "zeta", "x0", "v0"]);
+    assert!(rows[2].contains("vr: 2,") && rows[2].contains("Causality::Input") && rows[2].contains("start: Some(0.0)"));
+    assert!(code.contains(r#"pub const MODEL_IDENTIFIER: &str = "Oscillator";"#));
+    assert!(code.contains("pub const ROW_OF_VR: [u16; 7] = [0, 1, 2, 3, 4, 5, 6];"));
 }
 
 #[test]
