@@ -1,8 +1,7 @@
 //! The engine stepped in-process, behind the same `Plant` calls as the FMU.
 
 use brake_corner::model::{Inputs, Params};
-use brake_corner::record::OUTPUT_NAMES;
-use brake_corner::sim::{Simulation, SolverOptions};
+use brake_corner::sim::{Simulation, SolverOptions, OUTPUT_NAMES};
 
 use crate::plant::{Plant, PlantError, PlantInfo, RunSetup};
 
@@ -21,7 +20,7 @@ fn engine_error(e: impl std::fmt::Display) -> PlantError {
 fn paper_params_with(setup: &RunSetup) -> Result<Params, PlantError> {
     let mut params = Params::paper();
     params.set("b", setup.b).map_err(engine_error)?;
-    params.set("clearance_model", setup.clearance_model as f64).map_err(engine_error)?;
+    params.clearance = setup.clearance_model;
     Ok(params)
 }
 
@@ -31,11 +30,11 @@ fn start(setup: &RunSetup) -> Result<Simulation, PlantError> {
 }
 
 impl SimPlant {
-    /// The paper's stop (SPEC §4).
+    /// The paper's stop (docs/model.md §4).
     pub fn paper() -> Result<SimPlant, PlantError> {
         let params = Params::paper();
         let defaults =
-            RunSetup { p_r: params.p_nom, b: params.b, clearance_model: params.clearance.code() as i32 };
+            RunSetup { p_r: params.p_nom, b: params.b, clearance_model: params.clearance };
         let info = PlantInfo {
             source: "engine (in-process)".into(),
             output_names: OUTPUT_NAMES.iter().map(|s| s.to_string()).collect(),
