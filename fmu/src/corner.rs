@@ -88,7 +88,7 @@ impl Corner {
         for &vr in vrs {
             let (_, binding) = variables::by_vr(vr)?;
             needs_outputs |= matches!(binding, Binding::Output(_));
-            needs_derived |= matches!(binding, Binding::Calculated(_));
+            needs_derived |= binding == Binding::Calculated;
         }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
         let derived = needs_derived.then(|| self.params.derived());
@@ -97,7 +97,7 @@ impl Corner {
             let value = match binding {
                 Binding::Input(input) => input.get(&self.inputs),
                 Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
-                Binding::Calculated(d) => d.get(derived.as_ref().expect("computed above")),
+                Binding::Calculated => derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling"),
                 Binding::Output(i) => outputs.expect("read above")[i],
             };
             *slot = convert(value);

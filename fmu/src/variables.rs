@@ -14,34 +14,20 @@ pub enum InputSlot {
     ExternalTorque,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DerivedSlot {
-    K12,
-    I1,
-    I2,
-    C12,
-    Kp,
-    Cp,
-    Area,
-    Trf,
-    Tr,
-    OmegaN,
-    RotorMass,
-}
-
 /// Where a variable's value lives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Binding {
     Input(InputSlot),
     /// A parameter of `Params`, under the variable's name.
     Parameter,
-    Calculated(DerivedSlot),
+    /// A field of `Derived`, under the variable's name (one of `Derived::NAMES`).
+    Calculated,
     /// An index into `brake_corner::sim::OUTPUT_NAMES` and `Outputs::values()`.
     Output(usize),
 }
 
 const fn output_index(name: &str) -> usize {
-    match position(&OUTPUT_NAMES, name) {
+    match position(OUTPUT_NAMES, name) {
         Some(i) => i,
         None => panic!("modelDescription.xml declares an output that is not in brake_corner::sim::OUTPUT_NAMES"),
     }
@@ -57,29 +43,12 @@ const fn input_slot(name: &str) -> InputSlot {
     }
 }
 
-const DERIVED_NAMES: [(&str, DerivedSlot); 11] = [
-    ("K12", DerivedSlot::K12),
-    ("I1", DerivedSlot::I1),
-    ("I2", DerivedSlot::I2),
-    ("C12", DerivedSlot::C12),
-    ("kp", DerivedSlot::Kp),
-    ("cp", DerivedSlot::Cp),
-    ("A", DerivedSlot::Area),
-    ("Trf", DerivedSlot::Trf),
-    ("Tr", DerivedSlot::Tr),
-    ("omega_n", DerivedSlot::OmegaN),
-    ("rotor_mass", DerivedSlot::RotorMass),
-];
-
-const fn derived_slot(name: &str) -> DerivedSlot {
-    let mut i = 0;
-    while i < DERIVED_NAMES.len() {
-        if same(DERIVED_NAMES[i].0, name) {
-            return DERIVED_NAMES[i].1;
-        }
-        i += 1;
+/// The name of a calculated parameter, checked against `Derived::NAMES` while compiling.
+const fn derived(name: &str) -> Binding {
+    match position(&Derived::NAMES, name) {
+        Some(_) => Binding::Calculated,
+        None => panic!("modelDescription.xml declares a calculatedParameter that brake_corner::model::Derived does not have"),
     }
-    panic!("modelDescription.xml declares a calculatedParameter that brake_corner::model::Derived does not have")
 }
 
 include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
@@ -88,7 +57,7 @@ const fn binding_of(v: &Variable) -> Binding {
     match v.causality {
         Causality::Input => Binding::Input(input_slot(v.name)),
         Causality::Parameter => Binding::Parameter,
-        Causality::CalculatedParameter => Binding::Calculated(derived_slot(v.name)),
+        Causality::CalculatedParameter => derived(v.name),
         Causality::Output => Binding::Output(output_index(v.name)),
     }
 }
@@ -115,24 +84,6 @@ impl InputSlot {
         match self {
             InputSlot::Pressure => inputs.p_r = value,
             InputSlot::ExternalTorque => inputs.t_ext = value,
-        }
-    }
-}
-
-impl DerivedSlot {
-    pub fn get(self, d: &Derived) -> f64 {
-        match self {
-            DerivedSlot::K12 => d.k12,
-            DerivedSlot::I1 => d.i1,
-            DerivedSlot::I2 => d.i2,
-            DerivedSlot::C12 => d.c12,
-            DerivedSlot::Kp => d.kp,
-            DerivedSlot::Cp => d.cp,
-            DerivedSlot::Area => d.area,
-            DerivedSlot::Trf => d.trf,
-            DerivedSlot::Tr => d.tr,
-            DerivedSlot::OmegaN => d.omega_n,
-            DerivedSlot::RotorMass => d.rotor_mass,
         }
     }
 }
@@ -211,7 +162,8 @@ mod tests {
             };
             assert_eq!(v.kind, expected, "type of `{}`", v.name);
         }
-        assert_eq!(of(Causality::CalculatedParameter).count(), DERIVED_NAMES.len());
+        let calculated: Vec<&str> = of(Causality::CalculatedParameter).map(|v| v.name).collect();
+        assert_eq!(calculated, Derived::NAMES, "every derived quantity is exposed, in the order of Derived::NAMES");
     }
 
     #[test]
