@@ -103,6 +103,25 @@ impl Oscillator {
         self.v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     }
 
+    /// The time into a substep of length `h` from the state `before` at which x reaches zero
+    /// (to the last bit, by bisection); leaves the state there.
+    fn locate_crossing(&mut self, before: (f64, f64), h: f64) -> f64 {
+        let (mut inside, mut beyond) = (0.0, h);
+        while beyond - inside > f64::EPSILON * h {
+            let middle = 0.5 * (inside + beyond);
+            (self.x, self.v) = before;
+            self.runge_kutta(middle);
+            if crosses_zero(before.0, self.x) {
+                beyond = middle;
+            } else {
+                inside = middle;
+            }
+        }
+        (self.x, self.v) = before;
+        self.runge_kutta(beyond);
+        beyond
+    }
+
     fn value(&self, vr: u32) -> Result<f64, Rejection> {
         Ok(match vr {
             X => self.x,
@@ -172,12 +191,19 @@ impl Model for Oscillator {
         Ok(())
     }
 
-    /// No events: it always reaches the target.
-    fn advance_to(&mut self, target: f64, _: Until, _: &Logger) -> Result<Advance, Rejection> {
-        let span = target - self.time;
+    /// Its events are the zero crossings of x: `Until::FirstEvent` stops at the first one
+    /// (located by bisection inside the substep), `Until::Target` passes through them.
+    fn advance_to(&mut self, target: f64, until: Until, _: &Logger) -> Result<Advance, Rejection> {
+        let (start, span) = (self.time, target - self.time);
         let substeps = (span / MAX_SUBSTEP).ceil().max(1.0);
-        for _ in 0..substeps as u64 {
-            self.runge_kutta(span / substeps);
+        let h = span / substeps;
+        for k in 0..substeps as u64 {
+            let before = (self.x, self.v);
+            self.runge_kutta(h);
+            if until == Until::FirstEvent && crosses_zero(before.0, self.x) {
+                self.time = start + k as f64 * h + self.locate_crossing(before, h);
+                return Ok(Advance { time: self.time, stop: Stop::Event });
+            }
         }
         self.time = target;
         Ok(Advance { time: target, stop: Stop::Reached })
@@ -221,6 +247,11 @@ impl Model for Oscillator {
     fn derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), Rejection> {
         fill(derivatives, [self.v, self.acceleration(self.x, self.v)])
     }
+}
+
+/// From `before` to `after`, x reached or passed zero (starting at zero is no crossing).
+fn crosses_zero(before: f64, after: f64) -> bool {
+    before != 0.0 && (after == 0.0 || (before < 0.0) != (after < 0.0))
 }
 
 /// Writes the two state-sized values into `out`, which must have room for exactly two.

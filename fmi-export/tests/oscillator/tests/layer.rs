@@ -4,7 +4,9 @@
 use std::ffi::CString;
 
 use fmi_export::fmi2::{instance, types::*, with_instance};
-use fmi_export::phases::{Function, Phase};
+use fmi_export::log::{LogSink, Logger};
+use fmi_export::model::{Instantiation, Model as _, Stop, Until};
+use fmi_export::phases::{Function, Phase, Status};
 use Oscillator::description::GUID;
 use Oscillator::fmi2::*;
 use Oscillator::Oscillator as Model;
@@ -41,9 +43,12 @@ fn x_at(c: fmi2Component) -> f64 {
     x
 }
 
+/// The XML's start values of omega, zeta, x0 and v0.
+const START: (f64, f64, f64, f64) = (std::f64::consts::TAU, 0.1, 1.0, 0.0);
+
 /// The closed form of the underdamped oscillator at the XML's start values.
 fn closed_form(t: f64) -> f64 {
-    let (omega, zeta, x0, v0): (f64, f64, f64, f64) = (std::f64::consts::TAU, 0.1, 1.0, 0.0);
+    let (omega, zeta, x0, v0) = START;
     let damped = omega * (1.0 - zeta * zeta).sqrt();
     (-zeta * omega * t).exp() * (x0 * (damped * t).cos() + (v0 + zeta * omega * x0) / damped * (damped * t).sin())
 }
@@ -132,4 +137,29 @@ fn steps_follow_the_closed_form_and_states_restore_bit_for_bit() {
         assert_eq!(fmi2FreeFMUstate(c, &mut restored), OK);
         fmi2FreeInstance(c);
     }
+}
+
+struct Silent;
+
+impl LogSink for Silent {
+    fn log(&self, _: Status, _: &str, _: &str) {}
+}
+
+#[test]
+fn early_return_stops_at_each_zero_crossing_of_the_closed_form() {
+    let mut model = Model::instantiate(&Instantiation { instance_name: "early", resource_location: None }).unwrap();
+    let log = Logger::new(Box::new(Silent), Model::description(), false);
+    // x0 = 1, v0 = 0: x = 0 where the damped phase is pi/2 + atan(zeta / sqrt(1 - zeta^2)), then every half period.
+    let (omega, zeta, _, _) = START;
+    let damped = omega * (1.0 - zeta * zeta).sqrt();
+    let first = (std::f64::consts::FRAC_PI_2 + (zeta / (1.0 - zeta * zeta).sqrt()).atan()) / damped;
+    for n in 0..3 {
+        let advance = model.advance_to(10.0, Until::FirstEvent, &log).unwrap();
+        assert_eq!(advance.stop, Stop::Event, "crossing {n}");
+        let expected = first + f64::from(n) * std::f64::consts::PI / damped;
+        assert!((advance.time - expected).abs() < 1e-9, "crossing {n} at {} s, closed form {expected} s", advance.time);
+        assert_eq!(model.time().unwrap(), advance.time);
+    }
+    let through = model.advance_to(10.0, Until::Target, &log).unwrap();
+    assert_eq!((through.time, through.stop), (10.0, Stop::Reached), "without early return it passes every crossing");
 }
