@@ -41,7 +41,7 @@ pub enum Binding {
 }
 
 const fn output_index(name: &str) -> usize {
-    match position(&OUTPUT_NAMES, name) {
+    match position(OUTPUT_NAMES, name) {
         Some(i) => i,
         None => panic!("modelDescription.xml declares an output that is not in brake_corner::sim::OUTPUT_NAMES"),
     }
