@@ -54,6 +54,21 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
+    /// Settings an integration can run with: 0 < rtol < 1e-2 and max_step > 0 (NaN fails).
+    pub fn validate(&self) -> Result<(), SimError> {
+        let usable = self.rtol > 0.0 && self.rtol < 1e-2 && self.max_step > 0.0;
+        if usable {
+            Ok(())
+        } else {
+            Err(SimError::BadOptions(*self))
+        }
+    }
+
+    /// The step-size control these options ask for.
+    pub fn control(&self) -> Control {
+        Control { max_step: self.max_step, ..Control::default() }
+    }
+
     fn tolerances(&self) -> Tolerances<4> {
         // Absolute floors per component [θ1 rad, δ rad, ω1 rad/s, ω2 rad/s]: δ lives on the scale
         // of the clearance (1e-2 rad), the others on the scale of one unit.
@@ -92,6 +107,17 @@ pub enum SimError {
         "gave up at t = {t} s after {steps} steps in one advance (the parameters make the system too stiff for an explicit integrator)"
     )]
     TooMuchWork { t: f64, steps: u64 },
+}
+
+/// The target of an `advance_to` from time `now`: finite and not in the past.
+pub(crate) fn check_advance_time(now: f64, t: f64) -> Result<(), SimError> {
+    if !t.is_finite() {
+        return Err(SimError::NonFiniteTime(t));
+    }
+    if t < now {
+        return Err(SimError::BackInTime { now, requested: t });
+    }
+    Ok(())
 }
 
 /// One located event.
@@ -158,11 +184,7 @@ impl<M: Method<4>> Simulation<M> {
         start: Option<State>,
     ) -> Result<Self, SimError> {
         inputs.validate()?;
-        // Written so that NaN settings fail too.
-        let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
-        if !usable {
-            return Err(SimError::BadOptions(options));
-        }
+        options.validate()?;
         let model = Model::new(params)?;
         let y0 = start.unwrap_or_else(|| model.initial_state());
         if !y0.iter().all(|v| v.is_finite()) {
@@ -197,8 +219,7 @@ impl<M: Method<4>> Simulation<M> {
         h_guess: Option<f64>,
     ) -> Integrator<M, 4> {
         let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
-        let control = Control { max_step: options.max_step, ..Control::default() };
-        Integrator::new(&mut rhs, t, y, h_guess, options.tolerances(), control)
+        Integrator::new(&mut rhs, t, y, h_guess, options.tolerances(), options.control())
     }
 
     pub fn model(&self) -> &Model {
@@ -277,12 +298,7 @@ impl<M: Method<4>> Simulation<M> {
 
     /// Advances to time `t` (≥ the current time), switching at every event on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
-        if !t.is_finite() {
-            return Err(SimError::NonFiniteTime(t));
-        }
-        if t < self.time {
-            return Err(SimError::BackInTime { now: self.time, requested: t });
-        }
+        check_advance_time(self.time, t)?;
         let mut steps = 0u64;
         loop {
             if let Some(seg) = &self.segment {

@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 
 use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
 use super::{EventRecord, Segment, SimError, Simulation, SolverOptions, EVENT_LOG_CAPACITY};
-use crate::solver::{Checkpoint, Control, Dense, Integrator, Method, Stats, MAX_DEGREE};
+use crate::solver::{Checkpoint, Dense, Integrator, Method, Stats, MAX_DEGREE};
 
 const MAGIC: &[u8; 8] = b"BRKCORN\0";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
@@ -239,7 +239,7 @@ impl<M: Method<4>> Simulation<M> {
         let time = r.f64()?;
         let model = Model::new(params)?;
         let (t, y, f, h, stats) = (r.f64()?, r.state()?, r.state()?, r.f64()?, r.stats()?);
-        let control = Control { max_step: options.max_step, ..Control::default() };
+        let control = options.control();
         let tol = options.tolerances();
         let last_error = r.f64()?;
         let integrator = Integrator::resume(Checkpoint { t, y, f, h, stats, last_error }, tol, control);

@@ -6,9 +6,9 @@
 //! integrator (at the current time), since the right-hand side changes there.
 
 use crate::model::InputError;
-use crate::sim::{SimError, SolverOptions};
+use crate::sim::{check_advance_time, SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
-use crate::solver::{Control, Dense, Integrator, Tolerances};
+use crate::solver::{Dense, Integrator, Tolerances};
 
 use super::{VehicleModel, VehicleParams, VehicleState, DISTANCE, KAPPA, SPEED};
 
@@ -57,11 +57,7 @@ impl QuarterVehicle {
     /// The vehicle from its start (κ0 = 0, v0, x = 0) at t = 0, rolling freely: ω_w = v0/r_w
     /// until [`QuarterVehicle::set_omega_w`] says otherwise.
     pub fn new(params: VehicleParams, options: SolverOptions) -> Result<Self, SimError> {
-        // Written so that NaN fails too.
-        let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
-        if !usable {
-            return Err(SimError::BadOptions(options));
-        }
+        options.validate()?;
         let model = VehicleModel::new(params)?;
         let omega_w = model.free_rolling_omega();
         let y0 = model.initial_state();
@@ -78,8 +74,7 @@ impl QuarterVehicle {
         h_guess: Option<f64>,
     ) -> Integrator<Dop853<3>, 3> {
         let mut rhs = |_t: f64, y: &VehicleState| model.rhs(omega_w, y);
-        let control = Control { max_step: options.max_step, ..Control::default() };
-        Integrator::new(&mut rhs, t, y, h_guess, tolerances(options), control)
+        Integrator::new(&mut rhs, t, y, h_guess, tolerances(options), options.control())
     }
 
     pub fn model(&self) -> &VehicleModel {
@@ -135,12 +130,7 @@ impl QuarterVehicle {
 
     /// Advances to time `t` (≥ the current time) with ω_w held.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
-        if !t.is_finite() {
-            return Err(SimError::NonFiniteTime(t));
-        }
-        if t < self.time {
-            return Err(SimError::BackInTime { now: self.time, requested: t });
-        }
+        check_advance_time(self.time, t)?;
         let mut steps = 0u64;
         while self.step.map_or(t > self.integrator.t(), |dense| t > dense.t1()) {
             steps += 1;
