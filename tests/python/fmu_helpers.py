@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = ROOT / "target" / "fmu" / "BrakeCorner.fmu"
 CLI = ROOT / "target" / "release" / "brake-corner"
 
-# Output names in the order of brake_corner::record::OUTPUT_NAMES (the CSV columns).
+# Output names in the order of brake_corner::sim::OUTPUT_NAMES (the CSV columns).
 OUTPUTS = ["T", "T_norm", "theta1", "omega1", "theta2", "omega2", "delta", "contact", "events", "Tf", "p", "dtv", "stuck"]
 
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR = 0, 1, 2, 3
