@@ -33,3 +33,4 @@ pub mod report;
 pub mod sim;
 pub mod snapshot;
 pub mod solver;
+pub mod sweep;

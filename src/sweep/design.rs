@@ -1,0 +1,145 @@
+//! The design of a sweep: its columns (parameters and inputs) and one row of values per stop.
+
+use std::path::Path;
+
+use super::{generate, SweepError};
+use crate::analysis::signals::{SignalError, Table};
+use crate::model::{Inputs, Params};
+use crate::sim::{SimError, Simulation, SolverOptions};
+
+/// The inputs a design may set besides the parameters (`p_r` defaults to `p_nom`, `T_ext` to 0).
+pub const INPUT_NAMES: [&str; 2] = ["p_r", "T_ext"];
+
+/// A table of stops: `rows[i][j]` is the value of `columns[j]` in stop `i`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Design {
+    /// The file the design came from, for messages.
+    source: String,
+    columns: Vec<String>,
+    rows: Vec<Vec<f64>>,
+    /// The file line of every row, when the rows were read rather than generated.
+    lines: Option<Vec<usize>>,
+}
+
+impl Design {
+    /// A design from columns and rows, every row checked as a stop.
+    pub fn new(source: &str, columns: Vec<String>, rows: Vec<Vec<f64>>) -> Result<Design, SweepError> {
+        Design { source: source.to_string(), columns, rows, lines: None }.validated()
+    }
+
+    /// Reads a design: TOML (`.toml`, see [`generate`]) or CSV (anything else: a header of
+    /// parameter and input names, one line of numbers per stop).
+    pub fn load(path: &Path) -> Result<Design, SweepError> {
+        let source = path.display().to_string();
+        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+            let text = std::fs::read_to_string(path).map_err(|e| SweepError::Design(format!("{source}: {e}")))?;
+            Design::from_toml(&text, &source)
+        } else {
+            Design::from_csv(path)
+        }
+    }
+
+    /// A CSV design; errors name the file, the row and the column.
+    pub fn from_csv(path: &Path) -> Result<Design, SweepError> {
+        let table = Table::read_csv(path).map_err(|e| SweepError::Design(csv_error(path, e)))?;
+        let columns = table.names().to_vec();
+        let values: Vec<&[f64]> = columns.iter().map(|name| table.column(name).unwrap_or_default()).collect();
+        let rows = (0..table.len()).map(|i| values.iter().map(|column| column[i]).collect()).collect();
+        let lines = (0..table.len()).filter_map(|i| table.line_of_row(i)).collect();
+        Design { source: path.display().to_string(), columns, rows, lines: Some(lines) }.validated()
+    }
+
+    /// A design generated from TOML text ([`generate`]); `source` names it in messages.
+    pub fn from_toml(text: &str, source: &str) -> Result<Design, SweepError> {
+        let (columns, rows) = generate::from_toml(text).map_err(|e| SweepError::Design(format!("{source}: {e}")))?;
+        Design::new(source, columns, rows)
+    }
+
+    /// The file the design came from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The parameter and input names, in the design's order.
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// One row of values per stop, in the order of [`Design::columns`].
+    pub fn rows(&self) -> &[Vec<f64>] {
+        &self.rows
+    }
+
+    fn validated(self) -> Result<Design, SweepError> {
+        self.validate()?;
+        Ok(self)
+    }
+
+    /// Checks every column name and every row as the engine would at the start of a stop, so
+    /// that a bad row stops the sweep before any stop runs (every constructor calls it).
+    fn validate(&self) -> Result<(), SweepError> {
+        if self.rows.is_empty() {
+            return Err(SweepError::Design(format!("{}: the design has no stops", self.source)));
+        }
+        let known = Params::names();
+        if let Some((index, name)) =
+            self.columns.iter().enumerate().find(|(_, n)| !known.contains(n) && !INPUT_NAMES.contains(&n.as_str()))
+        {
+            return Err(SweepError::Design(format!(
+                "{}: header, column {} `{name}`: not a parameter or input (see `brake-corner params`)",
+                self.source,
+                index + 1
+            )));
+        }
+        for row in 0..self.rows.len() {
+            let (params, inputs) = self.stop(row)?;
+            Simulation::<crate::sim::EngineMethod>::with_inputs(params, inputs, SolverOptions::default())
+                .map_err(|e| self.row_error(row, &sim_error(e)))?;
+        }
+        Ok(())
+    }
+
+    /// The parameters and inputs of stop `row`: the paper's, with the design's values set.
+    pub fn stop(&self, row: usize) -> Result<(Params, Inputs), SweepError> {
+        let mut params = Params::paper();
+        let mut p_r = None;
+        let mut t_ext = 0.0;
+        for (name, &value) in self.columns.iter().zip(&self.rows[row]) {
+            match name.as_str() {
+                "p_r" => p_r = Some(value),
+                "T_ext" => t_ext = value,
+                _ => params.set(name, value).map_err(|e| self.row_error(row, &format!("column `{name}`: {}", e.reason)))?,
+            }
+        }
+        let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
+        inputs.validate().map_err(|e| self.row_error(row, &format!("input {e}")))?;
+        Ok((params, inputs))
+    }
+
+    fn row_error(&self, row: usize, message: &str) -> SweepError {
+        let line = match self.lines.as_ref().and_then(|lines| lines.get(row)) {
+            Some(line) => format!(" (line {line})"),
+            None => String::new(),
+        };
+        SweepError::Design(format!("{} row {row}{line}, {message}", self.source))
+    }
+}
+
+fn sim_error(error: SimError) -> String {
+    match error {
+        SimError::Param(e) => format!("column `{}`: {}", e.name, e.reason),
+        other => other.to_string(),
+    }
+}
+
+/// A CSV reading error; a bad number also names its row (counted from 0 after the header).
+fn csv_error(path: &Path, error: SignalError) -> String {
+    if let SignalError::BadNumber { line, column, text, .. } = &error {
+        if let Ok(file) = std::fs::read_to_string(path) {
+            let non_blank_before = file.lines().take(line - 1).filter(|l| !l.trim().is_empty()).count();
+            let row = non_blank_before.saturating_sub(1);
+            return format!("{} row {row} (line {line}), column `{column}`: `{text}` is not a finite number", path.display());
+        }
+    }
+    error.to_string()
+}
