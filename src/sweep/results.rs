@@ -4,7 +4,10 @@
 //! when the stop ran to standstill), `standstill_time`, `contact_switches`, `T_norm_abs_max`,
 //! `order2_peak`, `order2_peak_rpm`, `regime_count`, and for k = 0…9 `regime{k}_kind`
 //! (start/full/single/double), `regime{k}_rpm_hi`, `regime{k}_rpm_lo` and `regime{k}_Tpp`
-//! (docs/model.md §6a; empty where a stop has fewer regimes). Numbers round-trip exactly.
+//! (docs/model.md §6a; empty where a stop has fewer regimes). `rpm_hi` and `rpm_lo` are the
+//! table's speeds at the regime's start and end: the stop runs down, but the 0.25 s average can
+//! rise across a short regime, and the columns keep the table's numbers as they are.
+//! Numbers round-trip exactly.
 
 use std::collections::BTreeSet;
 
@@ -49,8 +52,8 @@ pub fn line(design: &Design, row: usize, summary: &StopSummary) -> String {
         match regimes.get(k) {
             Some(regime) => fields.extend([
                 kind_label(regime).to_string(),
-                number(regime.rpm_start.max(regime.rpm_end)),
-                number(regime.rpm_start.min(regime.rpm_end)),
+                number(regime.rpm_start),
+                number(regime.rpm_end),
                 number(regime.t_norm_pp),
             ]),
             None => fields.extend(std::iter::repeat_n(String::new(), 4)),

@@ -1,0 +1,180 @@
+//! Sweeps against the single-stop commands, reproducible random designs, resuming, bad designs.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use brake_corner::sweep::{run_sweep, Design, SweepError, SweepOptions};
+
+fn brake_corner(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_brake-corner")).args(args).output().expect("binary runs");
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("brake-corner-sweep-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The result rows as maps from column name to text (the rows of these tests have no quoted field).
+fn result_rows(path: &Path) -> Vec<HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|line| {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), header.len(), "{line}");
+            header.iter().zip(fields).map(|(h, f)| (h.to_string(), f.to_string())).collect()
+        })
+        .collect()
+}
+
+fn number(row: &HashMap<String, String>, column: &str) -> f64 {
+    row[column].parse().unwrap_or_else(|_| panic!("{column} = `{}`", row[column]))
+}
+
+/// The number of the JSON output: serde_json's default parser can miss the nearest f64 by one
+/// unit in the last place, so "the same" allows that one unit.
+fn same_as_json(value: f64, json: &serde_json::Value) -> bool {
+    let parsed = json.as_f64().unwrap();
+    value == parsed || value.to_bits().abs_diff(parsed.to_bits()) == 1
+}
+
+fn sweep(design: &Design, out: &Path) {
+    let summary = run_sweep(design, out, &SweepOptions::default(), &|_| {}).unwrap();
+    assert_eq!((summary.ran, summary.failed), (design.rows().len(), 0));
+}
+
+#[test]
+fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
+    let dir = scratch("grid");
+    let design_path = dir.join("grid.csv");
+    let (b_values, p_values) = (["0.005", "0.009"], ["150000", "200000"]);
+    let mut design_text = String::from("b,p_r\n");
+    for b in b_values {
+        for p in p_values {
+            design_text += &format!("{b},{p}\n");
+        }
+    }
+    std::fs::write(&design_path, design_text).unwrap();
+    let results = dir.join("results.csv");
+    sweep(&Design::load(&design_path).unwrap(), &results);
+    let rows = result_rows(&results);
+    assert_eq!(rows.len(), 4);
+
+    for (i, row) in rows.iter().enumerate() {
+        let (b, p) = (b_values[i / 2], p_values[i % 2]);
+        assert_eq!((row["row"].as_str(), row["b"].as_str(), row["p_r"].as_str()), (i.to_string().as_str(), b, p));
+        assert_eq!(row["error"], "");
+        let csv = dir.join(format!("stop{i}.csv"));
+        let (set_b, set_p) = (format!("b={b}"), format!("p_r={p}"));
+        let out = brake_corner(&["simulate", "--set", &set_b, "--set", &set_p, "--json", "--csv", csv.to_str().unwrap()]);
+        let single: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(same_as_json(number(row, "standstill_time"), &single["standstill_time"]), "row {i}");
+        assert_eq!(number(row, "contact_switches"), single["contact_switches"].as_f64().unwrap(), "row {i}");
+        let table = single["table"]["rows"].as_array().unwrap();
+        assert_eq!(number(row, "regime_count"), table.len() as f64, "row {i}");
+        for (k, regime) in table.iter().enumerate().take(10) {
+            let kind = match (regime["startup"].as_bool().unwrap(), regime["kind"].as_str().unwrap()) {
+                (true, _) => "start",
+                (false, kind) => kind.split('-').next().unwrap(),
+            };
+            assert_eq!(row[&format!("regime{k}_kind")], kind, "row {i} regime {k}");
+            for (column, key) in [("rpm_hi", "rpm_start"), ("rpm_lo", "rpm_end"), ("Tpp", "t_norm_pp")] {
+                let value = number(row, &format!("regime{k}_{column}"));
+                assert!(same_as_json(value, &regime[key]), "row {i} regime {k} {column}: {value} vs {}", regime[key]);
+            }
+        }
+        for k in table.len()..10 {
+            assert_eq!(row[&format!("regime{k}_kind")], "", "row {i} regime {k}");
+        }
+
+        // The stop's own samples: the largest |T_norm|, and analyze's order-2 peak of them.
+        let samples = std::fs::read_to_string(&csv).unwrap();
+        let t_norm = samples.lines().next().unwrap().split(',').position(|c| c == "T_norm").unwrap();
+        let largest = samples.lines().skip(1).map(|l| l.split(',').nth(t_norm).unwrap().parse::<f64>().unwrap().abs());
+        assert_eq!(number(row, "T_norm_abs_max"), largest.fold(0.0, f64::max), "row {i}");
+        let analyzed = String::from_utf8(brake_corner(&["analyze", csv.to_str().unwrap()]).stdout).unwrap();
+        // The order-2 value of the row that `label` starts (orders 1..5 follow the label).
+        let printed = |label: &str| -> f64 {
+            let order2 = |l: &str| l.trim_start().strip_prefix(label)?.split_whitespace().nth(1)?.parse().ok();
+            analyzed.lines().find_map(order2).unwrap_or_else(|| panic!("no `{label}` row in {analyzed}"))
+        };
+        // analyze prints the peak to 4 decimals and its speed to 1.
+        assert!((number(row, "order2_peak") - printed("peak")).abs() <= 0.5e-4, "row {i}: {analyzed}");
+        assert!((number(row, "order2_peak_rpm") - printed("at rev/min")).abs() <= 0.05, "row {i}: {analyzed}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn monte_carlo_with_a_seed_is_reproducible_on_any_number_of_threads() {
+    let dir = scratch("mc");
+    let toml = "design = \"monte-carlo\"\nstops = 4\nseed = 2012\n[parameters]\nOmega0 = 40.0\n\
+                b = { min = 0.004, max = 0.01 }\np_r = { mean = 1.7e5, sd = 2e4, min = 1e5 }\n";
+    let design = Design::from_toml(toml, "mc.toml").unwrap();
+    assert_eq!(design, Design::from_toml(toml, "mc.toml").unwrap());
+    let other_seed = Design::from_toml(&toml.replace("2012", "2013"), "mc.toml").unwrap();
+    assert_ne!(design.rows(), other_seed.rows());
+    let mut files = Vec::new();
+    for threads in [1, 2] {
+        let out = dir.join(format!("mc-{threads}.csv"));
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| sweep(&design, &out));
+        files.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(files[0], files[1]);
+    assert_eq!(result_rows(&dir.join("mc-1.csv")).len(), 4);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn resume_drops_a_half_written_line_and_runs_only_the_missing_rows() {
+    let dir = scratch("resume-lib");
+    let toml = "design = \"grid\"\n[parameters]\nOmega0 = 30.0\nb = [0.005, 0.008]\np_r = [1.5e5, 2e5]\n";
+    let design = Design::from_toml(toml, "resume.toml").unwrap();
+    let whole = dir.join("whole.csv");
+    sweep(&design, &whole);
+    let complete = std::fs::read(&whole).unwrap();
+    // As a kill would leave it: the header, two rows and half of the third.
+    let line_ends: Vec<usize> = complete.iter().enumerate().filter(|(_, &b)| b == b'\n').map(|(i, _)| i + 1).collect();
+    let cut = dir.join("cut.csv");
+    std::fs::write(&cut, &complete[..line_ends[2] + 40]).unwrap();
+    let resume = SweepOptions { resume: true, ..SweepOptions::default() };
+    let summary = run_sweep(&design, &cut, &resume, &|_| {}).unwrap();
+    assert_eq!((summary.kept, summary.ran), (2, 2));
+    assert_eq!(std::fs::read(&cut).unwrap(), complete);
+    // Resuming a complete file runs nothing and leaves it as it is.
+    let summary = run_sweep(&design, &cut, &resume, &|_| {}).unwrap();
+    assert_eq!((summary.kept, summary.ran), (4, 0));
+    assert_eq!(std::fs::read(&cut).unwrap(), complete);
+    // A results file of another design is not resumed.
+    let other = Design::from_toml(&toml.replace("0.008", "0.009"), "other.toml").unwrap();
+    let error = run_sweep(&other, &cut, &resume, &|_| {}).unwrap_err();
+    assert!(matches!(error, SweepError::Results(ref m) if m.contains("other values")), "{error}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_bad_design_names_its_row_and_column() {
+    let dir = scratch("bad-lib");
+    let rejected = |name: &str, text: &str| -> String {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        Design::load(&path).unwrap_err().to_string()
+    };
+    let message = rejected("negative.csv", "b,mu\n0.005,0.4\n0.006,0.4\n-0.001,0.4\n");
+    assert!(message.contains("row 2") && message.contains("`b`"), "{message}");
+    let message = rejected("text.csv", "b,mu\n0.005,0.4\n0.006,high\n");
+    assert!(message.contains("row 1") && message.contains("`mu`"), "{message}");
+    let message = rejected("unknown.csv", "b,colour\n0.005,1\n");
+    assert!(message.contains("`colour`"), "{message}");
+    let message = rejected("pressure.csv", "p_r\n1e5\n-2\n");
+    assert!(message.contains("row 1") && message.contains("p_r"), "{message}");
+    let message = rejected("drawn.toml", "design = \"latin-hypercube\"\nstops = 8\nseed = 1\n[parameters]\nzeta1 = { min = -0.01, max = 0.01 }\n");
+    assert!(message.contains("row ") && message.contains("`zeta1`"), "{message}");
+    std::fs::remove_dir_all(&dir).ok();
+}
