@@ -28,9 +28,12 @@
 pub mod analysis;
 pub mod analytic;
 pub mod model;
+pub mod paper;
 pub mod record;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod sim;
 pub mod snapshot;
 pub mod solver;
+#[cfg(feature = "sweep")]
 pub mod sweep;

@@ -108,7 +108,7 @@ impl Design {
             match name.as_str() {
                 "p_r" => p_r = Some(value),
                 "T_ext" => t_ext = value,
-                _ => params.set(name, value).map_err(|e| self.row_error(row, &format!("column `{name}`: {}", e.reason)))?,
+                _ => params.set(name, value).map_err(|e| self.row_error(row, &format!("column `{name}`: {}", e.problem)))?,
             }
         }
         let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
@@ -127,7 +127,7 @@ impl Design {
 
 fn sim_error(error: SimError) -> String {
     match error {
-        SimError::Param(e) => format!("column `{}`: {}", e.name, e.reason),
+        SimError::Param(e) => format!("column `{}`: {}", e.name, e.problem),
         other => other.to_string(),
     }
 }
