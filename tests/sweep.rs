@@ -1,21 +1,21 @@
 //! Sweeps against the single-stop commands, reproducible random designs, resuming, bad designs.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use brake_corner::sweep::{run_sweep, Design, SweepError, SweepOptions};
 
-fn brake_corner(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_brake-corner")).args(args).output().expect("binary runs");
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    out
+fn command(args: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_brake-corner"));
+    command.args(args);
+    command
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("brake-corner-sweep-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn brake_corner(args: &[&str]) -> Output {
+    let out = command(args).output().expect("binary runs");
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    out
 }
 
 /// The result rows as maps from column name to text (the rows of these tests have no quoted field).
@@ -50,7 +50,8 @@ fn sweep(design: &Design, out: &Path) {
 
 #[test]
 fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
-    let dir = scratch("grid");
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
     let design_path = dir.join("grid.csv");
     let (b_values, p_values) = (["0.005", "0.009"], ["150000", "200000"]);
     let mut design_text = String::from("b,p_r\n");
@@ -107,12 +108,12 @@ fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
         assert!((number(row, "order2_peak") - printed("peak")).abs() <= 0.5e-4, "row {i}: {analyzed}");
         assert!((number(row, "order2_peak_rpm") - printed("at rev/min")).abs() <= 0.05, "row {i}: {analyzed}");
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn monte_carlo_with_a_seed_is_reproducible_on_any_number_of_threads() {
-    let dir = scratch("mc");
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
     let toml = "design = \"monte-carlo\"\nstops = 4\nseed = 2012\n[parameters]\nOmega0 = 40.0\n\
                 b = { min = 0.004, max = 0.01 }\np_r = { mean = 1.7e5, sd = 2e4, min = 1e5 }\n";
     let design = Design::from_toml(toml, "mc.toml").unwrap();
@@ -128,12 +129,12 @@ fn monte_carlo_with_a_seed_is_reproducible_on_any_number_of_threads() {
     }
     assert_eq!(files[0], files[1]);
     assert_eq!(result_rows(&dir.join("mc-1.csv")).len(), 4);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn resume_drops_a_half_written_line_and_runs_only_the_missing_rows() {
-    let dir = scratch("resume-lib");
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
     let toml = "design = \"grid\"\n[parameters]\nOmega0 = 30.0\nb = [0.005, 0.008]\np_r = [1.5e5, 2e5]\n";
     let design = Design::from_toml(toml, "resume.toml").unwrap();
     let whole = dir.join("whole.csv");
@@ -155,12 +156,12 @@ fn resume_drops_a_half_written_line_and_runs_only_the_missing_rows() {
     let other = Design::from_toml(&toml.replace("0.008", "0.009"), "other.toml").unwrap();
     let error = run_sweep(&other, &cut, &resume, &|_| {}).unwrap_err();
     assert!(matches!(error, SweepError::Results(ref m) if m.contains("other values")), "{error}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_bad_design_names_its_row_and_column() {
-    let dir = scratch("bad-lib");
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
     let rejected = |name: &str, text: &str| -> String {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
@@ -176,5 +177,51 @@ fn a_bad_design_names_its_row_and_column() {
     assert!(message.contains("row 1") && message.contains("p_r"), "{message}");
     let message = rejected("drawn.toml", "design = \"latin-hypercube\"\nstops = 8\nseed = 1\n[parameters]\nzeta1 = { min = -0.01, max = 0.01 }\n");
     assert!(message.contains("row ") && message.contains("`zeta1`"), "{message}");
-    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_killed_sweep_resumed_gives_the_file_of_an_uninterrupted_one() {
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
+    let design = dir.join("kill.toml");
+    std::fs::write(&design, "design = \"grid\"\n[parameters]\nb = { from = 0.004, to = 0.01, steps = 4 }\np_r = { from = 1.5e5, to = 2.5e5, steps = 8 }\n").unwrap();
+    let design = design.to_str().unwrap();
+    let whole = dir.join("whole.csv");
+    brake_corner(&["sweep", design, "--out", whole.to_str().unwrap()]);
+    let stops = std::fs::read_to_string(&whole).unwrap().lines().count() - 1;
+    assert_eq!(stops, 32);
+
+    let cut = dir.join("cut.csv");
+    let cut_path = cut.to_str().unwrap();
+    // One thread, killed once a few rows are out: the rest of the 32 stops are still to come.
+    let mut running = command(&["sweep", design, "--out", cut_path]).env("RAYON_NUM_THREADS", "1").spawn().unwrap();
+    let rows_written = || std::fs::read(&cut).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1));
+    while rows_written() < 3 {
+        assert!(running.try_wait().unwrap().is_none(), "the sweep ended before it was killed");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    running.kill().unwrap();
+    running.wait().unwrap();
+    let kept = rows_written();
+    assert!(kept < stops, "the sweep finished ({kept} rows) before it was killed");
+
+    let resumed = brake_corner(&["sweep", design, "--out", cut_path, "--resume"]);
+    let said = String::from_utf8_lossy(&resumed.stdout);
+    assert!(said.starts_with(&format!("{} stops", stops - kept)) && said.contains(&format!("{kept} kept")), "{said}");
+    assert_eq!(std::fs::read(&cut).unwrap(), std::fs::read(&whole).unwrap());
+}
+
+#[test]
+fn a_bad_design_is_rejected_before_any_stop_runs() {
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
+    let design = dir.join("bad.csv");
+    // The bad value is in the last row: the first rows must not have run.
+    std::fs::write(&design, "b,p_r\n0.005,1.5e5\n0.006,1.5e5\n0.007,-1.5e5\n").unwrap();
+    let results = dir.join("results.csv");
+    let out = command(&["sweep", design.to_str().unwrap(), "--out", results.to_str().unwrap()]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("bad.csv row 2") && stderr.contains("p_r"), "{stderr}");
+    assert!(!results.exists(), "results written for a rejected design");
 }

@@ -7,6 +7,7 @@ mod cli;
 mod regimes;
 mod report;
 mod simulate;
+mod sweep;
 
 /// brake-corner — brake-judder model of Sen, Dreyer & Singh (J. Sound Vib. 2012)
 #[derive(Parser)]
@@ -26,6 +27,7 @@ enum Command {
     /// List every parameter name with its value
     Params,
     Report(report::Args),
+    Sweep(sweep::Args),
 }
 
 fn main() {
@@ -35,6 +37,7 @@ fn main() {
         Command::Analyze(args) => analyze::run(&args),
         Command::Params => simulate::list_params(),
         Command::Report(args) => report::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
     };
     // Usage errors exit 2 from clap; a failed run exits 2 as well.
     if let Err(message) = result {

@@ -1,0 +1,68 @@
+//! `brake-corner sweep DESIGN --out RESULTS.csv`: every stop of a design, on every core.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use brake_corner::sweep::{run_sweep, Design, SweepOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::cli;
+
+/// Run every stop of a design into one results CSV (README, "Sweeps")
+///
+/// DESIGN is a CSV (a header of parameter and input names of `brake-corner params`, one line
+/// of numbers per stop) or a TOML file that generates one: design = "grid", "latin-hypercube"
+/// or "monte-carlo". Stops run on RAYON_NUM_THREADS threads (default: every core); the rows
+/// are written in design order as they complete.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The design (.csv, or .toml)
+    #[arg(value_name = "DESIGN")]
+    design: PathBuf,
+    /// The results CSV
+    #[arg(long, value_name = "RESULTS.csv")]
+    out: PathBuf,
+    /// Keep the rows RESULTS.csv already has and run only the missing ones
+    #[arg(long)]
+    resume: bool,
+    /// A stop that has not stood still by this time [s] ends there, with an error that says so
+    #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = cli::positive, allow_negative_numbers = true)]
+    stop_time: f64,
+}
+
+pub fn run(args: &Args) -> Result<(), String> {
+    let design = Design::load(&args.design).map_err(|e| e.to_string())?;
+    let options = SweepOptions { stop_time: args.stop_time, resume: args.resume };
+    let bar = progress_bar(design.rows().len() as u64);
+    let summary = run_sweep(&design, &args.out, &options, &|progress| {
+        bar.set_length(progress.total as u64);
+        bar.set_position(progress.written as u64);
+        bar.set_message(format!("{} with an error", progress.failed));
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let kept = match summary.kept {
+        0 => String::new(),
+        kept => format!(" ({kept} kept from before)"),
+    };
+    crate::outln!(
+        "{} stops in {:.2} s on {} threads ({:.1} stops/s), {} with an error; results in {}{kept}",
+        summary.ran,
+        summary.seconds,
+        summary.threads,
+        summary.ran as f64 / summary.seconds.max(1e-9),
+        summary.failed,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// A bar with rate and ETA on a terminal; nothing at all when stderr is a file or a pipe.
+fn progress_bar(stops: u64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let style = ProgressStyle::with_template("{bar:40} {pos}/{len} stops  {per_sec}  ETA {eta}  {msg}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    ProgressBar::new(stops).with_style(style)
+}
