@@ -159,6 +159,24 @@ fn resume_drops_a_half_written_line_and_runs_only_the_missing_rows() {
 }
 
 #[test]
+fn a_stop_that_does_not_stand_still_is_a_row_with_its_error() {
+    let scratch = tempfile::tempdir().unwrap();
+    // Row 1's external torque drives the flywheel faster than the brake slows it.
+    let design = Design::new("driven", vec!["Omega0".into(), "T_ext".into()], vec![vec![10.0, 0.0], vec![10.0, 500.0], vec![10.0, 0.0]])
+        .unwrap();
+    let out = scratch.path().join("driven.csv");
+    let options = SweepOptions { stop_time: 3.0, ..SweepOptions::default() };
+    let summary = run_sweep(&design, &out, &options, &|_| {}).unwrap();
+    assert_eq!((summary.ran, summary.failed), (3, 1));
+    let rows = result_rows(&out);
+    assert_eq!(rows[1]["error"], "no standstill by t = 3 s");
+    assert_eq!(rows[1]["standstill_time"], "");
+    assert!(number(&rows[1], "contact_switches") > 0.0);
+    assert_eq!(rows[0], rows[2].iter().map(|(k, v)| (k.clone(), if k == "row" { "0".into() } else { v.clone() })).collect());
+    assert!(rows[0]["error"].is_empty() && number(&rows[0], "standstill_time") < 3.0);
+}
+
+#[test]
 fn a_bad_design_names_its_row_and_column() {
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();

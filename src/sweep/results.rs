@@ -8,6 +8,10 @@
 //! table's speeds at the regime's start and end: the stop runs down, but the 0.25 s average can
 //! rise across a short regime, and the columns keep the table's numbers as they are.
 //! Numbers round-trip exactly.
+//!
+//! CSV only, no Parquet: a row is ≈ 1 kB, so a study of 10⁵ stops is 100 MB of text that
+//! every tool here reads (`Table::read_csv`, numpy, pandas), while the arrow/parquet crates
+//! would add a large dependency tree and minutes of build for a smaller file.
 
 use std::collections::BTreeSet;
 
