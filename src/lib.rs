@@ -37,3 +37,4 @@ pub mod snapshot;
 pub mod solver;
 #[cfg(feature = "sweep")]
 pub mod sweep;
+pub mod vehicle;

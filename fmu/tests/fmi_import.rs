@@ -10,7 +10,8 @@ use fmi::traits::FmiImport as _;
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
-use BrakeCorner::package::write_fmu;
+use fmi_export::package::build_cdylib;
+use BrakeCorner::FMU;
 
 /// The cdylib, freshly built: `cargo test` links the tests against the rlib and leaves an
 /// older cdylib in place, which would then be compared with the current engine. Cargo's lock is
@@ -22,43 +23,20 @@ fn library() -> PathBuf {
         .get_or_init(|| {
             let exe = std::env::current_exe().expect("test executable");
             let profile_dir = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps");
-            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-            let mut build = std::process::Command::new(cargo);
-            build.args(["build", "-q", "-p", "fmu", "--lib"]);
-            if profile_dir.file_name().is_some_and(|d| d == "release") {
-                build.arg("--release");
-            }
-            let status = build.status().expect("run cargo build for the FMU library");
-            assert!(status.success(), "cargo build -p fmu --lib failed: {status}");
-            profile_dir.join("libBrakeCorner.so")
+            build_cdylib("fmu", profile_dir, true).expect("build the FMU library");
+            FMU.library_in(profile_dir)
         })
         .clone()
 }
 
-/// The FMU packaged into a directory of its own (`tag`: tests run in parallel) and imported.
-fn import(tag: &str) -> (tempfile_dir::Dir, Fmi2Import) {
-    let dir = tempfile_dir::Dir::new(tag);
-    let fmu = dir.0.join("BrakeCorner.fmu");
-    write_fmu(&library(), &fmu).expect("package the FMU");
+/// The FMU packaged into a directory of its own (tests run in parallel) and imported; the
+/// directory goes when the returned guard is dropped.
+fn import() -> (tempfile::TempDir, Fmi2Import) {
+    let dir = tempfile::tempdir().expect("scratch directory");
+    let fmu = dir.path().join("BrakeCorner.fmu");
+    FMU.write(&library(), &fmu).expect("package the FMU");
     let import: Fmi2Import = fmi::import::from_path(&fmu).expect("the fmi crate imports BrakeCorner.fmu");
     (dir, import)
-}
-
-/// A scratch directory removed at the end (no extra dependency for one directory).
-mod tempfile_dir {
-    pub struct Dir(pub std::path::PathBuf);
-    impl Dir {
-        pub fn new(tag: &str) -> Dir {
-            let path = std::env::temp_dir().join(format!("brake-corner-{tag}-{}", std::process::id()));
-            std::fs::create_dir_all(&path).expect("scratch directory");
-            Dir(path)
-        }
-    }
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
 }
 
 fn vr(import: &Fmi2Import, name: &str) -> u32 {
@@ -67,7 +45,7 @@ fn vr(import: &Fmi2Import, name: &str) -> u32 {
 
 #[test]
 fn model_description_parses_strictly_and_declares_the_contract() {
-    let (_dir, import) = import("schema");
+    let (_dir, import) = import();
     let md = import.model_description();
     assert_eq!(md.fmi_version, "2.0");
     let cs = md.co_simulation.as_ref().expect("Co-Simulation");
@@ -85,7 +63,7 @@ fn model_description_parses_strictly_and_declares_the_contract() {
 
 #[test]
 fn the_paper_stop_through_the_fmi_crate_is_the_engine_stop() {
-    let (_dir, import) = import("stop");
+    let (_dir, import) = import();
     let h = 2f64.powi(-11);
     let outputs = ["T", "T_norm", "omega1", "delta"].map(|n| vr(&import, n));
     let (events, stuck) = (vr(&import, "events"), vr(&import, "stuck"));
@@ -129,7 +107,7 @@ fn the_paper_stop_through_the_fmi_crate_is_the_engine_stop() {
 
 #[test]
 fn states_round_trip_through_the_fmi_crate() {
-    let (_dir, import) = import("states");
+    let (_dir, import) = import();
     let h = 1.0 / 256.0;
     let omega1 = vr(&import, "omega1");
     let mut fmu = import.instantiate_cs("states", false, false).expect("instantiate");
