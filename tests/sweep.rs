@@ -1,7 +1,7 @@
 //! Sweeps against the single-stop commands, reproducible random designs, resuming, bad designs.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use brake_corner::sweep::{run_sweep, Design, SweepError, SweepOptions};
@@ -16,6 +16,13 @@ fn brake_corner(args: &[&str]) -> Output {
     let out = command(args).output().expect("binary runs");
     assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
     out
+}
+
+/// Writes a file into the scratch directory.
+fn file(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
 }
 
 /// The result rows as maps from column name to text (the rows of these tests have no quoted field).
@@ -52,7 +59,6 @@ fn sweep(design: &Design, out: &Path) {
 fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();
-    let design_path = dir.join("grid.csv");
     let (b_values, p_values) = (["0.005", "0.009"], ["150000", "200000"]);
     let mut design_text = String::from("b,p_r\n");
     for b in b_values {
@@ -60,7 +66,7 @@ fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
             design_text += &format!("{b},{p}\n");
         }
     }
-    std::fs::write(&design_path, design_text).unwrap();
+    let design_path = file(dir, "grid.csv", &design_text);
     let results = dir.join("results.csv");
     sweep(&Design::load(&design_path).unwrap(), &results);
     let rows = result_rows(&results);
@@ -180,11 +186,7 @@ fn a_stop_that_does_not_stand_still_is_a_row_with_its_error() {
 fn a_bad_design_names_its_row_and_column() {
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();
-    let rejected = |name: &str, text: &str| -> String {
-        let path = dir.join(name);
-        std::fs::write(&path, text).unwrap();
-        Design::load(&path).unwrap_err().to_string()
-    };
+    let rejected = |name: &str, text: &str| Design::load(&file(dir, name, text)).unwrap_err().to_string();
     let message = rejected("negative.csv", "b,mu\n0.005,0.4\n0.006,0.4\n-0.001,0.4\n");
     assert!(message.contains("row 2") && message.contains("`b`"), "{message}");
     let message = rejected("text.csv", "b,mu\n0.005,0.4\n0.006,high\n");
@@ -201,8 +203,8 @@ fn a_bad_design_names_its_row_and_column() {
 fn a_killed_sweep_resumed_gives_the_file_of_an_uninterrupted_one() {
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();
-    let design = dir.join("kill.toml");
-    std::fs::write(&design, "design = \"grid\"\n[parameters]\nb = { from = 0.004, to = 0.01, steps = 4 }\np_r = { from = 1.5e5, to = 2.5e5, steps = 8 }\n").unwrap();
+    let grid = "design = \"grid\"\n[parameters]\nb = { from = 0.004, to = 0.01, steps = 4 }\np_r = { from = 1.5e5, to = 2.5e5, steps = 8 }\n";
+    let design = file(dir, "kill.toml", grid);
     let design = design.to_str().unwrap();
     let whole = dir.join("whole.csv");
     brake_corner(&["sweep", design, "--out", whole.to_str().unwrap()]);
@@ -233,9 +235,8 @@ fn a_killed_sweep_resumed_gives_the_file_of_an_uninterrupted_one() {
 fn a_bad_design_is_rejected_before_any_stop_runs() {
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();
-    let design = dir.join("bad.csv");
     // The bad value is in the last row: the first rows must not have run.
-    std::fs::write(&design, "b,p_r\n0.005,1.5e5\n0.006,1.5e5\n0.007,-1.5e5\n").unwrap();
+    let design = file(dir, "bad.csv", "b,p_r\n0.005,1.5e5\n0.006,1.5e5\n0.007,-1.5e5\n");
     let results = dir.join("results.csv");
     let out = command(&["sweep", design.to_str().unwrap(), "--out", results.to_str().unwrap()]).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
