@@ -49,19 +49,37 @@ fn peak_memory_mib() -> f64 {
     kib.map_or(f64::NAN, |k| k / 1024.0)
 }
 
+/// CPU time of this process, all threads [s] (utime + stime of /proc/self/stat, in Linux's
+/// fixed USER_HZ of 100 ticks per second).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // The fields after the command name in parentheses; utime and stime are fields 14 and 15.
+    let after_name = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+    let ticks: Vec<f64> = after_name.split_whitespace().skip(11).take(2).filter_map(|t| t.parse().ok()).collect();
+    ticks.iter().sum::<f64>() / 100.0
+}
+
 fn child(spec: &str) {
     let [threads, stops, out]: [&str; 3] = spec.splitn(3, ' ').collect::<Vec<_>>().try_into().expect("THREADS STOPS PATH");
     let design = design(stops.parse().expect("stops"));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.parse().expect("threads")).build().expect("pool");
     let summary =
         pool.install(|| run_sweep(&design, Path::new(out), &SweepOptions::default(), &|_| {})).expect("the sweep runs");
-    println!("{} {} {}", summary.seconds, summary.failed, peak_memory_mib());
+    println!("{} {} {} {}", summary.seconds, summary.failed, peak_memory_mib(), cpu_seconds());
 }
 
 struct Swept {
     seconds: f64,
     failed: usize,
     peak_mib: f64,
+    cpu_seconds: f64,
+}
+
+impl Swept {
+    /// Cores the machine gave the sweep on average (CPU time over wall time).
+    fn cores(&self) -> f64 {
+        self.cpu_seconds / self.seconds
+    }
 }
 
 fn sweep_in_child(threads: usize, stops: usize, out: &Path) -> Swept {
@@ -71,8 +89,8 @@ fn sweep_in_child(threads: usize, stops: usize, out: &Path) -> Swept {
     assert!(output.status.success(), "child: {}", String::from_utf8_lossy(&output.stderr));
     let text = String::from_utf8_lossy(&output.stdout);
     let numbers: Vec<f64> = text.split_whitespace().filter_map(|w| w.parse().ok()).collect();
-    let [seconds, failed, peak_mib] = numbers[..] else { panic!("child printed `{text}`") };
-    Swept { seconds, failed: failed as usize, peak_mib }
+    let [seconds, failed, peak_mib, cpu_seconds] = numbers[..] else { panic!("child printed `{text}`") };
+    Swept { seconds, failed: failed as usize, peak_mib, cpu_seconds }
 }
 
 /// The same stops, one `simulate --json` process each.
@@ -125,12 +143,22 @@ fn main() {
     let two = sweep_in_child(2, stops, &results("2"));
     let same = std::fs::read(results("1")).ok() == std::fs::read(results("2")).ok();
     println!("Latin hypercube of {stops} stops over b, p_r, X[2], X[3] ({} with an error):", one.failed);
-    println!("  1 thread : {:>7.2} s  {:>7.1} stops/s", one.seconds, stops as f64 / one.seconds);
-    println!("  2 threads: {:>7.2} s  {:>7.1} stops/s", two.seconds, stops as f64 / two.seconds);
+    for (threads, run) in [(1, &one), (2, &two)] {
+        println!(
+            "  {threads} thread(s): {:>7.2} s  {:>7.1} stops/s  (CPU {:.2} s: {:.2} cores busy on average)",
+            run.seconds,
+            stops as f64 / run.seconds,
+            run.cpu_seconds,
+            run.cores()
+        );
+    }
     println!(
         "  speed-up {:.2}x on two threads (goal >= 1.8x); results identical on 1 and 2 threads: {same}",
         one.seconds / two.seconds
     );
+    if two.cores() < 1.8 {
+        println!("  note: the machine gave the 2-thread sweep {:.2} cores, so the speed-up measures the load, not the sweep", two.cores());
+    }
     let few = sweep_in_child(2, stops / 10, &results("few"));
     println!(
         "peak memory on 2 threads: {:.1} MiB for {} stops, {:.1} MiB for {stops} ({:+.1} %, goal: within 20 %)",

@@ -37,7 +37,9 @@ pub fn run(args: &Args) -> Result<(), String> {
     let summary = run_sweep(&design, &args.out, &options, &|progress| {
         bar.set_length(progress.total as u64);
         bar.set_position(progress.written as u64);
-        bar.set_message(format!("{} with an error", progress.failed));
+        if progress.failed > 0 {
+            bar.set_message(format!("{} failed", progress.failed));
+        }
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
@@ -46,10 +48,11 @@ pub fn run(args: &Args) -> Result<(), String> {
         kept => format!(" ({kept} kept from before)"),
     };
     crate::outln!(
-        "{} stops in {:.2} s on {} threads ({:.1} stops/s), {} with an error; results in {}{kept}",
+        "{} stops in {:.2} s on {} thread{} ({:.1} stops/s), {} with an error; results in {}{kept}",
         summary.ran,
         summary.seconds,
         summary.threads,
+        if summary.threads == 1 { "" } else { "s" },
         summary.ran as f64 / summary.seconds.max(1e-9),
         summary.failed,
         args.out.display()
@@ -62,7 +65,7 @@ fn progress_bar(stops: u64) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
-    let style = ProgressStyle::with_template("{bar:40} {pos}/{len} stops  {per_sec}  ETA {eta}  {msg}")
+    let style = ProgressStyle::with_template("{wide_bar} {pos}/{len} stops {per_sec} ETA {eta} {msg}")
         .unwrap_or_else(|_| ProgressStyle::default_bar());
     ProgressBar::new(stops).with_style(style)
 }
