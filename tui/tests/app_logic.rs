@@ -211,7 +211,7 @@ fn save_writes_time_and_every_output() {
     let text = std::fs::read_to_string(&path).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
-    assert_eq!(header, format!("time,{}", brake_corner::record::OUTPUT_NAMES.join(",")));
+    assert_eq!(header, format!("time,{}", brake_corner::sim::OUTPUT_NAMES.join(",")));
     assert_eq!(rows, 101);
     assert_eq!(lines.clone().count(), 101);
     let last: Vec<f64> = lines.last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
