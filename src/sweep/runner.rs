@@ -15,7 +15,7 @@ use super::{results, Design, SweepError};
 /// How a sweep runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepOptions {
-    /// A stop that has not stood still by this time [s] ends there, with an error that says so.
+    /// A stop that has not stood still by this time (in s) ends there, with an error that says so.
     pub stop_time: f64,
     /// Keep the rows the results file already has and run only the others.
     pub resume: bool,

@@ -54,7 +54,7 @@ pub fn kind_label(row: &RegimeRow) -> &'static str {
     }
 }
 
-/// Runs the stop from t = 0 to the rotor's standstill, or to `stop_time` [s] if it does not
+/// Runs the stop from t = 0 to the rotor's standstill, or to `stop_time` (in s) if it does not
 /// stand still before; a failure of the engine is the summary's error.
 pub fn run_stop(params: Params, inputs: Inputs, stop_time: f64) -> StopSummary {
     let recorded = Simulation::with_inputs(params, inputs, SolverOptions::default())
