@@ -288,14 +288,25 @@ impl CsvWriter {
 /// Shortest text that parses back to the same f64; exponent form only for very small or large
 /// magnitudes (Rust's plain `{}` would print 1e-300 with 300 zeros).
 fn write_number(out: &mut impl Write, value: f64) -> std::io::Result<()> {
-    let magnitude = value.abs();
-    if value == 0.0 {
-        // A signed zero (e.g. no shaft torque in free flight, −0 N·m) reads better as 0.
-        out.write_all(b"0")
-    } else if (1e-5..1e16).contains(&magnitude) {
-        write!(out, "{value}")
-    } else {
-        write!(out, "{value:e}")
+    write!(out, "{}", CsvNumber(value))
+}
+
+/// A number as the project's CSV files write it: the shortest text that parses back to the
+/// same value, exponent form outside 1e-5..1e16, and a signed zero as 0.
+#[derive(Clone, Copy, Debug)]
+pub struct CsvNumber(pub f64);
+
+impl std::fmt::Display for CsvNumber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let value = self.0;
+        if value == 0.0 {
+            // A signed zero (e.g. no shaft torque in free flight, −0 N·m) reads better as 0.
+            f.write_str("0")
+        } else if (1e-5..1e16).contains(&value.abs()) {
+            write!(f, "{value}")
+        } else {
+            write!(f, "{value:e}")
+        }
     }
 }
 

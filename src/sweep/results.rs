@@ -15,6 +15,7 @@
 
 use std::collections::BTreeSet;
 
+use crate::analysis::signals::CsvNumber;
 use super::stop::{kind_label, StopSummary};
 use super::Design;
 
@@ -73,17 +74,9 @@ fn design_fields(design: &Design, row: usize) -> Vec<String> {
     fields
 }
 
-/// Shortest text that parses back to the same number; exponent form for very small or large
-/// magnitudes.
+/// Shortest text that parses back to the same number, as every CSV of the project writes it.
 pub fn number(value: f64) -> String {
-    let magnitude = value.abs();
-    if value == 0.0 {
-        "0".into()
-    } else if (1e-5..1e16).contains(&magnitude) {
-        format!("{value}")
-    } else {
-        format!("{value:e}")
-    }
+    CsvNumber(value).to_string()
 }
 
 fn optional(value: Option<f64>) -> String {
