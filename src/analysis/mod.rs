@@ -1,9 +1,12 @@
 //! Order-domain analysis of recorded or streamed signals (SPEC.md §6, §6a).
 
+pub mod angle_domain;
+mod banded;
 mod error;
 pub mod orders;
 pub mod regimes;
 pub mod signals;
 pub mod stft;
+pub mod vold_kalman;
 
 pub use error::AnalysisError;
