@@ -28,11 +28,11 @@
 pub mod analysis;
 pub mod analytic;
 pub mod model;
+pub mod numeric;
 pub mod paper;
 pub mod record;
 #[cfg(feature = "report")]
 pub mod report;
 pub mod sim;
-pub mod snapshot;
 pub mod solver;
 pub mod vehicle;

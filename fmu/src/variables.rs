@@ -4,7 +4,7 @@
 //! does not know fails the build.
 
 use brake_corner::model::{Derived, Inputs};
-use brake_corner::record::OUTPUT_NAMES;
+use brake_corner::sim::OUTPUT_NAMES;
 use fmi_export::model::Rejection;
 use fmi_export::variables::{position, same, Causality, Variable};
 
@@ -36,14 +36,14 @@ pub enum Binding {
     /// A parameter of `Params`, under the variable's name.
     Parameter,
     Calculated(DerivedSlot),
-    /// An index into `brake_corner::record::OUTPUT_NAMES` and `Outputs::values()`.
+    /// An index into `brake_corner::sim::OUTPUT_NAMES` and `Outputs::values()`.
     Output(usize),
 }
 
 const fn output_index(name: &str) -> usize {
     match position(&OUTPUT_NAMES, name) {
         Some(i) => i,
-        None => panic!("modelDescription.xml declares an output that is not in brake_corner::record::OUTPUT_NAMES"),
+        None => panic!("modelDescription.xml declares an output that is not in brake_corner::sim::OUTPUT_NAMES"),
     }
 }
 
@@ -202,7 +202,7 @@ mod tests {
     #[test]
     fn every_output_is_declared_once_with_the_engines_type() {
         let outputs: Vec<&str> = of(Causality::Output).map(|v| v.name).collect();
-        assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::record::OUTPUT_NAMES");
+        assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::sim::OUTPUT_NAMES");
         for v in of(Causality::Output) {
             let expected = match v.name {
                 "contact" | "events" => Kind::Integer,

@@ -99,7 +99,7 @@ impl QuarterVehicle {
     pub fn state(&self) -> VehicleState {
         match &self.step {
             Some(dense) => dense.at(self.time),
-            None => self.integrator.y,
+            None => self.integrator.y(),
         }
     }
 
@@ -125,7 +125,8 @@ impl QuarterVehicle {
         }
         let y = self.state();
         // Seed with the size of the last step taken rather than the (up to 6× larger) proposal.
-        let h_guess = Some(self.step.map_or(self.integrator.h, |dense| dense.h.min(self.integrator.h)));
+        let next_step = self.integrator.next_step_size();
+        let h_guess = Some(self.step.map_or(next_step, |dense| dense.h.min(next_step)));
         self.omega_w = omega_w;
         self.integrator = Self::start_integrator(&self.model, &self.options, omega_w, self.time, y, h_guess);
         self.step = None;
@@ -141,10 +142,10 @@ impl QuarterVehicle {
             return Err(SimError::BackInTime { now: self.time, requested: t });
         }
         let mut steps = 0u64;
-        while self.step.map_or(t > self.integrator.t, |dense| t > dense.t1()) {
+        while self.step.map_or(t > self.integrator.t(), |dense| t > dense.t1()) {
             steps += 1;
             if steps > self.options.max_steps_per_advance {
-                return Err(SimError::TooMuchWork { t: self.integrator.t, steps: steps - 1 });
+                return Err(SimError::TooMuchWork { t: self.integrator.t(), steps: steps - 1 });
             }
             let QuarterVehicle { model, integrator, omega_w, .. } = self;
             let mut rhs = |_t: f64, y: &VehicleState| model.rhs(*omega_w, y);
