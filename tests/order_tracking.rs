@@ -1,7 +1,12 @@
 //! Order tracking beyond the STFT (issue 16) against known answers: Vold–Kalman envelopes of a
-//! fast synthetic run-down and of two crossing shafts, and its agreement with the STFT tracker
-//! on the paper's stop (docs/order-tracking.md).
+//! fast synthetic run-down and of two crossing shafts, its agreement with the STFT tracker on
+//! the paper's stop, and computed order tracking (resampling to shaft angle, order spectra,
+//! the rpm–order map) (docs/order-tracking.md).
 
+use brake_corner::analysis::angle_domain::{
+    angle_order_tracks, order_spectrum, resample_to_angle, rpm_order_map, AngleResampling,
+    AngleTrackConfig, SpectrumWindow,
+};
 use brake_corner::analysis::orders::{order_tracks, wrap_phase, OrderConfig, OrderTracks};
 use brake_corner::analysis::regimes::ContactKind;
 use brake_corner::analysis::signals::RunDown;
@@ -321,4 +326,218 @@ fn vold_kalman_agrees_with_the_stft_on_the_paper_stop() {
         assert!(compared > 20, "{compared} frames compared");
         assert!(worst < 0.03, "{worst}");
     }
+}
+
+/// The known-answer orders without noise or offset, at shaft angle θ and time t.
+fn orders_at(theta: f64, t: f64) -> f64 {
+    (0..5)
+        .map(|k| amplitude(k, t) * ((k + 1) as f64 * theta + PHASES[k]).sin())
+        .sum()
+}
+
+/// The resampled signal is the signal at the resampled angles: orders 1–5 of the run-down
+/// (far inside the anti-alias pass band) within 10⁻⁴ of their amplitude, down to 30 rev/min.
+#[test]
+fn resampling_to_angle_keeps_the_orders() {
+    let [time, _, speed, angle] = known_answer();
+    let clean: Vec<f64> = time
+        .iter()
+        .zip(&angle)
+        .map(|(&t, &theta)| 2.0 + orders_at(theta, t))
+        .collect();
+    let config = AngleResampling::default();
+    let resampled = resample_to_angle(&time, &clean, &speed, Some(&angle), &config).unwrap();
+    let revolutions = resampled.len() as f64 / config.samples_per_revolution as f64;
+    let truth = RUN_DOWN.angle(RUN_DOWN.duration) / (2.0 * std::f64::consts::PI);
+    // It stops at 30 rev/min, the end of the run-down: every revolution but the last sample's.
+    assert!(
+        (revolutions - truth).abs() < 0.05,
+        "{revolutions} of {truth}"
+    );
+    // Away from the record's ends, where the kernel is cut.
+    let worst = (200..resampled.len() - 200)
+        .map(|m| {
+            let t = resampled.time[m];
+            (resampled.values[m] - 2.0 - orders_at(resampled.angle(m), t)).abs()
+        })
+        .fold(0.0, f64::max);
+    println!("resampled to {revolutions:.1} revolutions; worst error {worst:.2e}");
+    assert!(worst < 1e-4, "{worst}");
+    assert!((resampled.rpm[0] - 1050.0).abs() < 1e-9);
+}
+
+/// A steady tone far above the angle-domain Nyquist order is filtered out, not folded into
+/// the orders: at 600 rev/min, 64 samples per revolution hold 320 Hz, and a 900 Hz tone
+/// (order 90) would alias onto order 26.
+#[test]
+fn the_anti_alias_filter_follows_the_speed() {
+    let samples = 12 * SAMPLE_RATE as usize;
+    let time: Vec<f64> = (0..samples).map(|i| i as f64 / SAMPLE_RATE).collect();
+    let speed = vec![rpm_to_rad_s(600.0); samples];
+    let signal: Vec<f64> = time
+        .iter()
+        .map(|&t| (rpm_to_rad_s(600.0) * t).sin() + (2.0 * std::f64::consts::PI * 900.0 * t).sin())
+        .collect();
+    let resampled =
+        resample_to_angle(&time, &signal, &speed, None, &AngleResampling::default()).unwrap();
+    let spectrum = order_spectrum(&resampled, (590.0, 610.0), SpectrumWindow::Hann).unwrap();
+    let (_, folded) = spectrum.peak_near(26.0, 1.0).unwrap();
+    let (_, order_1) = spectrum.peak_near(1.0, 0.05).unwrap();
+    println!("order 1 {order_1:.5}, around order 26 (the fold of 900 Hz) {folded:.2e}");
+    assert!(
+        (order_1 - 1.0).abs() < 1e-3 && folded < 1e-4,
+        "{order_1} {folded}"
+    );
+}
+
+/// Acceptance: the order spectrum of a constant-speed segment of ≥ 100 revolutions puts every
+/// order's amplitude within 0.5 % (flat-top window) and its peak at the right order to 0.01.
+#[test]
+fn order_spectrum_of_a_steady_segment() {
+    let rpm = 611.3; // not a round number: the orders fall on no round frequency
+    let samples = 11 * SAMPLE_RATE as usize; // 112 revolutions
+    let time: Vec<f64> = (0..samples).map(|i| i as f64 / SAMPLE_RATE).collect();
+    let speed = vec![rpm_to_rad_s(rpm); samples];
+    let noise = noise(samples, 3);
+    let signal: Vec<f64> = time
+        .iter()
+        .zip(&noise)
+        .map(|(&t, eta)| {
+            let theta = rpm_to_rad_s(rpm) * t;
+            2.0 + (0..5)
+                .map(|k| AMPLITUDES[k] * ((k + 1) as f64 * theta + PHASES[k]).sin())
+                .sum::<f64>()
+                + eta
+        })
+        .collect();
+    let resampled =
+        resample_to_angle(&time, &signal, &speed, None, &AngleResampling::default()).unwrap();
+    let spectrum =
+        order_spectrum(&resampled, (rpm - 1.0, rpm + 1.0), SpectrumWindow::FlatTop).unwrap();
+    assert!(
+        spectrum.revolutions >= 100,
+        "{} revolutions",
+        spectrum.revolutions
+    );
+    for (k, truth) in AMPLITUDES.iter().enumerate() {
+        let order = (k + 1) as f64;
+        let (at, peak) = spectrum.peak_near(order, 0.5).unwrap();
+        println!("order {order}: peak {peak:.5} (truth {truth}) at order {at:.4}");
+        assert!(
+            (peak / truth - 1.0).abs() < 0.005,
+            "order {order}: {peak} vs {truth}"
+        );
+        assert!((at - order).abs() <= 0.01, "order {order} peaks at {at}");
+    }
+}
+
+/// In the angle domain the run-down's orders stay sharp however fast the speed falls: the
+/// spectrum of 1050 → 500 rev/min (≈ 48 revolutions in ≈ 4.3 s) peaks exactly at every order,
+/// with the amplitude the flat-top window averages the swing to.
+#[test]
+fn order_spectrum_of_a_run_down_stays_sharp() {
+    let [time, signal, speed, angle] = known_answer();
+    let resampled = resample_to_angle(
+        &time,
+        &signal,
+        &speed,
+        Some(&angle),
+        &AngleResampling::default(),
+    )
+    .unwrap();
+    let spectrum = order_spectrum(&resampled, (500.0, 1100.0), SpectrumWindow::FlatTop).unwrap();
+    let len = spectrum.revolutions * resampled.samples_per_revolution;
+    let first = resampled
+        .time
+        .iter()
+        .position(|&t| t == spectrum.time.0)
+        .unwrap();
+    let window = SpectrumWindow::FlatTop.periodic(len);
+    for k in 0..5 {
+        let order = (k + 1) as f64;
+        let averaged: f64 = (0..len)
+            .map(|j| window[j] * amplitude(k, resampled.time[first + j]))
+            .sum::<f64>()
+            / window.iter().sum::<f64>();
+        let (at, peak) = spectrum.peak_near(order, 0.5).unwrap();
+        println!("run-down 1050 → 500 rev/min, order {order}: {peak:.5} (window average {averaged:.5}) at order {at:.4}");
+        assert!((at - order).abs() < 1e-9, "order {order} peaks at {at}");
+        assert!(
+            (peak / averaged - 1.0).abs() < 0.005,
+            "order {order}: {peak} vs {averaged}"
+        );
+    }
+}
+
+/// The rpm–order map: a row per frame, speeds falling, the orders' ridges where they belong.
+#[test]
+fn rpm_order_map_has_the_orders_ridges() {
+    let [time, signal, speed, angle] = known_answer();
+    let resampled = resample_to_angle(
+        &time,
+        &signal,
+        &speed,
+        Some(&angle),
+        &AngleResampling::default(),
+    )
+    .unwrap();
+    let map = rpm_order_map(&resampled, 8, 2, 10.0).unwrap();
+    assert_eq!(map.order.len(), 81);
+    assert!(map.rpm.windows(2).all(|w| w[1] < w[0]), "speeds fall");
+    for (row, &t) in map.amplitude.iter().zip(&map.time) {
+        for k in 0..5 {
+            let a = row[8 * (k + 1)];
+            // The Hann frame averages the swing over 8 revolutions: well within 5 %.
+            assert!(
+                (a / amplitude(k, t) - 1.0).abs() < 0.05,
+                "t {t}, order {}: {a}",
+                k + 1
+            );
+        }
+        assert!(
+            row[8 * 7] < 0.01,
+            "order 7 is not in the signal: {}",
+            row[56]
+        );
+    }
+}
+
+/// Angle-domain order tracks on the known-answer run-down, with the errors of the three
+/// methods side by side.
+#[test]
+fn angle_domain_tracks_of_the_run_down() {
+    let [time, signal, speed, angle] = known_answer();
+    let tracks = angle_order_tracks(
+        &time,
+        &signal,
+        &speed,
+        Some(&angle),
+        5,
+        &AngleTrackConfig::default(),
+    )
+    .unwrap();
+    for floor in [120.0, 300.0] {
+        let (errors, rows) = worst_errors(&tracks, 5, floor);
+        print_errors(
+            &format!("angle domain, 8 rev frames, above {floor:.0} rev/min ({rows}):"),
+            &errors,
+        );
+        for (k, (amp, phase)) in errors.iter().enumerate() {
+            assert!(
+                *amp < 0.01 && *phase < 0.01,
+                "above {floor}: order {}: {amp} {phase}",
+                k + 1
+            );
+        }
+    }
+    let integrated = angle_order_tracks(
+        &time,
+        &signal,
+        &speed,
+        None,
+        5,
+        &AngleTrackConfig::default(),
+    )
+    .unwrap();
+    assert_eq!(integrated.time.len(), tracks.time.len());
 }
