@@ -541,3 +541,100 @@ fn angle_domain_tracks_of_the_run_down() {
     .unwrap();
     assert_eq!(integrated.time.len(), tracks.time.len());
 }
+
+/// `brake-corner analyze --method stft|vkf|angle` on the known-answer run-down.
+#[cfg(feature = "cli")]
+mod command {
+    use super::*;
+    use brake_corner::analysis::signals::Table;
+    use std::path::{Path, PathBuf};
+    use std::process::Command;
+
+    fn analyze(args: &[&str]) -> (bool, String, String) {
+        let out = Command::new(env!("CARGO_BIN_EXE_brake-corner"))
+            .arg("analyze")
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).into(),
+            String::from_utf8_lossy(&out.stderr).into(),
+        )
+    }
+
+    fn write_known_answer(dir: &Path) -> PathBuf {
+        let [time, signal, speed, angle] = known_answer();
+        let names = ["time", "T_norm", "omega1", "theta1"]
+            .map(String::from)
+            .to_vec();
+        let path = dir.join("run-down.csv");
+        Table::new(names, vec![time, signal, speed, angle])
+            .unwrap()
+            .write_csv(&path)
+            .unwrap();
+        path
+    }
+
+    /// The same columns from every method, and the printed table at 975 rev/min within 1 %
+    /// of the truth there (1050 → 975 rev/min takes 0.588 s) from the Vold–Kalman and the
+    /// angle domain; the STFT's 5 Hz band is too narrow for this sweep rate (order 5 reads
+    /// ≈ 10 % low), so its row is only printed.
+    #[test]
+    fn every_method_writes_the_same_columns() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = write_known_answer(dir.path());
+        let t_975 = (RUN_DOWN.start - 975.0) / (RUN_DOWN.start - RUN_DOWN.end) * RUN_DOWN.duration;
+        for method in ["stft", "vkf", "angle"] {
+            let out = dir.path().join(format!("{method}.csv"));
+            let (ok, stdout, stderr) = analyze(&[
+                input.to_str().unwrap(),
+                "--method",
+                method,
+                "--csv",
+                out.to_str().unwrap(),
+                "--angle",
+                "theta1",
+                "--phases",
+            ]);
+            assert!(ok, "{method}: {stderr}");
+            println!("{stdout}");
+            let tracks = Table::read_csv(&out).unwrap();
+            let mut names = vec!["time".to_string(), "rpm".to_string()];
+            names.extend((1..=5).map(|n| format!("order{n}")));
+            names.extend((1..=5).map(|n| format!("phase{n}")));
+            assert_eq!(tracks.names(), names, "{method}");
+            let row_975 = stdout
+                .lines()
+                .find(|l| l.trim_start().starts_with("975.0"))
+                .unwrap();
+            let values: Vec<f64> = row_975
+                .split_whitespace()
+                .skip(1)
+                .map(|v| v.parse().unwrap())
+                .collect();
+            for (k, a) in values.iter().enumerate().filter(|_| method != "stft") {
+                let truth = amplitude(k, t_975);
+                assert!((a / truth - 1.0).abs() < 0.01, "{method}: {row_975}");
+            }
+        }
+    }
+
+    #[test]
+    fn settings_that_do_not_apply_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = write_known_answer(dir.path());
+        let input = input.to_str().unwrap();
+        let (ok, _, stderr) = analyze(&[input, "--method", "angle", "--bandwidth", "3"]);
+        assert!(
+            !ok && stderr.contains("--bandwidth has no meaning"),
+            "{stderr}"
+        );
+        let (ok, _, stderr) = analyze(&[input, "--method", "vkf", "--filter-order", "4"]);
+        assert!(!ok && stderr.contains("filter order 4"), "{stderr}");
+        let (ok, _, stderr) = analyze(&[input, "--method", "fft"]);
+        assert!(!ok && stderr.contains("stft, vkf, angle"), "{stderr}");
+        let (ok, _, stderr) = analyze(&[input, "--method", "angle", "--orders", "40"]);
+        assert!(!ok && stderr.contains("Nyquist order"), "{stderr}");
+    }
+}

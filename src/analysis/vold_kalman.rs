@@ -77,6 +77,9 @@ impl TrackedOrder {
     }
 }
 
+/// The default band [Hz]: see [`VkfConfig`].
+pub const DEFAULT_BAND_HZ: f64 = 2.0;
+
 /// Vold–Kalman settings; the default tracks with a 2 Hz band, p = 2, and the offset: the
 /// time resolution of a 1 s STFT window (on the paper's stop they agree within 1 %), orders
 /// a band apart from 120 rev/min.
@@ -98,7 +101,7 @@ pub struct VkfConfig {
 impl Default for VkfConfig {
     fn default() -> Self {
         VkfConfig {
-            bandwidth: Bandwidth::Constant(2.0),
+            bandwidth: Bandwidth::Constant(DEFAULT_BAND_HZ),
             filter_order: 2,
             track_offset: true,
             knot_spacing: None,

@@ -1,8 +1,10 @@
-//! `brake-corner analyze`: order tracks, the order table at chosen speeds, the STFT map and
-//! the signal-against-speed diagram of a recorded CSV (docs/model.md §6).
+//! `brake-corner analyze`: order tracks (STFT bands, Vold–Kalman or the angle domain), the
+//! order table at chosen speeds, the STFT map and the signal-against-speed diagram of a
+//! recorded CSV (docs/model.md §6, docs/order-tracking.md).
 
 use std::path::{Path, PathBuf};
 
+use brake_corner::analysis::angle_domain::{angle_order_tracks, AngleResampling, AngleTrackConfig};
 use brake_corner::analysis::orders::{
     order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM,
 };
@@ -13,8 +15,9 @@ use brake_corner::analysis::signals::{
     write_csv, CsvWriter, Table,
 };
 use brake_corner::analysis::stft::{
-    check_signal, for_each_frame, kept_bins, to_db, StftConfig, Window,
+    check_signal, for_each_frame, kept_bins, sample_rate_of, to_db, StftConfig, Window,
 };
+use brake_corner::analysis::vold_kalman::{vkf_order_tracks, VkfConfig, DEFAULT_BAND_HZ};
 
 use crate::cli;
 
@@ -22,11 +25,18 @@ use crate::cli;
 ///
 /// Order tracks, the order table at chosen speeds, the STFT map and the signal-against-speed
 /// diagram of a recorded CSV (docs/model.md §6). Frames lie fully inside the signal; a frame's time is that of its centre sample.
+/// The tracks come from the STFT's bands (the paper's method), a Vold–Kalman filter (all
+/// orders at once, a row every --hop samples) or the signal resampled to rotor angle (a frame
+/// of --revolutions every revolution); docs/order-tracking.md says what each can and cannot.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The recorded signal
     #[arg(value_name = "FILE.csv")]
     file: PathBuf,
+    /// Order tracker: stft (bands in a short-time FFT), vkf (Vold–Kalman) or angle (computed
+    /// order tracking)
+    #[arg(long, value_enum, default_value_t = Method::Stft)]
+    method: Method,
     /// Column to analyse
     #[arg(long, value_name = "NAME", default_value = "T_norm")]
     signal: String,
@@ -39,17 +49,26 @@ pub struct Args {
     /// Track orders 1..N
     #[arg(long, value_name = "N", default_value_t = 5)]
     orders: usize,
-    /// Band per order: W Hz, or W% of the order's frequency (never narrower than the
-    /// window's main lobe)
-    #[arg(long, value_name = "W", default_value = "5", value_parser = bandwidth)]
-    bandwidth: BandwidthArg,
+    /// Band per order: W Hz, or W% of the order's frequency (stft: 5 Hz, never narrower than
+    /// the window's main lobe; vkf: the -3 dB width, 2 Hz, never narrower than 1 Hz)
+    #[arg(long, value_name = "W", value_parser = bandwidth)]
+    bandwidth: Option<BandwidthArg>,
+    /// vkf: the order p of the difference the envelopes keep small (1, 2 or 3)
+    #[arg(long, value_name = "P", default_value_t = VkfConfig::default().filter_order)]
+    filter_order: usize,
+    /// angle: revolutions per frame (order resolution 1/R)
+    #[arg(long, value_name = "R", default_value_t = AngleTrackConfig::default().revolutions)]
+    revolutions: usize,
+    /// angle: samples per revolution of the resampled signal
+    #[arg(long, value_name = "S", default_value_t = AngleResampling::default().samples_per_revolution)]
+    samples_per_rev: usize,
     /// STFT window length in samples
     #[arg(long = "window", value_name = "N", default_value_t = StftConfig::default().window_len)]
     window_len: usize,
     /// hamming (default), hann or rectangular (all periodic)
     #[arg(long, value_name = "S", value_parser = window_shape)]
     window_shape: Option<Window>,
-    /// STFT hop in samples
+    /// STFT hop in samples (vkf: samples between rows)
     #[arg(long, value_name = "N", default_value_t = StftConfig::default().hop)]
     hop: usize,
     /// Do not remove each frame's mean before the FFT
@@ -84,6 +103,19 @@ pub struct Args {
     )]
     at: Vec<f64>,
 }
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Method {
+    Stft,
+    Vkf,
+    Angle,
+}
+
+/// The band of a proportional Vold–Kalman band at standstill, and of the offset [Hz].
+const VKF_MIN_BAND_HZ: f64 = 1.0;
+
+/// The STFT band the paper uses [Hz].
+const STFT_BAND_HZ: f64 = 5.0;
 
 #[derive(Debug, Clone, Copy)]
 enum BandwidthArg {
@@ -130,24 +162,18 @@ pub fn run(options: &Args) -> Result<(), String> {
     let signal = column(&options.signal)?;
     let speed = column(&options.speed)?;
     let in_file = |e: AnalysisError| located(&options.file, &table, e);
-    let sample_rate = check_signal(time, signal, &stft).map_err(in_file)?;
-    let config = OrderConfig {
-        stft: stft.clone(),
-        orders: options.orders,
-        bandwidth: match options.bandwidth {
-            BandwidthArg::Hz(width) => Bandwidth::Constant(width),
-            BandwidthArg::Percent(percent) => Bandwidth::PercentOfOrder {
-                percent,
-                min_hz: stft.window.main_lobe_bins() * sample_rate / stft.window_len as f64,
-            },
+    let tracker = Tracker::of(options, &stft, time, signal).map_err(in_file)?;
+    let angle = options.angle.as_deref().map(column).transpose()?;
+    let tracks = match &tracker.settings {
+        Settings::Stft(config) => match angle {
+            Some(angle) => order_tracks_with_angle(time, signal, speed, angle, config),
+            None => order_tracks(time, signal, speed, config),
         },
-        remove_mean: !options.keep_mean,
-    };
-    let tracks = match &options.angle {
-        Some(name) => order_tracks_with_angle(time, signal, speed, column(name)?, &config),
-        None => order_tracks(time, signal, speed, &config),
+        Settings::Vkf(config) => vkf_order_tracks(time, signal, speed, angle, options.orders, options.hop, config),
+        Settings::Angle(config) => angle_order_tracks(time, signal, speed, angle, options.orders, config),
     }
     .map_err(in_file)?;
+    let sample_rate = tracker.sample_rate;
 
     if let Some(out) = &options.csv {
         write_tracks(out, &tracks, options.phases)?;
@@ -173,8 +199,116 @@ pub fn run(options: &Args) -> Result<(), String> {
         )
         .map_err(|e| e.to_string())?;
     }
-    crate::cli::emit(&order_table(options, &config, sample_rate, &tracks));
+    crate::cli::emit(&order_table(options, &tracker, &tracks));
     Ok(())
+}
+
+/// The chosen tracker's settings.
+enum Settings {
+    Stft(OrderConfig),
+    Vkf(VkfConfig),
+    Angle(AngleTrackConfig),
+}
+
+/// The tracker the options ask for, on a signal of this sample rate.
+struct Tracker {
+    settings: Settings,
+    sample_rate: f64,
+}
+
+impl Tracker {
+    fn of(options: &Args, stft: &StftConfig, time: &[f64], signal: &[f64]) -> Result<Tracker, AnalysisError> {
+        let band = |default_hz: f64, min_hz: f64| match options.bandwidth {
+            None => Bandwidth::Constant(default_hz),
+            Some(BandwidthArg::Hz(width)) => Bandwidth::Constant(width),
+            Some(BandwidthArg::Percent(percent)) => Bandwidth::PercentOfOrder { percent, min_hz },
+        };
+        let (settings, sample_rate) = match options.method {
+            Method::Stft => {
+                let sample_rate = check_signal(time, signal, stft)?;
+                let main_lobe = stft.window.main_lobe_bins() * sample_rate / stft.window_len as f64;
+                let config = OrderConfig {
+                    stft: stft.clone(),
+                    orders: options.orders,
+                    bandwidth: band(STFT_BAND_HZ, main_lobe),
+                    remove_mean: !options.keep_mean,
+                };
+                (Settings::Stft(config), sample_rate)
+            }
+            Method::Vkf => {
+                let config = VkfConfig {
+                    bandwidth: band(DEFAULT_BAND_HZ, VKF_MIN_BAND_HZ),
+                    filter_order: options.filter_order,
+                    track_offset: !options.keep_mean,
+                    knot_spacing: None,
+                };
+                config.validate()?;
+                (Settings::Vkf(config), sample_rate_of(time)?)
+            }
+            Method::Angle => {
+                if options.bandwidth.is_some() {
+                    return Err(AnalysisError::BadConfig(
+                        "--bandwidth has no meaning for --method angle (its orders sit on bins: --revolutions sets the resolution)".into(),
+                    ));
+                }
+                let config = AngleTrackConfig {
+                    resampling: AngleResampling {
+                        samples_per_revolution: options.samples_per_rev,
+                        ..AngleResampling::default()
+                    },
+                    revolutions: options.revolutions,
+                    ..AngleTrackConfig::default()
+                };
+                config.resampling.validate()?;
+                (Settings::Angle(config), sample_rate_of(time)?)
+            }
+        };
+        Ok(Tracker { settings, sample_rate })
+    }
+
+    /// What the tracks are, for the table's first line.
+    fn describe(&self, options: &Args, rows: usize) -> String {
+        let band = match options.bandwidth {
+            Some(BandwidthArg::Percent(percent)) => format!("{percent} % of the order"),
+            Some(BandwidthArg::Hz(width)) => format!("{width} Hz"),
+            None => match &self.settings {
+                Settings::Vkf(_) => format!("{} Hz", DEFAULT_BAND_HZ),
+                _ => format!("{STFT_BAND_HZ} Hz"),
+            },
+        };
+        match &self.settings {
+            Settings::Stft(config) => format!(
+                "{rows} frames of {} samples, {:?} window, hop {}, band {band}",
+                config.stft.window_len, config.stft.window, config.stft.hop
+            ),
+            Settings::Vkf(config) => format!(
+                "Vold-Kalman, band {band}, p = {}, a row every {} samples",
+                config.filter_order, options.hop
+            ),
+            Settings::Angle(config) => format!(
+                "{rows} frames of {} revolutions at {} samples per revolution, Hann window",
+                config.revolutions, config.resampling.samples_per_revolution
+            ),
+        }
+    }
+
+    /// The speed below which the tracks are no single order's, and why.
+    fn separated_above(&self, orders: usize) -> (f64, &'static str) {
+        match &self.settings {
+            Settings::Stft(config) => (
+                config.separated_above_rpm(self.sample_rate),
+                "below it the bands take in neighbouring orders",
+            ),
+            Settings::Vkf(config) => (
+                config.separated_above_rpm(orders),
+                "below it the orders' pass bands overlap",
+            ),
+            Settings::Angle(config) => (
+                config.resampling.min_rpm,
+                "below it the signal is not resampled",
+            ),
+        }
+    }
 }
 
 /// An analysis error, with the file and line of the sample it is about.
@@ -229,16 +363,7 @@ fn write_stft(
     written.and_then(|()| out.finish()).map_err(io)
 }
 
-fn order_table(
-    options: &Args,
-    config: &OrderConfig,
-    sample_rate: f64,
-    tracks: &OrderTracks,
-) -> String {
-    let band = match options.bandwidth {
-        BandwidthArg::Hz(width) => format!("{width} Hz"),
-        BandwidthArg::Percent(percent) => format!("{percent} % of the order"),
-    };
+fn order_table(options: &Args, tracker: &Tracker, tracks: &OrderTracks) -> String {
     let (slowest, fastest) = tracks
         .rpm
         .iter()
@@ -246,13 +371,10 @@ fn order_table(
             (lo.min(*r), hi.max(*r))
         });
     let mut text = format!(
-        "{}: {} order amplitudes ({} frames of {} samples, {:?} window, hop {}, band {band}; {:.1}-{:.1} rev/min)\n",
+        "{}: {} order amplitudes ({}; {:.1}-{:.1} rev/min)\n",
         options.file.display(),
         options.signal,
-        tracks.time.len(),
-        config.stft.window_len,
-        config.stft.window,
-        config.stft.hop,
+        tracker.describe(options, tracks.time.len()),
         slowest,
         fastest,
     );
@@ -271,12 +393,12 @@ fn order_table(
         }
         text += "\n";
     }
-    let separated = config.separated_above_rpm(sample_rate);
+    let (separated, why) = tracker.separated_above(tracks.orders());
     let peaks: Vec<Option<(f64, f64)>> = (1..=tracks.orders())
         .map(|n| tracks.peak(n, separated))
         .collect();
     text += &format!(
-        "peaks above {separated:.0} rev/min (below it the bands take in neighbouring orders):\n"
+        "peaks above {separated:.0} rev/min ({why}):\n"
     );
     text += &format!("{:>10}", "peak");
     peaks
