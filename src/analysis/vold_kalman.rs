@@ -182,6 +182,8 @@ struct Layout {
     sample_rate: f64,
     filter_order: usize,
     bandwidth: Bandwidth,
+    /// For an integer order n ≥ 2: the earlier orders n − 1 and 1 of its shaft, if tracked.
+    phasor_from: Vec<Option<(usize, usize)>>,
     /// Σ over an interval's samples of φ0² + φ1² and of φ0·φ1 (hat functions φ0 = 1 − s,
     /// φ1 = s): a knot's data weight and its coupling to the next.
     hat_diagonal: f64,
@@ -202,7 +204,20 @@ impl Layout {
             hat_diagonal += (1.0 - s).powi(2) + s * s;
             hat_coupling += s * (1.0 - s);
         }
+        let earlier = |k: usize, order: f64| {
+            (0..k).find(|&j| orders[j].shaft == orders[k].shaft && orders[j].order == order)
+        };
+        let phasor_from = (0..orders.len())
+            .map(|k| {
+                let n = orders[k].order;
+                if n < 2.0 || n.fract() != 0.0 {
+                    return None;
+                }
+                earlier(k, n - 1.0).zip(earlier(k, 1.0))
+            })
+            .collect();
         Layout {
+            phasor_from,
             orders: orders.to_vec(),
             shafts: orders.iter().map(|o| o.shaft + 1).max().unwrap_or(1),
             offset,
@@ -227,7 +242,15 @@ impl Layout {
             out[0] = 1.0;
         }
         for (k, order) in self.orders.iter().enumerate() {
-            let (sin, cos) = (order.order * angles[order.shaft]).sin_cos();
+            let (sin, cos) = match self.phasor_from[k] {
+                // e^{inθ} = e^{i(n−1)θ}·e^{iθ}: a complex product instead of a sin_cos.
+                Some((lower, unit)) => {
+                    let (c1, s1) = (out[first + 2 * lower], out[first + 2 * lower + 1]);
+                    let (c2, s2) = (out[first + 2 * unit], out[first + 2 * unit + 1]);
+                    (s1 * c2 + c1 * s2, c1 * c2 - s1 * s2)
+                }
+                None => (order.order * angles[order.shaft]).sin_cos(),
+            };
             out[first + 2 * k] = cos;
             out[first + 2 * k + 1] = sin;
         }
