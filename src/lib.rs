@@ -35,4 +35,6 @@ pub mod record;
 pub mod report;
 pub mod sim;
 pub mod solver;
+#[cfg(feature = "sweep")]
+pub mod sweep;
 pub mod vehicle;
