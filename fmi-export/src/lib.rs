@@ -3,7 +3,8 @@
 //! A model implements [`model::Model`] (variables by value reference, validation, stepping,
 //! state bytes, the Model Exchange hooks); its build.rs generates the variable table from its
 //! modelDescription.xml with [`build`] (feature `build`); [`export_fmu!`] emits the C symbols
-//! of the interfaces it serves; [`package`] zips the library and the XML into the .fmu.
+//! of the interfaces it serves; [`package`] zips the library and the XML into the .fmu;
+//! [`system`] writes systems of FMUs (an SSP package, an OSP system structure).
 //!
 //! Inside: [`phases`] (the state machines of the four interfaces as data), [`fmi2`] (the
 //! FMI 2.0 C types and Co-Simulation functions over any model), [`fmi3`] (the FMI 3.0 C
@@ -22,4 +23,5 @@ pub mod model;
 pub mod package;
 pub mod phases;
 pub mod state;
+pub mod system;
 pub mod variables;

@@ -1,5 +1,51 @@
-//! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu.
+//! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu, target/fmu/QuarterVehicle.fmu,
+//! the system of both, target/fmu/BrakeCornerVehicle.ssp, and its OSP system structure in
+//! target/fmu/osp/ (docs/model.md §8).
 
-fn main() -> std::process::ExitCode {
-    BrakeCorner::FMU.package_main("fmu")
+mod system;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use fmi_export::package::build_cdylib;
+
+/// target/<profile> and target/fmu of this executable.
+fn directories() -> Result<(PathBuf, PathBuf), String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
+    let profile_dir = exe.parent().ok_or("the executable has no directory")?.to_path_buf();
+    let fmu_dir = profile_dir.parent().ok_or("the executable is not inside a cargo target directory")?.join("fmu");
+    Ok((profile_dir, fmu_dir))
+}
+
+/// The partner FMU and the systems, once BrakeCorner.fmu is written.
+fn vehicle_and_systems() -> Result<(), String> {
+    let (profile_dir, fmu_dir) = directories()?;
+    // Built every time: cargo builds only this package's library with this binary.
+    build_cdylib("vehicle-fmu", &profile_dir, true)?;
+    let library = system::VEHICLE_FMU.library_in(&profile_dir);
+    let vehicle = fmu_dir.join("QuarterVehicle.fmu");
+    system::VEHICLE_FMU.write(&library, &vehicle).map_err(|e| format!("cannot write {}: {e}", vehicle.display()))?;
+    println!("{}", vehicle.display());
+    let coupled = system::brake_corner_vehicle();
+    let ssp = fmu_dir.join(system::SSP);
+    coupled.write_ssp(&fmu_dir, &ssp).map_err(|e| format!("cannot write {}: {e}", ssp.display()))?;
+    println!("{}", ssp.display());
+    let osp = fmu_dir.join(system::OSP_DIR);
+    coupled.write_osp(&osp, "../").map_err(|e| format!("cannot write {}: {e}", osp.display()))?;
+    println!("{}", Path::new(&osp).join("OspSystemStructure.xml").display());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let corner = BrakeCorner::FMU.package_main("fmu");
+    if corner != ExitCode::SUCCESS {
+        return corner;
+    }
+    match vehicle_and_systems() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fmu: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

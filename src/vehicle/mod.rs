@@ -12,8 +12,10 @@
 //! The wheel's inertia lives in the corner (its flywheel); the vehicle only takes the wheel
 //! speed ω_w as input. Physics only, like [`crate::model`]; [`sim::QuarterVehicle`] steps it.
 
+pub mod coupling;
 pub mod params;
 pub mod sim;
+pub mod state;
 
 pub use params::{corner_as_wheel, VehicleParams, WHEEL_INERTIA};
 pub use sim::{QuarterVehicle, VehicleOutputs};

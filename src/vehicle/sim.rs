@@ -31,16 +31,16 @@ pub struct VehicleOutputs {
 /// The quarter vehicle with its input ω_w held between changes.
 #[derive(Clone, Debug)]
 pub struct QuarterVehicle {
-    model: VehicleModel,
-    options: SolverOptions,
-    omega_w: f64,
-    time: f64,
-    integrator: Integrator<Dop853<3>, 3>,
+    pub(super) model: VehicleModel,
+    pub(super) options: SolverOptions,
+    pub(super) omega_w: f64,
+    pub(super) time: f64,
+    pub(super) integrator: Integrator<Dop853<3>, 3>,
     /// The last accepted step, which the outputs are read from (None right after a restart).
-    step: Option<Dense<3>>,
+    pub(super) step: Option<Dense<3>>,
 }
 
-fn tolerances(options: &SolverOptions) -> Tolerances<3> {
+pub(super) fn tolerances(options: &SolverOptions) -> Tolerances<3> {
     // Absolute floors [κ, v m/s, x m]: the slip lives on the scale of 1e-2, the others of one unit.
     Tolerances { rtol: options.rtol, atol: VehicleState::new(1e-3, 1.0, 1.0) * options.rtol }
 }
@@ -57,16 +57,22 @@ impl QuarterVehicle {
     /// The vehicle from its start (κ0 = 0, v0, x = 0) at t = 0, rolling freely: ω_w = v0/r_w
     /// until [`QuarterVehicle::set_omega_w`] says otherwise.
     pub fn new(params: VehicleParams, options: SolverOptions) -> Result<Self, SimError> {
-        // Written so that NaN fails too.
-        let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
-        if !usable {
-            return Err(SimError::BadOptions(options));
-        }
+        Self::check_options(&options)?;
         let model = VehicleModel::new(params)?;
         let omega_w = model.free_rolling_omega();
         let y0 = model.initial_state();
         let integrator = Self::start_integrator(&model, &options, omega_w, 0.0, y0, None);
         Ok(QuarterVehicle { model, options, omega_w, time: 0.0, integrator, step: None })
+    }
+
+    pub(super) fn check_options(options: &SolverOptions) -> Result<(), SimError> {
+        // Written so that NaN fails too.
+        let usable = options.rtol > 0.0 && options.rtol < 1e-2 && options.max_step > 0.0;
+        if usable {
+            Ok(())
+        } else {
+            Err(SimError::BadOptions(*options))
+        }
     }
 
     fn start_integrator(
@@ -104,8 +110,14 @@ impl QuarterVehicle {
     }
 
     pub fn outputs(&self) -> VehicleOutputs {
+        self.outputs_with(self.omega_w)
+    }
+
+    /// The outputs at the current time had the wheel speed just become `omega_w` (the tire
+    /// force feeds the wheel speed through only by the low-speed damping).
+    pub fn outputs_with(&self, omega_w: f64) -> VehicleOutputs {
         let y = self.state();
-        let fx = self.model.longitudinal_force(self.omega_w, &y);
+        let fx = self.model.longitudinal_force(omega_w, &y);
         VehicleOutputs {
             time: self.time,
             t_wheel: self.model.wheel_torque(fx),

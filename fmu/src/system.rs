@@ -1,0 +1,119 @@
+//! BrakeCornerVehicle: the corner braking the quarter vehicle through its wheel
+//! (docs/model.md §8), as the SSP and the OSP system structure that `cargo run -p fmu` writes
+//! beside the two FMUs.
+
+use brake_corner::model::Params;
+use brake_corner::vehicle::{corner_as_wheel, WHEEL_INERTIA};
+use fmi_export::package::{Fmu, Platform};
+use fmi_export::system::{AngularMechanicalPort, Component, Connection, Connector, System, Value};
+use fmi_export::variables::{Causality, Kind};
+
+/// QuarterVehicle.fmu (package vehicle-fmu: its cdylib is built separately, since two FMU
+/// libraries cannot link into one program — both export the fmi2 symbols).
+pub const VEHICLE_FMU: Fmu<'static> = Fmu {
+    model_identifier: "QuarterVehicle",
+    model_description: include_str!("../../vehicle-fmu/modelDescription.xml"),
+    platforms: &[Platform::Fmi2Linux64],
+};
+
+/// The SSP's file name, in target/fmu.
+pub const SSP: &str = "BrakeCornerVehicle.ssp";
+/// The OSP system structure's folder, in target/fmu (the FMUs are one level up).
+pub const OSP_DIR: &str = "osp";
+
+/// The parameter set both components are bound with (ecos: `init(parameter_set="coupled")`).
+pub const PARAMETER_SET: &str = "coupled";
+
+const fn connector(name: &str, causality: Causality, kind: Kind) -> Connector<'_> {
+    Connector { name, causality, kind }
+}
+
+/// The coupled system at its paper start: communication step 2⁻¹¹ s, to 21 s.
+pub fn brake_corner_vehicle() -> System<'static> {
+    use Causality::{Input, Output};
+    let wheel = corner_as_wheel(&Params::paper(), WHEEL_INERTIA).expect("the paper's corner takes a 1 kg·m² wheel");
+    let corner = Component {
+        name: "corner",
+        fmu: "BrakeCorner.fmu",
+        model_name: "BrakeCorner",
+        connectors: vec![
+            connector("T_ext", Input, Kind::Real),
+            connector("omega2", Output, Kind::Real),
+            connector("T_norm", Output, Kind::Real),
+            connector("omega1", Output, Kind::Real),
+            connector("delta", Output, Kind::Real),
+        ],
+        parameters: vec![("inertia_ratio", Value::Real(wheel.inertia_ratio))],
+        ports: vec![AngularMechanicalPort { name: "wheel_flange", torque: "T_ext", angular_velocity: "omega2" }],
+    };
+    let vehicle = Component {
+        name: "vehicle",
+        fmu: "QuarterVehicle.fmu",
+        model_name: "QuarterVehicle",
+        connectors: vec![
+            connector("omega_w", Input, Kind::Real),
+            connector("T_wheel", Output, Kind::Real),
+            connector("v", Output, Kind::Real),
+            connector("Fx", Output, Kind::Real),
+            connector("x", Output, Kind::Real),
+        ],
+        parameters: vec![],
+        ports: vec![AngularMechanicalPort { name: "wheel_flange", torque: "T_wheel", angular_velocity: "omega_w" }],
+    };
+    System {
+        name: "BrakeCornerVehicle",
+        description: "The brake corner braking a quarter vehicle: corner.omega2 -> vehicle.omega_w, vehicle.T_wheel -> corner.T_ext (docs/model.md section 8)",
+        components: vec![corner, vehicle],
+        connections: vec![
+            Connection { from: ("corner", "omega2"), to: ("vehicle", "omega_w") },
+            Connection { from: ("vehicle", "T_wheel"), to: ("corner", "T_ext") },
+        ],
+        port_connections: vec![(("corner", "wheel_flange"), ("vehicle", "wheel_flange"))],
+        parameter_set: PARAMETER_SET,
+        start_time: 0.0,
+        stop_time: 21.0,
+        step_size: 2f64.powi(-11),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `<ScalarVariable …>` line of `name` in a model description.
+    fn declaration<'a>(xml: &'a str, name: &str) -> Option<&'a str> {
+        let needle = format!(r#"<ScalarVariable name="{name}""#);
+        xml.lines().find(|l| l.trim_start().starts_with(&needle))
+    }
+
+    #[test]
+    fn every_connector_and_parameter_is_a_variable_of_its_fmu() {
+        let system = brake_corner_vehicle();
+        system.check().unwrap();
+        let corner_xml = BrakeCorner::FMU.model_description;
+        for c in &system.components {
+            let xml = if c.name == "corner" { corner_xml } else { VEHICLE_FMU.model_description };
+            assert!(xml.contains(&format!(r#"modelName="{}""#, c.model_name)));
+            assert!(xml.contains(&format!(r#"modelIdentifier="{}""#, c.fmu.trim_end_matches(".fmu"))));
+            for k in &c.connectors {
+                let line = declaration(xml, k.name).unwrap_or_else(|| panic!("{}.{} is not declared", c.name, k.name));
+                let causality = if k.causality == Causality::Input { "input" } else { "output" };
+                assert!(line.contains(&format!(r#"causality="{causality}""#)), "{}.{}: {line}", c.name, k.name);
+            }
+            for (name, _) in &c.parameters {
+                let line = declaration(xml, name).unwrap_or_else(|| panic!("{}.{name} is not declared", c.name));
+                assert!(line.contains(r#"causality="parameter""#));
+            }
+        }
+    }
+
+    #[test]
+    fn the_binding_makes_the_corners_flywheel_the_wheel() {
+        let system = brake_corner_vehicle();
+        let Some((_, Value::Real(ratio))) = system.components[0].parameters.iter().find(|(n, _)| *n == "inertia_ratio") else {
+            panic!("no inertia_ratio binding");
+        };
+        assert!((ratio - 6.0485).abs() < 5e-4);
+        assert_eq!(*ratio * Params::paper().derived().i1, WHEEL_INERTIA);
+    }
+}

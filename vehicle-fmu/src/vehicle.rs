@@ -1,0 +1,298 @@
+//! The quarter vehicle as an `fmi_export` model: `QuarterVehicle` behind the model trait. The
+//! layer checks phases, arguments and value references; this adapter binds the variables and
+//! decides when the vehicle is (re)built and which wheel speed it holds over a step.
+//!
+//! - Parameters set before the end of initialization rebuild the vehicle on demand.
+//! - ω_w set between steps takes effect at the next step (the outputs read before it already
+//!   show its direct effect, through the low-speed damping); with `input_extrapolation` = 0 an
+//!   unchanged ω_w does not restart the integrator, so results do not depend on the
+//!   communication step. With 1, the step holds the midpoint of ω_w's linear extrapolation
+//!   (`brake_corner::vehicle::coupling`), which depends on the step by definition.
+//! - The state bytes are the vehicle's own (versioned, checksummed) behind the adapter's input
+//!   history; the layer keeps the input and the experiment around them.
+
+use brake_corner::sim::SolverOptions;
+use brake_corner::vehicle::coupling::{numbers_before, split_numbers, Extrapolation, InputHistory};
+use brake_corner::vehicle::{QuarterVehicle, VehicleOutputs, VehicleParams};
+use fmi_export::log::Logger;
+use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
+use fmi_export::variables::Description;
+
+use crate::variables::{self, Binding, Output};
+
+pub struct Vehicle {
+    params: VehicleParams,
+    extrapolation: Extrapolation,
+    /// ω_w as set by the importer; the vehicle takes it at the next step.
+    omega_w: f64,
+    experiment: Experiment,
+    /// Built at the end of initialization (earlier on demand, and dropped again whenever a
+    /// parameter changes before then).
+    sim: Option<QuarterVehicle>,
+    /// ω_w at the last communication point, for the extrapolation.
+    history: InputHistory<1>,
+}
+
+/// The adapter's numbers in a state: the extrapolation code, then the history.
+const STATE_NUMBERS: usize = 4;
+
+fn extrapolation_of(code: f64) -> Result<Extrapolation, Rejection> {
+    Extrapolation::from_code(code as i64)
+        .filter(|e| e.code() as f64 == code)
+        .ok_or_else(|| format!("input_extrapolation = {code}: 0 (hold) or 1 (midpoint)"))
+}
+
+impl Vehicle {
+    fn new() -> Vehicle {
+        Vehicle {
+            params: VehicleParams::default(),
+            extrapolation: Extrapolation::Hold,
+            omega_w: variables::start_of(Binding::WheelSpeed),
+            experiment: Experiment::NONE,
+            sim: None,
+            history: InputHistory::default(),
+        }
+    }
+
+    fn options(&self) -> SolverOptions {
+        let default = SolverOptions::default();
+        SolverOptions { rtol: self.experiment.tolerance.unwrap_or(default.rtol), ..default }
+    }
+
+    /// The vehicle, built from the current parameters and input if there is none yet.
+    fn simulation(&mut self) -> Result<&mut QuarterVehicle, Rejection> {
+        if self.sim.is_none() {
+            let mut sim = QuarterVehicle::new(self.params.clone(), self.options())
+                .map_err(|e| format!("cannot start the vehicle: {e}"))?;
+            sim.set_omega_w(self.omega_w).map_err(|e| e.to_string())?;
+            self.sim = Some(sim);
+        }
+        Ok(self.sim.as_mut().expect("just built"))
+    }
+
+    fn outputs(&mut self) -> Result<VehicleOutputs, Rejection> {
+        let omega_w = self.omega_w;
+        Ok(self.simulation()?.outputs_with(omega_w))
+    }
+
+    fn read<T>(&mut self, vrs: &[u32], out: &mut [T], convert: fn(f64) -> T) -> Result<(), Rejection> {
+        let needs_outputs = vrs.iter().any(|&vr| matches!(variables::by_vr(vr), Ok((_, Binding::Output(_)))));
+        let outputs = if needs_outputs { Some(self.outputs()?) } else { None };
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let (v, binding) = variables::by_vr(vr)?;
+            let value = match binding {
+                Binding::WheelSpeed => self.omega_w,
+                Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
+                Binding::Extrapolation => self.extrapolation.code() as f64,
+                Binding::Output(output) => {
+                    let o = outputs.as_ref().expect("read above");
+                    match output {
+                        Output::WheelTorque => o.t_wheel,
+                        Output::Speed => o.v,
+                        Output::Slip => o.kappa,
+                        Output::Force => o.fx,
+                        Output::Distance => o.x,
+                    }
+                }
+            };
+            *slot = convert(value);
+        }
+        Ok(())
+    }
+
+    /// Sets the input and parameters, all or none.
+    fn write(&mut self, vrs: &[u32], values: impl Iterator<Item = f64>, stage: Stage) -> Result<(), Rejection> {
+        let (mut params, mut extrapolation, mut omega_w) = (self.params.clone(), self.extrapolation, self.omega_w);
+        for (&vr, value) in vrs.iter().zip(values) {
+            match variables::by_vr(vr)? {
+                (_, Binding::WheelSpeed) => omega_w = value,
+                (_, Binding::Extrapolation) if stage == Stage::Setup => extrapolation = extrapolation_of(value)?,
+                (v, Binding::Parameter) if stage == Stage::Setup => params.set(v.name, value).map_err(|e| e.to_string())?,
+                (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
+            }
+        }
+        if stage == Stage::Setup && (params != self.params || omega_w != self.omega_w) {
+            // Before initialization ends the vehicle is rebuilt from the new values.
+            self.sim = None;
+        }
+        (self.params, self.extrapolation, self.omega_w) = (params, extrapolation, omega_w);
+        Ok(())
+    }
+}
+
+impl Model for Vehicle {
+    fn description() -> &'static Description {
+        &variables::DESCRIPTION
+    }
+
+    fn instantiate(_: &Instantiation) -> Result<Vehicle, Rejection> {
+        Ok(Vehicle::new())
+    }
+
+    fn reset(&mut self) {
+        *self = Vehicle::new();
+    }
+
+    fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
+        if let Some(tol) = experiment.tolerance {
+            // The integrator's relative tolerance must lie in (0, 1e-2).
+            if !(tol > 0.0 && tol < 1e-2) {
+                return Err(format!("tolerance {tol} must lie in (0, 0.01)"));
+            }
+        }
+        self.experiment = *experiment;
+        self.sim = None;
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), Rejection> {
+        self.simulation().map(|_| ())
+    }
+
+    fn time(&mut self) -> Result<f64, Rejection> {
+        let start = self.experiment.start_time;
+        Ok(start + self.simulation()?.time())
+    }
+
+    fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Rejection> {
+        self.read(vrs, values, |v| v)
+    }
+
+    fn get_integers(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), Rejection> {
+        self.read(vrs, values, |v| v as i64)
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64], stage: Stage) -> Result<(), Rejection> {
+        self.write(vrs, values.iter().copied(), stage)
+    }
+
+    fn set_integers(&mut self, vrs: &[u32], values: &[i64], stage: Stage) -> Result<(), Rejection> {
+        self.write(vrs, values.iter().map(|&v| v as f64), stage)
+    }
+
+    /// No events: it always reaches the target, unless the integrator gives up.
+    fn advance_to(&mut self, target: f64, _: Until, _: &Logger) -> Result<Advance, Rejection> {
+        let now = self.time()?;
+        let mut history = self.history;
+        let [held] = history.held(self.extrapolation, now, target - now, [self.omega_w]);
+        let start = self.experiment.start_time;
+        let sim = self.sim.as_mut().expect("built by time()");
+        // Nothing has changed if the held value is refused (an extrapolation that overflowed).
+        sim.set_omega_w(held).map_err(|e| format!("extrapolated {e}"))?;
+        self.history = history;
+        let stop = match sim.advance_to(target - start) {
+            Ok(()) => Stop::Reached,
+            Err(e) => Stop::Failed(e.to_string()),
+        };
+        Ok(Advance { time: start + sim.time(), stop })
+    }
+
+    fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
+        let mut numbers = vec![self.extrapolation.code() as f64];
+        numbers.extend(self.history.to_numbers());
+        Ok(numbers_before(&numbers, &self.simulation()?.save_state()))
+    }
+
+    fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Vehicle, Rejection> {
+        let (numbers, engine) = split_numbers(bytes, STATE_NUMBERS)?;
+        let extrapolation = extrapolation_of(numbers[0])?;
+        let history = InputHistory::from_numbers(&numbers[1..]).ok_or("corrupt input history")?;
+        let sim = QuarterVehicle::restore_state(engine).map_err(|e| format!("vehicle {e}"))?;
+        let [omega_w] = inputs else {
+            return Err(format!("a vehicle state has one input, not {}", inputs.len()));
+        };
+        Ok(Vehicle {
+            params: sim.params().clone(),
+            extrapolation,
+            omega_w: *omega_w,
+            experiment: *experiment,
+            sim: Some(sim),
+            history,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi_export::log::LogSink;
+    use fmi_export::phases::Status;
+
+    struct Silent;
+
+    impl LogSink for Silent {
+        fn log(&self, _: Status, _: &str, _: &str) {}
+    }
+
+    const OMEGA_W: u32 = 0;
+    const EXTRAPOLATION: u32 = 20;
+
+    fn started(extrapolation: i64) -> Vehicle {
+        let mut vehicle = Vehicle::new();
+        vehicle.setup_experiment(&Experiment { start_time: 0.0, stop_time: None, tolerance: None }).unwrap();
+        vehicle.set_integers(&[EXTRAPOLATION], &[extrapolation], Stage::Setup).unwrap();
+        vehicle.exit_initialization_mode().unwrap();
+        vehicle
+    }
+
+    fn log() -> Logger {
+        Logger::new(Box::new(Silent), Vehicle::description(), false)
+    }
+
+    /// Steps of size h from t0 with ω_w = ω(t) set before each; the outputs after each, as bits.
+    fn drive(vehicle: &mut Vehicle, t0: f64, h: f64, steps: usize, omega: impl Fn(f64) -> f64) -> Vec<[u64; 5]> {
+        (0..steps)
+            .map(|k| {
+                let t = t0 + k as f64 * h;
+                vehicle.set_reals(&[OMEGA_W], &[omega(t)], Stage::Simulation).unwrap();
+                assert_eq!(vehicle.advance_to(t + h, Until::Target, &log()).unwrap().stop, Stop::Reached);
+                let mut out = [0.0; 5];
+                vehicle.get_reals(&[100, 101, 102, 103, 104], &mut out).unwrap();
+                out.map(f64::to_bits)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn held_input_results_do_not_depend_on_the_step_and_extrapolation_leads_them() {
+        // Steps of 2^-7 and 2^-10 s: both grids meet exactly at the coarse points.
+        let braking = |t: f64| if t < 0.03125 { 105.0 } else { 100.0 };
+        let coarse = drive(&mut started(0), 0.0, 1.0 / 128.0, 10, braking);
+        let fine = drive(&mut started(0), 0.0, 1.0 / 1024.0, 80, braking);
+        for (k, c) in coarse.iter().enumerate() {
+            assert_eq!(*c, fine[8 * k + 7], "step {k}");
+        }
+        // A ramp in ω_w: held, the vehicle lags it by half a step, extrapolated it does not.
+        let ramp = |t: f64| 110.0 - 50.0 * t;
+        let reference = drive(&mut started(0), 0.0, 1e-4, 1000, ramp);
+        let held = drive(&mut started(0), 0.0, 0.01, 10, ramp);
+        let extrapolated = drive(&mut started(1), 0.0, 0.01, 10, ramp);
+        let torque = |bits: u64| f64::from_bits(bits);
+        let error = |run: &[[u64; 5]]| (torque(run[9][0]) - torque(reference[999][0])).abs();
+        assert!(error(&extrapolated) < 0.25 * error(&held), "{} vs {}", error(&extrapolated), error(&held));
+    }
+
+    #[test]
+    fn a_restored_state_continues_bit_identically_with_its_history() {
+        let ramp = |t: f64| 110.0 - 50.0 * t;
+        let mut vehicle = started(1);
+        drive(&mut vehicle, 0.0, 0.01, 5, ramp);
+        let bytes = vehicle.save_state().unwrap();
+        let mut restored = Vehicle::restore_state(&bytes, &vehicle.experiment, &[vehicle.omega_w]).unwrap();
+        let go_on = |v: &mut Vehicle| drive(v, 0.05, 0.01, 5, ramp);
+        assert_eq!(go_on(&mut vehicle), go_on(&mut restored));
+        assert!(Vehicle::restore_state(&bytes[..bytes.len() - 1], &vehicle.experiment, &[0.0]).is_err());
+        assert!(Vehicle::restore_state(&bytes, &vehicle.experiment, &[]).is_err());
+    }
+
+    #[test]
+    fn bad_values_are_refused_and_change_nothing() {
+        let mut vehicle = Vehicle::new();
+        assert!(vehicle.set_integers(&[EXTRAPOLATION], &[2], Stage::Setup).is_err());
+        assert!(vehicle.set_reals(&[15, OMEGA_W], &[-1.0, 3.0], Stage::Setup).unwrap_err().contains("sigma"));
+        assert_eq!(vehicle.omega_w, variables::start_of(Binding::WheelSpeed), "all or none");
+        let mut vehicle = started(0);
+        assert!(vehicle.set_reals(&[10], &[0.4], Stage::Simulation).is_err(), "fixed after initialization");
+        assert!(vehicle.set_integers(&[EXTRAPOLATION], &[1], Stage::Simulation).is_err());
+    }
+}
