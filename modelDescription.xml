@@ -308,6 +308,30 @@
     <ScalarVariable name="stuck" valueReference="112" description="the rotor is held at standstill" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
+    <!-- 66 -->
+    <ScalarVariable name="input_extrapolation" valueReference="53" description="how the inputs are held over a communication step: 0 the values set (default), 1 the midpoint of their linear extrapolation from the last two communication points (for masters that step all FMUs at once)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- 67 -->
+    <ScalarVariable name="T_norm_max" valueReference="113" description="largest T_norm over the last communication step (depends on the step by definition)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <!-- 68 -->
+    <ScalarVariable name="T_norm_min" valueReference="114" description="smallest T_norm over the last communication step (depends on the step by definition)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <!-- 69 -->
+    <ScalarVariable name="impacts_step" valueReference="115" description="entries into contact (either side) in the last communication step" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="contact_pos_step" valueReference="116" description="the last communication step held contact on the +b side (rotor drives flywheel) at some time" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- 71 -->
+    <ScalarVariable name="free_step" valueReference="117" description="the last communication step held free flight in the clearance at some time" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -324,6 +348,11 @@
       <Unknown index="63"/>
       <Unknown index="64"/>
       <Unknown index="65"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="42"/>
@@ -350,6 +379,11 @@
       <Unknown index="63"/>
       <Unknown index="64"/>
       <Unknown index="65"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

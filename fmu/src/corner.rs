@@ -6,16 +6,22 @@
 //!   demand; after it, inputs take effect at the next step (outputs read before it already
 //!   show their direct effect on `Tf` and `p`), and an unchanged input does not restart the
 //!   integrator, so results do not depend on the communication step.
-//! - The state bytes are the engine's own (versioned, checksummed); the layer keeps the
-//!   inputs and the experiment around them.
+//! - With `input_extrapolation` = 1 a step holds the midpoint of the inputs' linear
+//!   extrapolation from the last two communication points (`brake_corner::vehicle::coupling`;
+//!   a pressure extrapolated below zero holds at zero): for masters that step every FMU at
+//!   once. Results then depend on the communication step, by definition.
+//! - The state bytes are the engine's own (versioned, checksummed) behind the adapter's
+//!   (extrapolation, input history); the layer keeps the inputs and the experiment around them.
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Outputs, Simulation, SolverOptions};
+use brake_corner::vehicle::coupling::{AdapterState, Extrapolation, InputHistory};
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
 use fmi_export::phases::Status;
 use fmi_export::variables::Description;
 
+use crate::step_outputs::{self, StepOutputs};
 use crate::variables::{self, Binding};
 
 pub struct Corner {
@@ -30,7 +36,15 @@ pub struct Corner {
     sim: Option<Simulation>,
     /// Outputs at the current time, computed on the first read after a change.
     outputs: Option<Outputs>,
+    extrapolation: Extrapolation,
+    /// [p_r, T_ext] at the last communication point, for the extrapolation.
+    history: InputHistory<2>,
+    /// What the last step did (None before the first: then they describe the start).
+    step: Option<StepOutputs>,
 }
+
+/// The adapter's part of a state: the extrapolation code, the input history, the step outputs.
+const STATE: AdapterState = AdapterState { magic: b"CORNRFMU", version: 1, count: 5 + step_outputs::NUMBERS };
 
 impl Corner {
     fn new() -> Corner {
@@ -41,6 +55,16 @@ impl Corner {
             experiment: Experiment::NONE,
             sim: None,
             outputs: None,
+            extrapolation: Extrapolation::Hold,
+            history: InputHistory::default(),
+            step: None,
+        }
+    }
+
+    fn step_outputs(&mut self) -> Result<StepOutputs, Rejection> {
+        match self.step {
+            Some(step) => Ok(step),
+            None => Ok(StepOutputs::at(self.simulation()?)),
         }
     }
 
@@ -84,21 +108,25 @@ impl Corner {
     fn read<T>(&mut self, vrs: &[u32], out: &mut [T], convert: fn(f64) -> T) -> Result<(), Rejection> {
         // Outputs and derived parameters are computed once per call, and only if asked for
         // (without allocating: this runs after every step).
-        let (mut needs_outputs, mut needs_derived) = (false, false);
+        let (mut needs_outputs, mut needs_derived, mut needs_step) = (false, false, false);
         for &vr in vrs {
             let (_, binding) = variables::by_vr(vr)?;
             needs_outputs |= matches!(binding, Binding::Output(_));
             needs_derived |= matches!(binding, Binding::Calculated(_));
+            needs_step |= matches!(binding, Binding::Step(_));
         }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
+        let step = if needs_step { Some(self.step_outputs()?) } else { None };
         let derived = needs_derived.then(|| self.params.derived());
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let (v, binding) = variables::by_vr(vr)?;
             let value = match binding {
                 Binding::Input(input) => input.get(&self.inputs),
                 Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
+                Binding::Extrapolation => self.extrapolation.code() as f64,
                 Binding::Calculated(d) => d.get(derived.as_ref().expect("computed above")),
                 Binding::Output(i) => outputs.expect("read above")[i],
+                Binding::Step(slot) => slot.get(step.as_ref().expect("read above")),
             };
             *slot = convert(value);
         }
@@ -109,9 +137,11 @@ impl Corner {
     fn write(&mut self, vrs: &[u32], values: impl Iterator<Item = f64>, stage: Stage) -> Result<(), Rejection> {
         let mut params = self.params.clone();
         let mut inputs = self.inputs;
+        let mut extrapolation = self.extrapolation;
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
                 (_, Binding::Input(slot)) => slot.set(&mut inputs, value),
+                (_, Binding::Extrapolation) if stage == Stage::Setup => extrapolation = Extrapolation::from_number(value)?,
                 (v, Binding::Parameter) if stage == Stage::Setup => params.set(v.name, value).map_err(|e| e.to_string())?,
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
@@ -124,11 +154,21 @@ impl Corner {
             if stage == Stage::Setup {
                 // Before initialization ends the simulation is rebuilt from the new values.
                 self.sim = None;
+                self.step = None;
             }
         }
         self.params = params;
         self.inputs = inputs;
+        self.extrapolation = extrapolation;
         Ok(())
+    }
+
+    /// The inputs to hold over the step to `target` (the inputs as set, or their extrapolation),
+    /// with the history they leave for the next step.
+    fn held_inputs(&self, now: f64, target: f64) -> (Inputs, InputHistory<2>) {
+        let mut history = self.history;
+        let [p_r, t_ext] = history.held(self.extrapolation, now, target - now, [self.inputs.p_r, self.inputs.t_ext]);
+        (Inputs { p_r: p_r.max(0.0), t_ext }, history)
     }
 
     fn log_new_events(&self, log: &Logger, count: u64) {
@@ -164,6 +204,7 @@ impl Model for Corner {
         }
         self.experiment = *experiment;
         self.sim = None;
+        self.step = None;
         Ok(())
     }
 
@@ -205,14 +246,15 @@ impl Model for Corner {
     #[inline]
     fn advance_to(&mut self, target: f64, _: Until, log: &Logger) -> Result<Advance, Rejection> {
         let start = self.experiment.start_time;
-        let (inputs, pending) = (self.inputs, self.inputs_pending);
+        let now = self.time()?;
+        let (held, history) = self.held_inputs(now, target);
+        let pending = self.inputs_pending || self.extrapolation != Extrapolation::Hold;
         let events_logged = log.logs("logEvents");
-        self.simulation()?;
         // The field itself, so that the other fields stay assignable while it is borrowed.
-        let sim = self.sim.as_mut().expect("built above");
+        let sim = self.sim.as_mut().expect("built by time()");
         if pending {
             // Restarts the integrator only if a value really changed.
-            let applied = sim.set_inputs(inputs);
+            let applied = sim.set_inputs(held);
             self.inputs_pending = false;
             if let Err(e) = applied {
                 // Nothing changed in the simulation: the inputs fall back to those it runs with.
@@ -221,10 +263,12 @@ impl Model for Corner {
                 return Err(e.to_string());
             }
         }
+        self.history = history;
         let events_before = sim.all_events();
-        let advanced = sim.advance_to(target - start);
+        let (step, advanced) = StepOutputs::advance(sim, target - start);
         let (time, events_after) = (start + sim.time(), sim.all_events());
         self.outputs = None;
+        self.step = Some(step);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
@@ -236,11 +280,18 @@ impl Model for Corner {
     }
 
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        Ok(self.simulation()?.save_state())
+        let mut numbers = vec![self.extrapolation.code() as f64];
+        numbers.extend(self.history.to_numbers());
+        numbers.extend(self.step_outputs()?.to_numbers());
+        Ok(STATE.encode(&numbers, &self.simulation()?.save_state()))
     }
 
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Corner, Rejection> {
-        let sim = Simulation::restore_state(bytes).map_err(|e| format!("engine {e}"))?;
+        let (numbers, engine) = STATE.decode(bytes)?;
+        let extrapolation = Extrapolation::from_number(numbers[0])?;
+        let history = InputHistory::from_numbers(&numbers[1..5]).ok_or("corrupt input history")?;
+        let step = StepOutputs::from_numbers(&numbers[5..]).ok_or("corrupt step outputs")?;
+        let sim = Simulation::restore_state(engine).map_err(|e| format!("engine {e}"))?;
         let mut restored = Inputs { p_r: 0.0, t_ext: 0.0 };
         for (slot, &value) in variables::input_slots().zip(inputs) {
             slot.set(&mut restored, value);
@@ -252,6 +303,9 @@ impl Model for Corner {
             experiment: *experiment,
             sim: Some(sim),
             outputs: None,
+            extrapolation,
+            history,
+            step: Some(step),
         })
     }
 }
@@ -262,23 +316,31 @@ mod tests {
 
     #[test]
     fn a_restored_state_continues_bit_identically() {
-        let mut corner = Corner::new();
-        corner.setup_experiment(&Experiment { start_time: 0.0, stop_time: Some(21.0), tolerance: None }).unwrap();
-        corner.set_reals(&[0], &[1.5e5], Stage::Setup).unwrap();
-        corner.exit_initialization_mode().unwrap();
-        let log = Logger::new(Box::new(Silent), Corner::description(), false);
-        corner.advance_to(0.37, Until::Target, &log).unwrap();
-        let bytes = corner.save_state().unwrap();
-        let mut inputs = [0.0; 2];
-        corner.get_reals(&[0, 1], &mut inputs).unwrap();
-        let mut restored = Corner::restore_state(&bytes, &corner.experiment, &inputs).unwrap();
-        assert_eq!(restored.inputs, corner.inputs);
-        for model in [&mut corner, &mut restored] {
-            assert_eq!(model.advance_to(1.0, Until::Target, &log).unwrap().stop, Stop::Reached);
+        for extrapolation in [0, 1] {
+            let mut corner = Corner::new();
+            corner.setup_experiment(&Experiment { start_time: 0.0, stop_time: Some(21.0), tolerance: None }).unwrap();
+            corner.set_reals(&[0], &[1.5e5], Stage::Setup).unwrap();
+            corner.set_integers(&[53], &[extrapolation], Stage::Setup).unwrap();
+            corner.exit_initialization_mode().unwrap();
+            let log = Logger::new(Box::new(Silent), Corner::description(), false);
+            // A torque that changes every step: the extrapolation's history is in the state.
+            for (k, target) in [0.1, 0.2, 0.37].into_iter().enumerate() {
+                corner.set_reals(&[1], &[10.0 * k as f64], Stage::Simulation).unwrap();
+                corner.advance_to(target, Until::Target, &log).unwrap();
+            }
+            let bytes = corner.save_state().unwrap();
+            let mut inputs = [0.0; 2];
+            corner.get_reals(&[0, 1], &mut inputs).unwrap();
+            let mut restored = Corner::restore_state(&bytes, &corner.experiment, &inputs).unwrap();
+            assert_eq!(restored.inputs, corner.inputs);
+            for model in [&mut corner, &mut restored] {
+                model.set_reals(&[1], &[5.0], Stage::Simulation).unwrap();
+                assert_eq!(model.advance_to(1.0, Until::Target, &log).unwrap().stop, Stop::Reached);
+            }
+            let outputs = |c: &mut Corner| c.current_outputs().unwrap().values().map(f64::to_bits);
+            assert_eq!(outputs(&mut corner), outputs(&mut restored), "extrapolation {extrapolation}");
+            assert!(Corner::restore_state(&bytes[..bytes.len() - 1], &corner.experiment, &inputs).is_err());
         }
-        let outputs = |c: &mut Corner| c.current_outputs().unwrap().values().map(f64::to_bits);
-        assert_eq!(outputs(&mut corner), outputs(&mut restored));
-        assert!(Corner::restore_state(&bytes[..bytes.len() - 1], &corner.experiment, &inputs).is_err());
     }
 
     struct Silent;

@@ -8,6 +8,7 @@
 #![allow(non_snake_case)]
 
 pub mod corner;
+pub mod step_outputs;
 pub mod variables;
 
 use fmi_export::package::{Fmu, Platform};

@@ -24,6 +24,10 @@ pub const OSP_DIR: &str = "osp";
 /// The parameter set both components are bound with (ecos: `init(parameter_set="coupled")`).
 pub const PARAMETER_SET: &str = "coupled";
 
+/// The open masters step both FMUs at once (Jacobi): each then extrapolates its input over
+/// the step (docs/model.md §8).
+const EXTRAPOLATED: (&str, Value) = ("input_extrapolation", Value::Integer(1));
+
 const fn connector(name: &str, causality: Causality, kind: Kind) -> Connector<'_> {
     Connector { name, causality, kind }
 }
@@ -42,8 +46,13 @@ pub fn brake_corner_vehicle() -> System<'static> {
             connector("T_norm", Output, Kind::Real),
             connector("omega1", Output, Kind::Real),
             connector("delta", Output, Kind::Real),
+            connector("T_norm_max", Output, Kind::Real),
+            connector("T_norm_min", Output, Kind::Real),
+            connector("impacts_step", Output, Kind::Integer),
+            connector("contact_pos_step", Output, Kind::Boolean),
+            connector("free_step", Output, Kind::Boolean),
         ],
-        parameters: vec![("inertia_ratio", Value::Real(wheel.inertia_ratio))],
+        parameters: vec![("inertia_ratio", Value::Real(wheel.inertia_ratio)), EXTRAPOLATED],
         ports: vec![AngularMechanicalPort { name: "wheel_flange", torque: "T_ext", angular_velocity: "omega2" }],
     };
     let vehicle = Component {
@@ -57,7 +66,7 @@ pub fn brake_corner_vehicle() -> System<'static> {
             connector("Fx", Output, Kind::Real),
             connector("x", Output, Kind::Real),
         ],
-        parameters: vec![],
+        parameters: vec![EXTRAPOLATED],
         ports: vec![AngularMechanicalPort { name: "wheel_flange", torque: "T_wheel", angular_velocity: "omega_w" }],
     };
     System {

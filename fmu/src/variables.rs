@@ -35,9 +35,42 @@ pub enum Binding {
     Input(InputSlot),
     /// A parameter of `Params`, under the variable's name.
     Parameter,
+    /// `input_extrapolation`: how the adapter holds the inputs over a step (not the engine's).
+    Extrapolation,
     Calculated(DerivedSlot),
     /// An index into `brake_corner::record::OUTPUT_NAMES` and `Outputs::values()`.
     Output(usize),
+    /// One of the step outputs (`crate::step_outputs`).
+    Step(StepSlot),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepSlot {
+    TNormMax,
+    TNormMin,
+    Impacts,
+    ContactPositive,
+    Free,
+}
+
+const STEP_NAMES: [(&str, StepSlot); 5] = [
+    ("T_norm_max", StepSlot::TNormMax),
+    ("T_norm_min", StepSlot::TNormMin),
+    ("impacts_step", StepSlot::Impacts),
+    ("contact_pos_step", StepSlot::ContactPositive),
+    ("free_step", StepSlot::Free),
+];
+
+/// The step output of that name, if it is one.
+const fn step_slot(name: &str) -> Option<StepSlot> {
+    let mut i = 0;
+    while i < STEP_NAMES.len() {
+        if same(STEP_NAMES[i].0, name) {
+            return Some(STEP_NAMES[i].1);
+        }
+        i += 1;
+    }
+    None
 }
 
 const fn output_index(name: &str) -> usize {
@@ -87,9 +120,13 @@ include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
 const fn binding_of(v: &Variable) -> Binding {
     match v.causality {
         Causality::Input => Binding::Input(input_slot(v.name)),
+        Causality::Parameter if same(v.name, "input_extrapolation") => Binding::Extrapolation,
         Causality::Parameter => Binding::Parameter,
         Causality::CalculatedParameter => Binding::Calculated(derived_slot(v.name)),
-        Causality::Output => Binding::Output(output_index(v.name)),
+        Causality::Output => match step_slot(v.name) {
+            Some(slot) => Binding::Step(slot),
+            None => Binding::Output(output_index(v.name)),
+        },
     }
 }
 
@@ -115,6 +152,18 @@ impl InputSlot {
         match self {
             InputSlot::Pressure => inputs.p_r = value,
             InputSlot::ExternalTorque => inputs.t_ext = value,
+        }
+    }
+}
+
+impl StepSlot {
+    pub fn get(self, step: &crate::step_outputs::StepOutputs) -> f64 {
+        match self {
+            StepSlot::TNormMax => step.t_norm_max,
+            StepSlot::TNormMin => step.t_norm_min,
+            StepSlot::Impacts => step.impacts as f64,
+            StepSlot::ContactPositive => f64::from(u8::from(step.contact_positive)),
+            StepSlot::Free => f64::from(u8::from(step.free)),
         }
     }
 }
@@ -173,23 +222,28 @@ mod tests {
         VARIABLES.iter().filter(move |v| v.causality == causality)
     }
 
+    /// The parameters bound to `Params` (the adapter's own are not the engine's).
+    fn engine_parameters() -> impl Iterator<Item = &'static Variable> {
+        VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| *b == Binding::Parameter).map(|(v, _)| v)
+    }
+
     #[test]
     fn every_parameter_is_an_engine_parameter_and_every_engine_parameter_is_exposed() {
         let engine: Vec<String> = Params::names();
-        for v in of(Causality::Parameter) {
+        for v in engine_parameters() {
             let mut p = Params::paper();
             let value = p.get(v.name).unwrap_or_else(|| panic!("`{}` is not a parameter of the engine", v.name));
             p.set(v.name, value).unwrap_or_else(|e| panic!("the engine does not accept `{}`: {e}", v.name));
         }
         for name in &engine {
-            assert!(of(Causality::Parameter).any(|v| v.name == name), "engine parameter `{name}` is not in the XML");
+            assert!(engine_parameters().any(|v| v.name == name), "engine parameter `{name}` is not in the XML");
         }
     }
 
     #[test]
     fn start_values_are_the_engines_paper_values() {
         let paper = Params::paper();
-        for v in of(Causality::Parameter) {
+        for v in engine_parameters() {
             let engine = paper.get(v.name).unwrap();
             // Bit-identical: the XML carries shortest round-trip numbers of the engine's values.
             assert_eq!(v.start.map(f64::to_bits), Some(engine.to_bits()), "start of `{}`: XML {:?}, engine {engine:?}", v.name, v.start);
@@ -201,12 +255,15 @@ mod tests {
 
     #[test]
     fn every_output_is_declared_once_with_the_engines_type() {
-        let outputs: Vec<&str> = of(Causality::Output).map(|v| v.name).collect();
+        let engine = VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| matches!(b, Binding::Output(_)));
+        let outputs: Vec<&str> = engine.map(|(v, _)| v.name).collect();
         assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::record::OUTPUT_NAMES");
+        let steps: Vec<&str> = VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| matches!(b, Binding::Step(_))).map(|(v, _)| v.name).collect();
+        assert_eq!(steps, STEP_NAMES.map(|(name, _)| name), "every step output, in order");
         for v in of(Causality::Output) {
             let expected = match v.name {
-                "contact" | "events" => Kind::Integer,
-                "stuck" => Kind::Boolean,
+                "contact" | "events" | "impacts_step" => Kind::Integer,
+                "stuck" | "contact_pos_step" | "free_step" => Kind::Boolean,
                 _ => Kind::Real,
             };
             assert_eq!(v.kind, expected, "type of `{}`", v.name);

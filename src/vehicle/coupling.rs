@@ -25,6 +25,13 @@ impl Extrapolation {
         }
     }
 
+    /// The parameter's value as an FMU sets it (an Integer widened to f64).
+    pub fn from_number(value: f64) -> Result<Extrapolation, String> {
+        Extrapolation::from_code(value as i64)
+            .filter(|e| e.code() as f64 == value)
+            .ok_or_else(|| format!("input_extrapolation = {value}: 0 (hold) or 1 (midpoint)"))
+    }
+
     pub fn code(self) -> i64 {
         match self {
             Extrapolation::Hold => 0,
@@ -82,25 +89,46 @@ impl<const N: usize> InputHistory<N> {
     }
 }
 
-/// An FMU adapter's state: its own numbers (the input history, …) ahead of the engine's bytes,
-/// as [count, numbers…, engine bytes…] in little-endian 8-byte words.
-pub fn numbers_before(numbers: &[f64], engine: &[u8]) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(8 * (numbers.len() + 1) + engine.len());
-    bytes.extend_from_slice(&(numbers.len() as u64).to_le_bytes());
-    numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
-    bytes.extend_from_slice(engine);
-    bytes
+/// The layout of an FMU adapter's own part of a state, ahead of the engine's bytes: its numbers
+/// (the input history, …) behind a magic word and a version, in little-endian 8-byte words:
+/// [magic, version, count, numbers…, engine bytes…].
+#[derive(Clone, Copy, Debug)]
+pub struct AdapterState {
+    pub magic: &'static [u8; 8],
+    /// Bump when the numbers change; older bytes are then refused, not misread.
+    pub version: u64,
+    pub count: usize,
 }
 
-/// The `count` numbers and the engine's bytes of [`numbers_before`]'s layout.
-pub fn split_numbers(bytes: &[u8], count: usize) -> Result<(Vec<f64>, &[u8]), String> {
-    let word = |i: usize| -> Option<[u8; 8]> { bytes.get(8 * i..8 * i + 8).and_then(|w| w.try_into().ok()) };
-    let found = word(0).map(u64::from_le_bytes);
-    if found != Some(count as u64) || bytes.len() < 8 * (count + 1) {
-        return Err(format!("not an adapter state of {count} numbers (header {found:?}, {} bytes)", bytes.len()));
+impl AdapterState {
+    pub fn encode(&self, numbers: &[f64], engine: &[u8]) -> Vec<u8> {
+        debug_assert_eq!(numbers.len(), self.count);
+        let mut bytes = Vec::with_capacity(8 * (numbers.len() + 3) + engine.len());
+        bytes.extend_from_slice(self.magic);
+        bytes.extend_from_slice(&self.version.to_le_bytes());
+        bytes.extend_from_slice(&(numbers.len() as u64).to_le_bytes());
+        numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+        bytes.extend_from_slice(engine);
+        bytes
     }
-    let numbers = (1..=count).map(|i| f64::from_le_bytes(word(i).expect("length checked"))).collect();
-    Ok((numbers, &bytes[8 * (count + 1)..]))
+
+    /// The numbers and the engine's bytes of [`AdapterState::encode`].
+    pub fn decode<'a>(&self, bytes: &'a [u8]) -> Result<(Vec<f64>, &'a [u8]), String> {
+        let word = |i: usize| -> Option<[u8; 8]> { bytes.get(8 * i..8 * i + 8).and_then(|w| w.try_into().ok()) };
+        if word(0).as_ref() != Some(self.magic) {
+            return Err("not a state of this FMU (bad magic or too short)".into());
+        }
+        let version = word(1).map(u64::from_le_bytes).ok_or("truncated state")?;
+        if version != self.version {
+            return Err(format!("adapter state version {version}, this build reads version {}", self.version));
+        }
+        let count = word(2).map(u64::from_le_bytes);
+        if count != Some(self.count as u64) || bytes.len() < 8 * (self.count + 3) {
+            return Err(format!("corrupt adapter state ({count:?} numbers, {} bytes)", bytes.len()));
+        }
+        let numbers = (3..3 + self.count).map(|i| f64::from_le_bytes(word(i).expect("length checked"))).collect();
+        Ok((numbers, &bytes[8 * (self.count + 3)..]))
+    }
 }
 
 #[cfg(test)]
@@ -135,14 +163,19 @@ mod tests {
         assert_eq!(InputHistory::<1>::from_numbers(&[1.0, f64::NAN, 7.0]), None);
         assert_eq!(Extrapolation::from_code(Extrapolation::Midpoint.code()), Some(Extrapolation::Midpoint));
         assert_eq!(Extrapolation::from_code(2), None);
+        assert_eq!(Extrapolation::from_number(1.0), Ok(Extrapolation::Midpoint));
+        assert!(Extrapolation::from_number(0.5).is_err());
     }
 
     #[test]
     fn adapter_numbers_precede_the_engine_bytes() {
-        let bytes = numbers_before(&[1.5, -2.0], b"engine");
-        assert_eq!(split_numbers(&bytes, 2), Ok((vec![1.5, -2.0], &b"engine"[..])));
-        assert!(split_numbers(&bytes, 3).is_err());
-        assert!(split_numbers(&bytes[..12], 2).is_err());
-        assert!(split_numbers(b"", 0).is_err());
+        let layout = AdapterState { magic: b"TESTADPT", version: 3, count: 2 };
+        let bytes = layout.encode(&[1.5, -2.0], b"engine");
+        assert_eq!(layout.decode(&bytes), Ok((vec![1.5, -2.0], &b"engine"[..])));
+        assert!(AdapterState { count: 3, ..layout }.decode(&bytes).is_err());
+        assert!(AdapterState { version: 4, ..layout }.decode(&bytes).unwrap_err().contains("version 3"));
+        assert!(AdapterState { magic: b"OTHERADP", ..layout }.decode(&bytes).unwrap_err().contains("magic"));
+        assert!(layout.decode(&bytes[..30]).is_err());
+        assert!(layout.decode(b"").is_err());
     }
 }

@@ -12,7 +12,7 @@
 //!   history; the layer keeps the input and the experiment around them.
 
 use brake_corner::sim::SolverOptions;
-use brake_corner::vehicle::coupling::{numbers_before, split_numbers, Extrapolation, InputHistory};
+use brake_corner::vehicle::coupling::{AdapterState, Extrapolation, InputHistory};
 use brake_corner::vehicle::{QuarterVehicle, VehicleOutputs, VehicleParams};
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
@@ -33,14 +33,8 @@ pub struct Vehicle {
     history: InputHistory<1>,
 }
 
-/// The adapter's numbers in a state: the extrapolation code, then the history.
-const STATE_NUMBERS: usize = 4;
-
-fn extrapolation_of(code: f64) -> Result<Extrapolation, Rejection> {
-    Extrapolation::from_code(code as i64)
-        .filter(|e| e.code() as f64 == code)
-        .ok_or_else(|| format!("input_extrapolation = {code}: 0 (hold) or 1 (midpoint)"))
-}
+/// The adapter's part of a state: the extrapolation code, then the input history.
+const STATE: AdapterState = AdapterState { magic: b"QVEHFMU\0", version: 1, count: 4 };
 
 impl Vehicle {
     fn new() -> Vehicle {
@@ -106,7 +100,7 @@ impl Vehicle {
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
                 (_, Binding::WheelSpeed) => omega_w = value,
-                (_, Binding::Extrapolation) if stage == Stage::Setup => extrapolation = extrapolation_of(value)?,
+                (_, Binding::Extrapolation) if stage == Stage::Setup => extrapolation = Extrapolation::from_number(value)?,
                 (v, Binding::Parameter) if stage == Stage::Setup => params.set(v.name, value).map_err(|e| e.to_string())?,
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
@@ -190,12 +184,12 @@ impl Model for Vehicle {
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
         let mut numbers = vec![self.extrapolation.code() as f64];
         numbers.extend(self.history.to_numbers());
-        Ok(numbers_before(&numbers, &self.simulation()?.save_state()))
+        Ok(STATE.encode(&numbers, &self.simulation()?.save_state()))
     }
 
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Vehicle, Rejection> {
-        let (numbers, engine) = split_numbers(bytes, STATE_NUMBERS)?;
-        let extrapolation = extrapolation_of(numbers[0])?;
+        let (numbers, engine) = STATE.decode(bytes)?;
+        let extrapolation = Extrapolation::from_number(numbers[0])?;
         let history = InputHistory::from_numbers(&numbers[1..]).ok_or("corrupt input history")?;
         let sim = QuarterVehicle::restore_state(engine).map_err(|e| format!("vehicle {e}"))?;
         let [omega_w] = inputs else {
