@@ -1,10 +1,11 @@
-//! Quasi-linear closed-form response and envelope (SPEC.md §7; paper Section 6, Eqs 13–28).
+//! Quasi-linear closed-form response and envelope (docs/model.md §7; paper Section 6, Eqs 13–28).
 //!
 //! Assumptions of the paper's Section 6: no clearance, θa2 ≈ 0 (I2 ≫ I1), constant
 //! deceleration Λ, C12 = cp = 0. The alternating rotor twist θa1(t) then has a closed form in
 //! Fresnel integrals (Eqs 24–26) and a slowly varying envelope E(t) (Eqs 27, 28).
 
 use crate::model::{ParamError, ParamProblem, Params};
+use crate::numeric::exact_square;
 use nalgebra::Complex;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -132,18 +133,6 @@ fn sin_cos_half_pi_square(z: f64) -> (f64, f64) {
     (FRAC_PI_2 * reduced).sin_cos()
 }
 
-/// z² = hi + lo exactly (Dekker's product with Veltkamp's split; `mul_add` would be a slow
-/// library call on x86-64 without the FMA target feature). Exact for |z| < 1e150.
-fn exact_square(z: f64) -> (f64, f64) {
-    const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
-    let scaled = SPLITTER * z;
-    let high = scaled - (scaled - z);
-    let low = z - high;
-    let square = z * z;
-    let error = ((high * high - square) + 2.0 * high * low) + low * low;
-    (square, error)
-}
-
 // ---------------------------------------------------------------------------------------------
 // Quasi-linear closed form (Eqs 13–28)
 // ---------------------------------------------------------------------------------------------
@@ -164,7 +153,7 @@ pub struct QuasiLinearInputs {
     pub r_eff: f64,
     /// Pad contact stiffness kp [N/m].
     pub kp: f64,
-    /// Mean friction torque Trf [N·m] (both pads, SPEC §3).
+    /// Mean friction torque Trf [N·m] (both pads, docs/model.md §3).
     pub trf: f64,
     /// Drag torque on the flywheel Td [N·m].
     pub td: f64,
@@ -322,7 +311,7 @@ impl OrderTerm {
 /// is then re-evaluated at the vertex of the parabola through its neighbours.
 const PP_SAMPLES_PER_RADIAN: f64 = 20.0;
 
-/// The quasi-linear closed-form response of SPEC §7: θa1(t) (Eqs 24–26), its envelope
+/// The quasi-linear closed-form response of docs/model.md §7: θa1(t) (Eqs 24–26), its envelope
 /// (Eqs 27, 28) and the shaft torque predicted from it.
 #[derive(Clone, Debug)]
 pub struct QuasiLinear {
@@ -361,7 +350,7 @@ impl QuasiLinear {
             .enumerate()
             .map(|(index, (&amplitude, &phase))| {
                 let n = (index + 1) as f64;
-                // F_n = n·C0 + n·(Λ·I1 − Trf)/K12 + φ_n (Eq 16 with SPEC §3's Trf).
+                // F_n = n·C0 + n·(Λ·I1 − Trf)/K12 + φ_n (Eq 16 with docs/model.md §3's Trf).
                 let combined_phase = n * c0 + n * lag + phase;
                 let n_lambda = n * lambda;
                 let q1_offset = -n * omega0 - omega_n;
@@ -479,12 +468,12 @@ impl QuasiLinear {
     }
 
     /// Shaft torque T(t) = (Trf − Λ·I1) − K12·θa1(t) [N·m], comparable with the simulated
-    /// T = −K12·δ (SPEC §3) of the quasi-linear model with C12 = 0.
+    /// T = −K12·δ (docs/model.md §3) of the quasi-linear model with C12 = 0.
     pub fn torque(&self, t: f64) -> f64 {
         self.mean_torque() + self.torque_fluctuation(t)
     }
 
-    /// T(t)/Tr, Tr = μ·R·pr·A: oscillates about ≈ 2 (SPEC §3).
+    /// T(t)/Tr, Tr = μ·R·pr·A: oscillates about ≈ 2 (docs/model.md §3).
     pub fn torque_norm(&self, t: f64) -> f64 {
         self.torque(t) / self.tr
     }
@@ -547,15 +536,6 @@ mod tests {
         let above = fresnel_continued_fraction(FRESNEL_SERIES_LIMIT);
         assert!((below.0 - above.0).abs() < 1e-14, "{below:?} vs {above:?}");
         assert!((below.1 - above.1).abs() < 1e-14, "{below:?} vs {above:?}");
-    }
-
-    #[test]
-    fn exact_square_matches_fused_multiply_add() {
-        for &z in &[0.1, 1.5, 3.3, 75.3123456789, 123.456, 1e7 + 0.1] {
-            let (hi, lo) = exact_square(z);
-            assert_eq!(hi, z * z);
-            assert_eq!(lo, z.mul_add(z, -hi), "z = {z}");
-        }
     }
 
     #[test]

@@ -112,7 +112,7 @@ impl Corner {
         for &vr in vrs {
             let (_, binding) = variables::by_vr(vr)?;
             needs_outputs |= matches!(binding, Binding::Output(_));
-            needs_derived |= matches!(binding, Binding::Calculated(_));
+            needs_derived |= binding == Binding::Calculated;
             needs_step |= matches!(binding, Binding::Step(_));
         }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
@@ -124,7 +124,7 @@ impl Corner {
                 Binding::Input(input) => input.get(&self.inputs),
                 Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
                 Binding::Extrapolation => self.extrapolation.code() as f64,
-                Binding::Calculated(d) => d.get(derived.as_ref().expect("computed above")),
+                Binding::Calculated => derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling"),
                 Binding::Output(i) => outputs.expect("read above")[i],
                 Binding::Step(slot) => slot.get(step.as_ref().expect("read above")),
             };

@@ -4,7 +4,7 @@
 //! does not know fails the build.
 
 use brake_corner::model::{Derived, Inputs};
-use brake_corner::record::OUTPUT_NAMES;
+use brake_corner::sim::OUTPUT_NAMES;
 use fmi_export::model::Rejection;
 use fmi_export::variables::{position, same, Causality, Variable};
 
@@ -12,21 +12,6 @@ use fmi_export::variables::{position, same, Causality, Variable};
 pub enum InputSlot {
     Pressure,
     ExternalTorque,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DerivedSlot {
-    K12,
-    I1,
-    I2,
-    C12,
-    Kp,
-    Cp,
-    Area,
-    Trf,
-    Tr,
-    OmegaN,
-    RotorMass,
 }
 
 /// Where a variable's value lives.
@@ -37,8 +22,9 @@ pub enum Binding {
     Parameter,
     /// `input_extrapolation`: how the adapter holds the inputs over a step (not the engine's).
     Extrapolation,
-    Calculated(DerivedSlot),
-    /// An index into `brake_corner::record::OUTPUT_NAMES` and `Outputs::values()`.
+    /// A field of `Derived`, under the variable's name (one of `Derived::NAMES`).
+    Calculated,
+    /// An index into `brake_corner::sim::OUTPUT_NAMES` and `Outputs::values()`.
     Output(usize),
     /// One of the step outputs (`crate::step_outputs`).
     Step(StepSlot),
@@ -74,9 +60,9 @@ const fn step_slot(name: &str) -> Option<StepSlot> {
 }
 
 const fn output_index(name: &str) -> usize {
-    match position(&OUTPUT_NAMES, name) {
+    match position(OUTPUT_NAMES, name) {
         Some(i) => i,
-        None => panic!("modelDescription.xml declares an output that is not in brake_corner::record::OUTPUT_NAMES"),
+        None => panic!("modelDescription.xml declares an output that is not in brake_corner::sim::OUTPUT_NAMES"),
     }
 }
 
@@ -90,29 +76,12 @@ const fn input_slot(name: &str) -> InputSlot {
     }
 }
 
-const DERIVED_NAMES: [(&str, DerivedSlot); 11] = [
-    ("K12", DerivedSlot::K12),
-    ("I1", DerivedSlot::I1),
-    ("I2", DerivedSlot::I2),
-    ("C12", DerivedSlot::C12),
-    ("kp", DerivedSlot::Kp),
-    ("cp", DerivedSlot::Cp),
-    ("A", DerivedSlot::Area),
-    ("Trf", DerivedSlot::Trf),
-    ("Tr", DerivedSlot::Tr),
-    ("omega_n", DerivedSlot::OmegaN),
-    ("rotor_mass", DerivedSlot::RotorMass),
-];
-
-const fn derived_slot(name: &str) -> DerivedSlot {
-    let mut i = 0;
-    while i < DERIVED_NAMES.len() {
-        if same(DERIVED_NAMES[i].0, name) {
-            return DERIVED_NAMES[i].1;
-        }
-        i += 1;
+/// The name of a calculated parameter, checked against `Derived::NAMES` while compiling.
+const fn derived(name: &str) -> Binding {
+    match position(&Derived::NAMES, name) {
+        Some(_) => Binding::Calculated,
+        None => panic!("modelDescription.xml declares a calculatedParameter that brake_corner::model::Derived does not have"),
     }
-    panic!("modelDescription.xml declares a calculatedParameter that brake_corner::model::Derived does not have")
 }
 
 include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
@@ -122,7 +91,7 @@ const fn binding_of(v: &Variable) -> Binding {
         Causality::Input => Binding::Input(input_slot(v.name)),
         Causality::Parameter if same(v.name, "input_extrapolation") => Binding::Extrapolation,
         Causality::Parameter => Binding::Parameter,
-        Causality::CalculatedParameter => Binding::Calculated(derived_slot(v.name)),
+        Causality::CalculatedParameter => derived(v.name),
         Causality::Output => match step_slot(v.name) {
             Some(slot) => Binding::Step(slot),
             None => Binding::Output(output_index(v.name)),
@@ -168,24 +137,6 @@ impl StepSlot {
     }
 }
 
-impl DerivedSlot {
-    pub fn get(self, d: &Derived) -> f64 {
-        match self {
-            DerivedSlot::K12 => d.k12,
-            DerivedSlot::I1 => d.i1,
-            DerivedSlot::I2 => d.i2,
-            DerivedSlot::C12 => d.c12,
-            DerivedSlot::Kp => d.kp,
-            DerivedSlot::Cp => d.cp,
-            DerivedSlot::Area => d.area,
-            DerivedSlot::Trf => d.trf,
-            DerivedSlot::Tr => d.tr,
-            DerivedSlot::OmegaN => d.omega_n,
-            DerivedSlot::RotorMass => d.rotor_mass,
-        }
-    }
-}
-
 /// The variable with value reference `vr` and its binding.
 pub fn by_vr(vr: u32) -> Result<(&'static Variable, Binding), Rejection> {
     let row = ROW_OF_VR.get(vr as usize).map(|&row| row as usize).filter(|&row| row < VARIABLES.len());
@@ -222,9 +173,14 @@ mod tests {
         VARIABLES.iter().filter(move |v| v.causality == causality)
     }
 
+    /// The variables bound one way.
+    fn bound(wanted: fn(&Binding) -> bool) -> impl Iterator<Item = &'static Variable> {
+        VARIABLES.iter().zip(BINDINGS).filter(move |(_, b)| wanted(b)).map(|(v, _)| v)
+    }
+
     /// The parameters bound to `Params` (the adapter's own are not the engine's).
     fn engine_parameters() -> impl Iterator<Item = &'static Variable> {
-        VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| *b == Binding::Parameter).map(|(v, _)| v)
+        bound(|b| *b == Binding::Parameter)
     }
 
     #[test]
@@ -255,10 +211,9 @@ mod tests {
 
     #[test]
     fn every_output_is_declared_once_with_the_engines_type() {
-        let engine = VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| matches!(b, Binding::Output(_)));
-        let outputs: Vec<&str> = engine.map(|(v, _)| v.name).collect();
-        assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::record::OUTPUT_NAMES");
-        let steps: Vec<&str> = VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| matches!(b, Binding::Step(_))).map(|(v, _)| v.name).collect();
+        let outputs: Vec<&str> = bound(|b| matches!(b, Binding::Output(_))).map(|v| v.name).collect();
+        assert_eq!(outputs, OUTPUT_NAMES, "outputs in the order of brake_corner::sim::OUTPUT_NAMES");
+        let steps: Vec<&str> = bound(|b| matches!(b, Binding::Step(_))).map(|v| v.name).collect();
         assert_eq!(steps, STEP_NAMES.map(|(name, _)| name), "every step output, in order");
         for v in of(Causality::Output) {
             let expected = match v.name {
@@ -268,7 +223,8 @@ mod tests {
             };
             assert_eq!(v.kind, expected, "type of `{}`", v.name);
         }
-        assert_eq!(of(Causality::CalculatedParameter).count(), DERIVED_NAMES.len());
+        let calculated: Vec<&str> = of(Causality::CalculatedParameter).map(|v| v.name).collect();
+        assert_eq!(calculated, Derived::NAMES, "every derived quantity is exposed, in the order of Derived::NAMES");
     }
 
     #[test]

@@ -4,9 +4,9 @@
 //! input, integrator and the current step's dense output are all inside.
 
 use crate::sim::{SimError, SolverOptions};
-use crate::snapshot::StateError;
+use crate::sim::StateError;
 use crate::solver::dop853::Dop853;
-use crate::solver::{Control, Dense, Integrator, Stats, MAX_DEGREE};
+use crate::solver::{Checkpoint, Control, Dense, Integrator, Stats, MAX_DEGREE};
 
 use super::sim::{tolerances, QuarterVehicle};
 use super::{VehicleModel, VehicleParams, VehicleState};
@@ -67,7 +67,7 @@ impl QuarterVehicle {
         w.f64s(VehicleParams::names().iter().map(|name| params.get(name).unwrap_or(f64::NAN)));
         w.f64s([self.options.rtol, self.options.max_step]);
         w.u64(self.options.max_steps_per_advance);
-        let it = &self.integrator;
+        let it = self.integrator.checkpoint();
         w.f64s([self.omega_w, self.time, it.t]);
         w.f64s(it.y.iter().chain(it.f.iter()).copied());
         w.f64s([it.h, it.last_error]);
@@ -132,10 +132,11 @@ impl QuarterVehicle {
         if !finite || h <= 0.0 {
             return Err(StateError::NonPhysical.into());
         }
-        QuarterVehicle::check_options(&options)?;
+        options.validate()?;
         let model = VehicleModel::new(params)?;
         let control = Control { max_step: options.max_step, ..Control::default() };
-        let integrator = Integrator { method: Dop853::default(), tol: tolerances(&options), control, t, y, f, h, stats, last_error };
+        let integrator: Integrator<Dop853<3>, 3> =
+            Integrator::resume(Checkpoint { t, y, f, h, stats, last_error }, tolerances(&options), control);
         Ok(QuarterVehicle { model, options, omega_w, time, integrator, step })
     }
 }
