@@ -1,5 +1,8 @@
-//! The variable table from ../modelDescription.xml (see `fmi_export::build`).
+//! The variable table from ../modelDescription.xml and the FMI 3.0 model description generated
+//! from it (see `fmi_export::build`).
 
 fn main() {
     fmi_export::build::variable_table("../modelDescription.xml");
+    // The corner locates every event: early return, Event Mode and the intermediate update.
+    fmi_export::build::fmi3::model_description("../modelDescription.xml", fmi_export::model::Fmi3Capabilities::EVENTS);
 }

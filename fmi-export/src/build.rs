@@ -25,12 +25,28 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+pub mod fmi3;
+
 #[derive(Deserialize)]
 struct ModelDescription {
     #[serde(rename = "@fmiVersion")]
     fmi_version: String,
     #[serde(rename = "@guid")]
     guid: String,
+    #[serde(rename = "@modelName")]
+    model_name: String,
+    #[serde(rename = "@description")]
+    description: Option<String>,
+    #[serde(rename = "@author")]
+    author: Option<String>,
+    #[serde(rename = "@version")]
+    version: Option<String>,
+    #[serde(rename = "@copyright")]
+    copyright: Option<String>,
+    #[serde(rename = "@license")]
+    license: Option<String>,
+    #[serde(rename = "@variableNamingConvention")]
+    variable_naming_convention: Option<String>,
     #[serde(rename = "CoSimulation")]
     co_simulation: Option<CoSimulation>,
     #[serde(rename = "LogCategories")]
@@ -63,6 +79,8 @@ struct Category {
 
 #[derive(Deserialize)]
 struct DefaultExperiment {
+    #[serde(rename = "@startTime")]
+    start_time: Option<f64>,
     #[serde(rename = "@stopTime")]
     stop_time: Option<f64>,
     #[serde(rename = "@tolerance")]
@@ -85,7 +103,7 @@ struct ScalarVariable {
     #[serde(rename = "@valueReference")]
     value_reference: u32,
     #[serde(rename = "@description")]
-    _description: Option<String>,
+    description: Option<String>,
     #[serde(rename = "@causality")]
     causality: Option<String>,
     #[serde(rename = "@variability")]
@@ -104,10 +122,30 @@ struct ScalarVariable {
     enumeration: Option<TypeAttributes>,
 }
 
+/// The attributes of a type element (FMI 3.0 makes them attributes of the variable).
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct TypeAttributes {
     #[serde(rename = "@start")]
     start: Option<String>,
+    #[serde(rename = "@declaredType")]
+    declared_type: Option<String>,
+    #[serde(rename = "@quantity")]
+    quantity: Option<String>,
+    #[serde(rename = "@unit")]
+    unit: Option<String>,
+    #[serde(rename = "@displayUnit")]
+    display_unit: Option<String>,
+    #[serde(rename = "@relativeQuantity")]
+    relative_quantity: Option<String>,
+    #[serde(rename = "@min")]
+    min: Option<String>,
+    #[serde(rename = "@max")]
+    max: Option<String>,
+    #[serde(rename = "@nominal")]
+    nominal: Option<String>,
+    #[serde(rename = "@unbounded")]
+    unbounded: Option<String>,
 }
 
 #[derive(Deserialize)]

@@ -8,7 +8,8 @@
 //! Inside: [`phases`] (the state machines of the four interfaces as data), [`fmi2`] (the
 //! FMI 2.0 C types and Co-Simulation functions over any model), [`fmi3`] (the FMI 3.0 C
 //! types), [`args`] (pointer checks), [`log`], [`state`] (the versioned, checksummed state
-//! envelope), [`variables`] (the generated table's types).
+//! envelope), [`shared`] (what the FMI 2.0 and 3.0 instances share), [`variables`] (the
+//! generated table's types).
 
 pub mod args;
 #[cfg(feature = "build")]
@@ -21,5 +22,6 @@ pub mod log;
 pub mod model;
 pub mod package;
 pub mod phases;
+pub mod shared;
 pub mod state;
 pub mod variables;

@@ -61,7 +61,10 @@ pub enum Until {
 pub enum Stop {
     /// At the target time.
     Reached,
-    /// At an event before the target time ([`Until::FirstEvent`] only).
+    /// At an event before the target time ([`Until::FirstEvent`] only), before its discrete
+    /// update: the variables hold their values just before the event until
+    /// [`Model::update_discrete_states`] (or the next `advance_to`) handles it. An `advance_to`
+    /// from an event goes past it: the next stop is a later instant.
     Event,
     /// The model could not go on (fmi2Discard: the simulation ends here).
     Failed(String),
@@ -83,6 +86,41 @@ pub struct DiscreteUpdate {
     pub nominals_changed: bool,
     pub values_changed: bool,
     pub next_event_time: Option<f64>,
+}
+
+/// What a model offers an FMI 3.0 Co-Simulation importer beyond steps to the target: the
+/// capability flags of `<CoSimulation>`, which the layer's generator writes into the FMI 3.0
+/// modelDescription.xml (`build::fmi3`) and its FMI 3.0 face holds the importer to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fmi3Capabilities {
+    /// `advance_to` with [`Until::FirstEvent`] stops at events: fmi3DoStep may return early
+    /// there (mightReturnEarlyFromDoStep).
+    pub might_return_early_from_do_step: bool,
+    /// [`Model::update_discrete_states`] handles the event the model stopped at (hasEventMode).
+    pub has_event_mode: bool,
+    /// The layer calls the importer's fmi3IntermediateUpdateCallback at every event
+    /// (providesIntermediateUpdate).
+    pub provides_intermediate_update: bool,
+    /// … and returns early where the callback asks it to (canReturnEarlyAfterIntermediateUpdate).
+    pub can_return_early_after_intermediate_update: bool,
+}
+
+impl Fmi3Capabilities {
+    /// A model that steps to the target only.
+    pub const NONE: Fmi3Capabilities = Fmi3Capabilities {
+        might_return_early_from_do_step: false,
+        has_event_mode: false,
+        provides_intermediate_update: false,
+        can_return_early_after_intermediate_update: false,
+    };
+
+    /// A model that locates its events and stops at them: every flag.
+    pub const EVENTS: Fmi3Capabilities = Fmi3Capabilities {
+        might_return_early_from_do_step: true,
+        has_event_mode: true,
+        provides_intermediate_update: true,
+        can_return_early_after_intermediate_update: true,
+    };
 }
 
 /// An FMU's model. Values pass by kind: Real as f64, Integer as i64, Boolean as bool.
@@ -172,7 +210,15 @@ pub trait Model: Sized + Send + 'static {
         Err("not a Model Exchange model".into())
     }
 
-    /// The discrete update at an event.
+    /// FMI 3.0 Co-Simulation: what the model offers beyond steps to the target (the generated
+    /// `FMI3_CAPABILITIES` of its FMI 3.0 description).
+    fn fmi3_capabilities() -> Fmi3Capabilities {
+        Fmi3Capabilities::NONE
+    }
+
+    /// The discrete update at an event. In Co-Simulation (FMI 3.0 Event Mode, and the layer
+    /// itself where the importer uses no Event Mode) it handles the event that
+    /// [`Model::advance_to`] stopped at, and nothing where there is none.
     fn update_discrete_states(&mut self) -> Result<DiscreteUpdate, Rejection> {
         Err("not a Model Exchange model".into())
     }

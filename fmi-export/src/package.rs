@@ -142,31 +142,37 @@ impl Fmu<'_> {
         profile_dir.join(format!("lib{}.so", self.model_identifier))
     }
 
-    /// `cargo run -p <package>`: cargo builds a package's cdylib together with its binary, into
-    /// the same directory; should it be missing, it is built here. Writes
-    /// target/fmu/<modelIdentifier>.fmu and prints its path.
+    /// `cargo run -p <package>`: writes target/fmu/<modelIdentifier>.fmu and prints its path
+    /// (see [`package_all`]).
     pub fn package_main(&self, package: &str) -> ExitCode {
-        let run = || -> Result<PathBuf, String> {
-            let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
-            let profile_dir = exe.parent().ok_or("the executable has no directory")?;
-            let library = self.library_in(profile_dir);
+        package_all(package, &[(self, &format!("{}.fmu", self.model_identifier))])
+    }
+}
+
+/// `cargo run -p <package>` for the archives of one library: cargo builds a package's cdylib
+/// together with its binary, into the same directory; should it be missing, it is built here.
+/// Writes each archive to target/fmu/<path> and prints the paths.
+pub fn package_all(package: &str, archives: &[(&Fmu, &str)]) -> ExitCode {
+    let run = || -> Result<(), String> {
+        let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
+        let profile_dir = exe.parent().ok_or("the executable has no directory")?;
+        let target_dir = profile_dir.parent().ok_or("the executable is not inside a cargo target directory")?;
+        for (fmu, path) in archives {
+            let library = fmu.library_in(profile_dir);
             if !library.exists() {
                 build_cdylib(package, profile_dir, false)?;
             }
-            let target_dir = profile_dir.parent().ok_or("the executable is not inside a cargo target directory")?;
-            let fmu = target_dir.join("fmu").join(format!("{}.fmu", self.model_identifier));
-            self.write(&library, &fmu).map_err(|e| format!("cannot write {}: {e}", fmu.display()))?;
-            Ok(fmu)
-        };
-        match run() {
-            Ok(fmu) => {
-                println!("{}", fmu.display());
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("{package}: {e}");
-                ExitCode::FAILURE
-            }
+            let archive = target_dir.join("fmu").join(path);
+            fmu.write(&library, &archive).map_err(|e| format!("cannot write {}: {e}", archive.display()))?;
+            println!("{}", archive.display());
+        }
+        Ok(())
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{package}: {e}");
+            ExitCode::FAILURE
         }
     }
 }

@@ -21,12 +21,23 @@ const HEADER_LEN: usize = MAGIC_LEN + 4;
 pub enum SavedPhase {
     Instantiated = 1,
     InitializationMode = 2,
+    /// FMI 2.0 Co-Simulation.
     StepComplete = 3,
     Terminated = 4,
+    /// FMI 3.0 Co-Simulation.
+    StepMode = 5,
+    /// FMI 3.0.
+    EventMode = 6,
 }
 
-const SAVED_PHASES: [SavedPhase; 4] =
-    [SavedPhase::Instantiated, SavedPhase::InitializationMode, SavedPhase::StepComplete, SavedPhase::Terminated];
+const SAVED_PHASES: [SavedPhase; 6] = [
+    SavedPhase::Instantiated,
+    SavedPhase::InitializationMode,
+    SavedPhase::StepComplete,
+    SavedPhase::Terminated,
+    SavedPhase::StepMode,
+    SavedPhase::EventMode,
+];
 
 impl From<SavedPhase> for Phase {
     fn from(saved: SavedPhase) -> Phase {
@@ -35,6 +46,8 @@ impl From<SavedPhase> for Phase {
             SavedPhase::InitializationMode => Phase::InitializationMode,
             SavedPhase::StepComplete => Phase::StepComplete,
             SavedPhase::Terminated => Phase::Terminated,
+            SavedPhase::StepMode => Phase::StepMode,
+            SavedPhase::EventMode => Phase::EventMode,
         }
     }
 }

@@ -12,11 +12,15 @@
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Outputs, Simulation, SolverOptions};
 use fmi_export::log::Logger;
-use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
+use fmi_export::model::{
+    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until,
+};
 use fmi_export::phases::Status;
 use fmi_export::variables::Description;
 
 use crate::variables::{self, Binding};
+
+mod events;
 
 pub struct Corner {
     params: Params,
@@ -59,6 +63,27 @@ impl Corner {
             self.inputs_pending = false;
         }
         Ok(self.sim.as_mut().expect("just built"))
+    }
+
+    /// The simulation with the inputs set since the last step passed on (restarting the
+    /// integrator only if a value really changed).
+    #[inline]
+    fn simulation_with_inputs(&mut self) -> Result<&mut Simulation, Rejection> {
+        let (inputs, pending) = (self.inputs, self.inputs_pending);
+        self.simulation()?;
+        // The field itself, so that the other fields stay assignable while it is borrowed.
+        let sim = self.sim.as_mut().expect("built above");
+        if pending {
+            let applied = sim.set_inputs(inputs);
+            self.inputs_pending = false;
+            if let Err(e) = applied {
+                // Nothing changed in the simulation: the inputs fall back to those it runs with.
+                self.inputs = sim.inputs();
+                self.outputs = None;
+                return Err(e.to_string());
+            }
+        }
+        Ok(sim)
     }
 
     fn current_outputs(&mut self) -> Result<Outputs, Rejection> {
@@ -201,26 +226,16 @@ impl Model for Corner {
         self.write(vrs, values.iter().map(|&v| if v { 1.0 } else { 0.0 }), stage)
     }
 
-    /// Every contact switch is located inside the step, so it never stops early.
+    /// Every contact switch is located inside the step; with [`Until::FirstEvent`] the step
+    /// stops at the first (FMI 3.0 early return, `events.rs`).
     #[inline]
-    fn advance_to(&mut self, target: f64, _: Until, log: &Logger) -> Result<Advance, Rejection> {
-        let start = self.experiment.start_time;
-        let (inputs, pending) = (self.inputs, self.inputs_pending);
-        let events_logged = log.logs("logEvents");
-        self.simulation()?;
-        // The field itself, so that the other fields stay assignable while it is borrowed.
-        let sim = self.sim.as_mut().expect("built above");
-        if pending {
-            // Restarts the integrator only if a value really changed.
-            let applied = sim.set_inputs(inputs);
-            self.inputs_pending = false;
-            if let Err(e) = applied {
-                // Nothing changed in the simulation: the inputs fall back to those it runs with.
-                self.inputs = sim.inputs();
-                self.outputs = None;
-                return Err(e.to_string());
-            }
+    fn advance_to(&mut self, target: f64, until: Until, log: &Logger) -> Result<Advance, Rejection> {
+        if until == Until::FirstEvent {
+            return self.advance_to_first_event(target, log);
         }
+        let start = self.experiment.start_time;
+        let events_logged = log.logs("logEvents");
+        let sim = self.simulation_with_inputs()?;
         let events_before = sim.all_events();
         let advanced = sim.advance_to(target - start);
         let (time, events_after) = (start + sim.time(), sim.all_events());
@@ -233,6 +248,15 @@ impl Model for Corner {
             Err(e) => Stop::Failed(e.to_string()),
         };
         Ok(Advance { time, stop })
+    }
+
+    fn fmi3_capabilities() -> Fmi3Capabilities {
+        crate::FMI3_CAPABILITIES
+    }
+
+    /// The switch of the event the step stopped at (FMI 3.0 Event Mode, `events.rs`).
+    fn update_discrete_states(&mut self) -> Result<DiscreteUpdate, Rejection> {
+        self.apply_due_switch()
     }
 
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {

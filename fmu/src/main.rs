@@ -1,5 +1,6 @@
-//! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu.
+//! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu (FMI 2.0) and
+//! target/fmu/fmi3/BrakeCorner.fmu (FMI 3.0).
 
 fn main() -> std::process::ExitCode {
-    BrakeCorner::FMU.package_main("fmu")
+    fmi_export::package::package_all("fmu", &BrakeCorner::ARCHIVES)
 }

@@ -12,14 +12,13 @@
 //! - a panic caught at the boundary puts the instance into the error phase: only reading,
 //!   setting an FMU state, reset and free remain.
 
-use std::collections::HashMap;
-
 use super::types::{fmi2Boolean, fmi2Integer, FMI2_FALSE, FMI2_TRUE};
 use crate::log::{LogSink, Logger};
 use crate::model::{Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
 use crate::phases::{table, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
-use crate::state::{self, Meta, SavedPhase};
-use crate::variables::{Causality, Kind, Variability, Variable};
+use crate::shared::{self, read_chunked, Face, StateStore};
+use crate::state::{Meta, SavedPhase};
+use crate::variables::Kind;
 
 /// What a call returns when it is not rejected.
 pub type Outcome = Result<Status, Rejection>;
@@ -39,13 +38,16 @@ impl StatusKind {
     }
 }
 
-/// Relative slack for communication points and the stop time: importers that add t += h
-/// drift by rounding.
-const TIME_SLACK: f64 = 1e-9;
-
-/// Values of Integer and Boolean variables pass through a buffer of this many on the stack
-/// (reads run after every step: no allocation).
-const CHUNK: usize = 32;
+/// FMI 2.0's names in messages: the types as the standard writes them.
+const FACE: Face = Face {
+    exit_initialization: "fmi2ExitInitializationMode",
+    kind_name: |kind| match kind {
+        Kind::Real => "Real",
+        Kind::Integer => "Integer",
+        Kind::Boolean => "Boolean",
+        Kind::String => "String",
+    },
+};
 
 pub struct Instance<M: Model> {
     name: String,
@@ -58,32 +60,11 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     terminated: bool,
     last_step_status: Status,
-    /// FMU states handed out to the importer, by handle (the address of the boxed bytes).
-    // Boxed: the box's address stays put while the map grows, so it can serve as the handle.
-    #[allow(clippy::box_collection)]
-    saved: HashMap<usize, Box<Vec<u8>>>,
+    saved: StateStore,
 }
 
 fn phase_table() -> &'static PhaseTable {
     table(Interface::Fmi2CoSimulation)
-}
-
-/// Reads `vrs` in chunks through `read` into a stack buffer and converts each value to `out`.
-fn read_chunked<T: Copy + Default, C>(
-    vrs: &[u32],
-    out: &mut [C],
-    mut read: impl FnMut(&[u32], &mut [T]) -> Result<(), Rejection>,
-    convert: impl Fn(T) -> C,
-) -> Result<(), Rejection> {
-    let mut buffer = [T::default(); CHUNK];
-    for (vrs, out) in vrs.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
-        let values = &mut buffer[..vrs.len()];
-        read(vrs, values)?;
-        for (slot, &v) in out.iter_mut().zip(values.iter()) {
-            *slot = convert(v);
-        }
-    }
-    Ok(())
 }
 
 impl<M: Model> Instance<M> {
@@ -104,7 +85,7 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             terminated: false,
             last_step_status: Status::Ok,
-            saved: HashMap::new(),
+            saved: StateStore::default(),
         })
     }
 
@@ -146,15 +127,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Outcome {
-        if !start_time.is_finite() {
-            return Err(format!("startTime {start_time} is not a finite number"));
-        }
-        if let Some(stop) = stop_time {
-            if !(stop.is_finite() && stop >= start_time) {
-                return Err(format!("stopTime {stop} must be a finite number >= startTime {start_time}"));
-            }
-        }
-        let experiment = Experiment { start_time, stop_time, tolerance };
+        let experiment = shared::experiment(tolerance, start_time, stop_time)?;
         self.model.setup_experiment(&experiment)?;
         self.experiment = experiment;
         self.last_successful_time = start_time;
@@ -184,17 +157,8 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    fn variable(vr: u32, kind: Kind) -> Result<&'static Variable, Rejection> {
-        let v = M::description().by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
-        if v.kind != kind {
-            return Err(format!("{} is a {:?} variable, not {kind:?}", v.describe(), v.kind));
-        }
-        Ok(v)
-    }
-
-    /// Checked first, so that a bad reference writes nothing.
     fn check_readable(vrs: &[u32], kind: Kind) -> Result<(), Rejection> {
-        vrs.iter().try_for_each(|&vr| Self::variable(vr, kind).map(|_| ()))
+        shared::check_readable::<M>(&FACE, vrs, kind)
     }
 
     pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
@@ -233,30 +197,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Checks every variable before any is set: its type, a finite value, and that it may be
-    /// set now (inputs always; fixed parameters only before the end of initialization).
     fn check_settable(&self, vrs: &[u32], kind: Kind, value_at: impl Fn(usize) -> f64) -> Result<(), Rejection> {
-        let setup = self.stage() == Stage::Setup;
-        for (i, &vr) in vrs.iter().enumerate() {
-            let v = Self::variable(vr, kind)?;
-            let value = value_at(i);
-            if !value.is_finite() {
-                return Err(format!("{}: value {value} is not a finite number", v.describe()));
-            }
-            match v.causality {
-                Causality::Input => {}
-                Causality::Parameter if setup || v.variability == Variability::Tunable => {}
-                Causality::Parameter => {
-                    return Err(format!(
-                        "{} is a {:?} parameter: it can be set only before fmi2ExitInitializationMode",
-                        v.describe(),
-                        v.variability
-                    ))
-                }
-                causality => return Err(format!("{} is {causality:?} and cannot be set", v.describe())),
-            }
-        }
-        Ok(())
+        shared::check_settable::<M>(&FACE, self.stage() == Stage::Setup, vrs, kind, value_at)
     }
 
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
@@ -285,25 +227,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn do_step(&mut self, point: f64, h: f64) -> Outcome {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(format!("communication step size h = {h} must be a finite number > 0"));
-        }
-        if !point.is_finite() {
-            return Err(format!("communication point {point} is not a finite number"));
-        }
-        let now = self.model.time()?;
-        if (point - now).abs() > TIME_SLACK * now.abs().max(h) {
-            return Err(format!(
-                "communication point {point} s does not continue the last step, which ended at {now} s \
-                 (set an FMU state to go back)"
-            ));
-        }
-        let end = point + h;
-        if let Some(stop) = self.experiment.stop_time {
-            if end > stop + TIME_SLACK * stop.abs() {
-                return Err(format!("a step to {end} s passes stopTime {stop} s"));
-            }
-        }
+        let end = shared::step_end(self.model.time()?, point, h, self.experiment.stop_time)?;
         let advance = self.model.advance_to(end, Until::Target, &self.logger)?;
         let failure = match advance.stop {
             Stop::Reached => {
@@ -345,63 +269,21 @@ impl<M: Model> Instance<M> {
 
     // ---- FMU states -------------------------------------------------------------------------
 
-    /// The input variables' values in table order (what the envelope keeps of them).
-    fn input_values(&mut self) -> Result<Vec<f64>, Rejection> {
-        let model = &mut self.model;
-        M::description()
-            .of(Causality::Input)
-            .map(|v| match v.kind {
-                Kind::Real => read_one(v.vr, |vr, x| model.get_reals(vr, x), |x| x),
-                Kind::Integer => read_one(v.vr, |vr, x| model.get_integers(vr, x), |x| x as f64),
-                Kind::Boolean => read_one(v.vr, |vr, x| model.get_booleans(vr, x), |x| f64::from(u8::from(x))),
-                Kind::String => Err(format!("{}: String inputs are not implemented", v.describe())),
-            })
-            .collect()
-    }
-
     fn encode_state(&mut self) -> Result<Vec<u8>, Rejection> {
         let phase = SavedPhase::try_from(self.phase)?;
-        let inputs = self.input_values()?;
-        let model = self.model.save_state()?;
-        let meta = Meta { phase, experiment: self.experiment, inputs, last_successful_time: self.last_successful_time };
-        Ok(state::encode(M::description(), &meta, &model))
-    }
-
-    /// The layer's part and the model of FMU state bytes, everything checked.
-    fn decode_state(bytes: &[u8]) -> Result<(Meta, M), Rejection> {
-        let inputs = M::description().of(Causality::Input).count();
-        let (meta, model_bytes) = state::decode(M::description(), inputs, bytes)?;
-        let model = M::restore_state(model_bytes, &meta.experiment, &meta.inputs)?;
-        Ok((meta, model))
+        shared::encode_state(&mut self.model, phase, self.experiment, self.last_successful_time)
     }
 
     /// Saves the current state into the handle `existing` (one handed out before) or a new
     /// one; returns the handle.
     pub fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
-        if let Some(handle) = existing {
-            self.saved_bytes(handle)?;
-        }
+        self.saved.check(existing)?;
         let bytes = self.encode_state()?;
-        Ok(self.keep(existing, bytes))
-    }
-
-    fn keep(&mut self, existing: Option<usize>, bytes: Vec<u8>) -> usize {
-        if let Some(slot) = existing.and_then(|h| self.saved.get_mut(&h)) {
-            **slot = bytes;
-            return existing.expect("found");
-        }
-        let boxed = Box::new(bytes);
-        let handle = &*boxed as *const Vec<u8> as usize;
-        self.saved.insert(handle, boxed);
-        handle
-    }
-
-    fn saved_bytes(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.saved.get(&handle).map(|b| b.as_slice()).ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
+        Ok(self.saved.keep(existing, bytes))
     }
 
     pub fn set_state(&mut self, handle: usize) -> Outcome {
-        let (meta, model) = Self::decode_state(self.saved_bytes(handle)?)?;
+        let (meta, model): (Meta, M) = shared::decode_state(phase_table(), self.saved.bytes(handle)?)?;
         self.model = model;
         self.restored_phase = Some(meta.phase.into());
         self.experiment = meta.experiment;
@@ -412,30 +294,18 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn free_state(&mut self, handle: usize) -> Outcome {
-        self.saved.remove(&handle).map(|_| Status::Ok).ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
+        self.saved.free(handle)?;
+        Ok(Status::Ok)
     }
 
     pub fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.saved_bytes(handle)
+        self.saved.bytes(handle)
     }
 
     /// A new handle for serialized bytes, checked completely first.
     pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
-        if let Some(handle) = existing {
-            self.saved_bytes(handle)?;
-        }
-        Self::decode_state(bytes)?;
-        Ok(self.keep(existing, bytes.to_vec()))
+        self.saved.check(existing)?;
+        shared::decode_state::<M>(phase_table(), bytes)?;
+        Ok(self.saved.keep(existing, bytes.to_vec()))
     }
-}
-
-/// One value of one variable through a getter of the model.
-fn read_one<T: Copy + Default>(
-    vr: u32,
-    read: impl FnOnce(&[u32], &mut [T]) -> Result<(), Rejection>,
-    widen: impl Fn(T) -> f64,
-) -> Result<f64, Rejection> {
-    let mut value = [T::default()];
-    read(&[vr], &mut value)?;
-    Ok(widen(value[0]))
 }

@@ -1,0 +1,200 @@
+//! The FMI 3.0 modelDescription.xml, generated from the FMI 2.0 one: one source of truth for the
+//! variables of both archives. Every ScalarVariable becomes the FMI 3.0 element of its type
+//! (Real → Float64, Integer → Int32, Boolean → Boolean) with the same name, value reference,
+//! description, causality, variability, initial, unit, display unit and start text; the
+//! independent variable `time` is added at [`TIME_VR`]; UnitDefinitions and LogCategories,
+//! whose elements FMI 3.0 kept, are copied as they are written; the DefaultExperiment is the
+//! same; `<CoSimulation>` states what the layer's FMI 3.0 face does, with the model's
+//! [`Fmi3Capabilities`]; the GUID becomes the instantiationToken.
+//!
+//! ```ignore
+//! // build.rs, after variable_table:
+//! fmi_export::build::fmi3::model_description("modelDescription.xml", fmi_export::model::Fmi3Capabilities::EVENTS);
+//! // src/lib.rs: FMI3_MODEL_DESCRIPTION (the XML) and FMI3_CAPABILITIES
+//! include!(concat!(env!("OUT_DIR"), "/fmi3_description.rs"));
+//! ```
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use super::{generate, ModelDescription, ScalarVariable, TypeAttributes, UnknownList};
+use crate::fmi3::TIME_VR;
+use crate::model::Fmi3Capabilities;
+
+/// `&`, `<`, `>` and quotes as XML writes them in an attribute.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// ` name="value"` for every attribute that is present.
+fn attributes(pairs: &[(&str, Option<&str>)]) -> String {
+    pairs.iter().filter_map(|(name, value)| value.map(|v| format!(" {name}=\"{}\"", escape(v)))).collect()
+}
+
+fn flag(value: bool) -> Option<&'static str> {
+    Some(if value { "true" } else { "false" })
+}
+
+/// The element `<name>…</name>` of `text` as it is written (None if absent).
+fn element_text<'a>(text: &'a str, name: &str) -> Option<&'a str> {
+    let start = text.find(&format!("<{name}>"))?;
+    let close = format!("</{name}>");
+    let end = text[start..].find(&close)? + start + close.len();
+    Some(&text[start..end])
+}
+
+/// The FMI 3.0 element of a ScalarVariable.
+fn variable(v: &ScalarVariable) -> Result<String, String> {
+    let typed = [("Float64", &v.real), ("Int32", &v.integer), ("Boolean", &v.boolean)];
+    let Some((element, Some(t))) = typed.iter().find(|(_, t)| t.is_some()) else {
+        return Err(format!("`{}` has a type that the FMI 3.0 generator does not translate", v.name));
+    };
+    let TypeAttributes { start, declared_type, quantity, unit, display_unit, relative_quantity, min, max, nominal, unbounded } =
+        t;
+    if declared_type.is_some() {
+        return Err(format!("`{}` has a declaredType: TypeDefinitions are not translated to FMI 3.0", v.name));
+    }
+    let vr = v.value_reference.to_string();
+    let text = attributes(&[
+        ("name", Some(&v.name)),
+        ("valueReference", Some(&vr)),
+        ("description", v.description.as_deref()),
+        ("causality", v.causality.as_deref()),
+        ("variability", v.variability.as_deref()),
+        ("initial", v.initial.as_deref()),
+        ("quantity", quantity.as_deref()),
+        ("unit", unit.as_deref()),
+        ("displayUnit", display_unit.as_deref()),
+        ("relativeQuantity", relative_quantity.as_deref()),
+        ("unbounded", unbounded.as_deref()),
+        ("min", min.as_deref()),
+        ("max", max.as_deref()),
+        ("nominal", nominal.as_deref()),
+        ("start", start.as_deref()),
+    ]);
+    Ok(format!("    <{element}{text}/>\n"))
+}
+
+/// The value references of a ModelStructure list (FMI 2.0 names variables by index).
+fn listed(md: &ModelDescription, list: &Option<UnknownList>) -> Vec<u32> {
+    let variables = &md.model_variables.variables;
+    let indices: Vec<usize> = list.as_ref().map(|l| l.unknowns.iter().map(|u| u.index).collect()).unwrap_or_default();
+    indices.into_iter().filter_map(|i| variables.get(i.wrapping_sub(1))).map(|v| v.value_reference).collect()
+}
+
+/// The FMI 3.0 model description for the FMI 2.0 model description `text`.
+pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, String> {
+    let md: ModelDescription = serde_xml_rs::from_str(text).map_err(|e| format!("cannot parse: {e}"))?;
+    // The same checks as the variable table: both archives come from a consistent description.
+    generate(&md)?;
+    let cs = md.co_simulation.as_ref().ok_or("the FMU must declare <CoSimulation>")?;
+    let variables = &md.model_variables.variables;
+    if variables.iter().any(|v| v.value_reference >= TIME_VR) {
+        return Err(format!("value reference {TIME_VR} and above are the layer's (the independent variable `time`)"));
+    }
+    if variables.iter().any(|v| v.name == "time") {
+        return Err("`time` is the FMI 3.0 independent variable the generator adds".into());
+    }
+
+    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let w = &mut out;
+    let root = attributes(&[
+        ("fmiVersion", Some("3.0")),
+        ("modelName", Some(&md.model_name)),
+        ("instantiationToken", Some(&md.guid)),
+        ("description", md.description.as_deref()),
+        ("author", md.author.as_deref()),
+        ("version", md.version.as_deref()),
+        ("copyright", md.copyright.as_deref()),
+        ("license", md.license.as_deref()),
+        ("generationTool", Some("fmi_export::build::fmi3 from the FMI 2.0 modelDescription.xml")),
+        ("variableNamingConvention", md.variable_naming_convention.as_deref()),
+    ]);
+    writeln!(w, "<fmiModelDescription{root}>").unwrap();
+    let co_simulation = attributes(&[
+        ("modelIdentifier", Some(&cs.model_identifier)),
+        ("canHandleVariableCommunicationStepSize", flag(true)),
+        ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+        ("canGetAndSetFMUState", flag(true)),
+        ("canSerializeFMUState", flag(true)),
+        ("providesDirectionalDerivatives", flag(false)),
+        ("providesAdjointDerivatives", flag(false)),
+        ("mightReturnEarlyFromDoStep", flag(capabilities.might_return_early_from_do_step)),
+        ("hasEventMode", flag(capabilities.has_event_mode)),
+        ("providesIntermediateUpdate", flag(capabilities.provides_intermediate_update)),
+        ("canReturnEarlyAfterIntermediateUpdate", flag(capabilities.can_return_early_after_intermediate_update)),
+    ]);
+    writeln!(w, "  <CoSimulation{co_simulation}/>").unwrap();
+    for copied in ["UnitDefinitions", "LogCategories"] {
+        if let Some(element) = element_text(text, copied) {
+            writeln!(w, "  {element}").unwrap();
+        }
+    }
+    if let Some(e) = &md.default_experiment {
+        let number = |x: Option<f64>| x.map(|x| format!("{x:?}"));
+        let (start, stop, tolerance, step) =
+            (number(e.start_time), number(e.stop_time), number(e.tolerance), number(e.step_size));
+        let experiment = attributes(&[
+            ("startTime", start.as_deref()),
+            ("stopTime", stop.as_deref()),
+            ("tolerance", tolerance.as_deref()),
+            ("stepSize", step.as_deref()),
+        ]);
+        writeln!(w, "  <DefaultExperiment{experiment}/>").unwrap();
+    }
+    writeln!(w, "  <ModelVariables>").unwrap();
+    writeln!(
+        w,
+        "    <Float64 name=\"time\" valueReference=\"{TIME_VR}\" description=\"simulation time\" causality=\"independent\" \
+         variability=\"continuous\"/>"
+    )
+    .unwrap();
+    for v in variables {
+        w.push_str(&variable(v)?);
+    }
+    writeln!(w, "  </ModelVariables>").unwrap();
+    writeln!(w, "  <ModelStructure>").unwrap();
+    for vr in listed(&md, &md.model_structure.outputs) {
+        writeln!(w, "    <Output valueReference=\"{vr}\"/>").unwrap();
+    }
+    for vr in listed(&md, &md.model_structure.initial_unknowns) {
+        writeln!(w, "    <InitialUnknown valueReference=\"{vr}\"/>").unwrap();
+    }
+    writeln!(w, "  </ModelStructure>").unwrap();
+    writeln!(w, "</fmiModelDescription>").unwrap();
+    Ok(out)
+}
+
+/// For a build.rs: writes OUT_DIR/modelDescription3.xml from the FMI 2.0 description `xml`
+/// (relative to the package's manifest directory) and OUT_DIR/fmi3_description.rs with
+/// `FMI3_MODEL_DESCRIPTION` (that XML) and `FMI3_CAPABILITIES`; fails the build with the reason.
+pub fn model_description(xml: impl AsRef<std::path::Path>, capabilities: Fmi3Capabilities) {
+    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let xml_path = manifest.join(xml);
+    println!("cargo:rerun-if-changed={}", xml_path.display());
+    let fail = |msg: String| -> ! {
+        eprintln!("error: {}: {msg}", xml_path.display());
+        std::process::exit(1);
+    };
+    let text = std::fs::read_to_string(&xml_path).unwrap_or_else(|e| fail(format!("cannot read: {e}")));
+    let fmi3 = from_fmi2(&text, &capabilities).unwrap_or_else(|e| fail(e));
+    let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let xml_out = out_dir.join("modelDescription3.xml");
+    std::fs::write(&xml_out, fmi3).unwrap_or_else(|e| fail(format!("cannot write {}: {e}", xml_out.display())));
+    let Fmi3Capabilities {
+        might_return_early_from_do_step,
+        has_event_mode,
+        provides_intermediate_update,
+        can_return_early_after_intermediate_update,
+    } = capabilities;
+    let code = format!(
+        "// Generated by fmi_export::build::fmi3; do not edit.\n\
+         pub const FMI3_MODEL_DESCRIPTION: &str = include_str!({xml_out:?});\n\
+         pub const FMI3_CAPABILITIES: ::fmi_export::model::Fmi3Capabilities = ::fmi_export::model::Fmi3Capabilities {{ \
+         might_return_early_from_do_step: {might_return_early_from_do_step}, has_event_mode: {has_event_mode}, \
+         provides_intermediate_update: {provides_intermediate_update}, \
+         can_return_early_after_intermediate_update: {can_return_early_after_intermediate_update} }};\n"
+    );
+    let rs = out_dir.join("fmi3_description.rs");
+    std::fs::write(&rs, code).unwrap_or_else(|e| fail(format!("cannot write {}: {e}", rs.display())));
+}

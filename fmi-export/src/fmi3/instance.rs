@@ -1,0 +1,466 @@
+//! One FMI 3.0 Co-Simulation instance over any [`Model`], in safe Rust. The C layer
+//! ([`super`]) converts pointers, checks the phase against the FMI 3.0 CS table of
+//! [`crate::phases`] (and the condition of its cell, [`Instance::check_phase`]), takes the
+//! table's transition after each successful call, catches panics and calls the importer's
+//! intermediate-update callback between the pieces of a step ([`Progress`]).
+//!
+//! Conventions (the documented behaviour, docs/fmi3.md):
+//! - a rejected call returns fmi3Error with a logged reason and has no effect;
+//! - a step the model cannot complete returns fmi3Error with the reason logged and leads to
+//!   Terminated (FMI 3.0 §4.2.1: early return "must not be used to signal that the requested step
+//!   was not completed due to an error"); outputs stay readable, an FMU state settable;
+//! - events: see [`Instance::continue_step`].
+
+use super::TIME_VR;
+use crate::log::{LogSink, Logger};
+use crate::model::{Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until};
+use crate::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext};
+use crate::shared::{self, read_chunked, Face, StateStore};
+use crate::state::{Meta, SavedPhase};
+use crate::variables::Kind;
+
+/// What a call returns when it is not rejected.
+pub type Outcome = Result<Status, Rejection>;
+
+/// FMI 3.0's names in messages.
+pub const FACE: Face = Face { exit_initialization: "fmi3ExitInitializationMode", kind_name };
+
+/// The FMI 3.0 type of each kind of the table (FMI 2.0 Real, Integer, Boolean map to Float64,
+/// Int32, Boolean).
+pub fn kind_name(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Real => "Float64",
+        Kind::Integer => "Int32",
+        Kind::Boolean => "Boolean",
+        Kind::String => "String",
+    }
+}
+
+/// How often an event's discrete update may ask for another before the step gives up.
+const MAX_DISCRETE_UPDATES: usize = 8;
+
+fn phase_table() -> &'static PhaseTable {
+    table(Interface::Fmi3CoSimulation)
+}
+
+/// What fmi3InstantiateCoSimulation said about the importer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Importer {
+    pub event_mode_used: bool,
+    pub early_return_allowed: bool,
+    /// It gave an fmi3IntermediateUpdateCallback.
+    pub intermediate_update: bool,
+}
+
+/// The output arguments of fmi3DoStep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepResult {
+    pub event_handling_needed: bool,
+    pub terminate_simulation: bool,
+    pub early_return: bool,
+    pub last_successful_time: f64,
+}
+
+/// Where a step stands when the instance gives control back to the C layer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Progress {
+    Done(StepResult),
+    /// The model failed on the way (logged): fmi3DoStep returns fmi3Error.
+    Failed,
+    /// Stopped at an event: the C layer calls the importer's callback, then
+    /// [`Instance::intermediate_update_returned`].
+    IntermediateUpdate { time: f64, can_return_early: bool },
+}
+
+/// A step between its pieces.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    /// currentCommunicationPoint + communicationStepSize.
+    end: f64,
+    /// Where the step ends: `end`, or earlier where the importer asked for an early return.
+    stop_at: f64,
+    /// The event the intermediate update is about.
+    event_time: Option<f64>,
+}
+
+pub struct Instance<M: Model> {
+    name: String,
+    logger: Logger,
+    phase: Phase,
+    /// The phase of the FMU state that fmi3SetFMUState just restored, for its transition.
+    restored_phase: Option<Phase>,
+    importer: Importer,
+    experiment: Experiment,
+    model: M,
+    last_successful_time: f64,
+    step: Option<Step>,
+    saved: StateStore,
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(
+        name: &str,
+        sink: Box<dyn LogSink>,
+        logging_on: bool,
+        resource_location: Option<&str>,
+        importer: Importer,
+    ) -> Result<Instance<M>, Rejection> {
+        if importer.event_mode_used && !M::fmi3_capabilities().has_event_mode {
+            return Err("eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)".into());
+        }
+        let model = M::instantiate(&Instantiation { instance_name: name, resource_location })?;
+        Ok(Instance {
+            name: name.to_string(),
+            logger: Logger::new(sink, M::description(), logging_on),
+            phase: Phase::Instantiated,
+            restored_phase: None,
+            importer,
+            experiment: Experiment::NONE,
+            model,
+            last_successful_time: 0.0,
+            step: None,
+            saved: StateStore::default(),
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    pub fn importer(&self) -> Importer {
+        self.importer
+    }
+
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        self.logger.log(status, category, message);
+    }
+
+    pub fn logs(&self, category: &str) -> bool {
+        self.logger.logs(category)
+    }
+
+    /// Checks the phase for `function` and the condition of the table's cell, where the
+    /// standard allows the call only for some FMUs or importers.
+    pub fn check_phase(&self, function: Function) -> Result<(), Rejection> {
+        let table = phase_table();
+        table.check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))?;
+        let refused = match table.condition(function, self.phase) {
+            Some(Condition::EventModeUsed) if !self.importer.event_mode_used => {
+                "fmi3InstantiateCoSimulation had eventModeUsed = false"
+            }
+            Some(Condition::IntermediateGet | Condition::IntermediateSet) => {
+                "no variable has intermediateUpdate = \"true\" (nor can one be required at instantiation)"
+            }
+            Some(Condition::HasStructuralParameters | Condition::HasTunableStructuralParameters) => {
+                "the FMU has no structural parameters"
+            }
+            Some(Condition::ProvidesEvaluateDiscreteStates) => "providesEvaluateDiscreteStates is false",
+            Some(Condition::TunableClock) => "the FMU has no Clocks",
+            // The others concern single variables: the getters and setters check them.
+            _ => return Ok(()),
+        };
+        Err(format!("{function} is not allowed in phase {}: {refused}", self.phase.name(table.interface())))
+    }
+
+    /// Takes the table's transition of `function` having returned `status`.
+    pub fn transition(&mut self, function: Function, status: Status) {
+        let context = TransitionContext {
+            event_mode_used: self.importer.event_mode_used,
+            restored_phase: self.restored_phase.take(),
+        };
+        self.phase = phase_table().after(function, self.phase, status, &context);
+    }
+
+    fn internal_transition(&mut self, what: Internal) {
+        self.phase = phase_table().after_internal(self.phase, what).expect("a transition of the FMI 3.0 CS machine");
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
+        self.logger.set_debug_logging(on, categories)?;
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_initialization_mode(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Outcome {
+        let experiment = shared::experiment(tolerance, start_time, stop_time)?;
+        self.model.setup_experiment(&experiment)?;
+        self.experiment = experiment;
+        self.last_successful_time = start_time;
+        Ok(Status::Ok)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Outcome {
+        self.model.exit_initialization_mode()?;
+        Ok(Status::Ok)
+    }
+
+    /// Back to the state after instantiation (handed-out FMU states stay valid).
+    pub fn reset(&mut self) -> Outcome {
+        self.model.reset();
+        self.experiment = Experiment::NONE;
+        self.last_successful_time = 0.0;
+        self.step = None;
+        Ok(Status::Ok)
+    }
+
+    fn stage(&self) -> Stage {
+        if matches!(self.phase, Phase::Instantiated | Phase::InitializationMode) {
+            Stage::Setup
+        } else {
+            Stage::Simulation
+        }
+    }
+
+    // ---- variables ------------------------------------------------------------------------
+
+    /// Refuses values of a type that no variable has (Float32, Int8, …, Binary): every value
+    /// reference is unknown or of another type.
+    pub fn refuse_type(&self, vrs: &[u32], type_name: &str) -> Outcome {
+        let Some(&vr) = vrs.first() else { return Ok(Status::Ok) };
+        if vr == TIME_VR {
+            return Err(format!("`time` (value reference {TIME_VR}) is a Float64 variable, not {type_name}"));
+        }
+        let v = M::description().by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
+        Err(format!("{} is a {} variable, not {type_name}", v.describe(), kind_name(v.kind)))
+    }
+
+    pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        if !vrs.contains(&TIME_VR) {
+            shared::check_readable::<M>(&FACE, vrs, Kind::Real)?;
+            self.model.get_reals(vrs, out)?;
+            return Ok(Status::Ok);
+        }
+        // The independent variable among the others: one by one.
+        let model_vrs: Vec<u32> = vrs.iter().copied().filter(|&vr| vr != TIME_VR).collect();
+        shared::check_readable::<M>(&FACE, &model_vrs, Kind::Real)?;
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            if vr == TIME_VR {
+                *slot = self.model.time()?;
+            } else {
+                self.model.get_reals(&[vr], std::slice::from_mut(slot))?;
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
+        shared::check_readable::<M>(&FACE, vrs, Kind::Integer)?;
+        let model = &mut self.model;
+        // Saturating: a model's counter may exceed Int32.
+        let saturate = |v: i64| v.clamp(i32::MIN.into(), i32::MAX.into()) as i32;
+        read_chunked(vrs, out, |vrs, values| model.get_integers(vrs, values), saturate)?;
+        Ok(Status::Ok)
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Outcome {
+        shared::check_readable::<M>(&FACE, vrs, Kind::Boolean)?;
+        self.model.get_booleans(vrs, out)?;
+        Ok(Status::Ok)
+    }
+
+    /// No model has String variables yet: every value reference is refused.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Outcome {
+        shared::check_readable::<M>(&FACE, vrs, Kind::String)?;
+        Err("String variables are not implemented".into())
+    }
+
+    fn check_settable(&self, vrs: &[u32], kind: Kind, value_at: impl Fn(usize) -> f64) -> Result<(), Rejection> {
+        if vrs.contains(&TIME_VR) {
+            return Err(format!("`time` (value reference {TIME_VR}) is the independent variable and cannot be set"));
+        }
+        shared::check_settable::<M>(&FACE, self.stage() == Stage::Setup, vrs, kind, value_at)
+    }
+
+    pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
+        self.check_settable(vrs, Kind::Real, |i| values[i])?;
+        self.model.set_reals(vrs, values, self.stage())?;
+        Ok(Status::Ok)
+    }
+
+    pub fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Outcome {
+        self.check_settable(vrs, Kind::Integer, |i| f64::from(values[i]))?;
+        let values: Vec<i64> = values.iter().map(|&v| i64::from(v)).collect();
+        self.model.set_integers(vrs, &values, self.stage())?;
+        Ok(Status::Ok)
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
+        self.check_settable(vrs, Kind::Boolean, |_| 0.0)?;
+        self.model.set_booleans(vrs, values, self.stage())?;
+        Ok(Status::Ok)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32]) -> Outcome {
+        self.check_settable(vrs, Kind::String, |_| 0.0)?;
+        Err("String variables are not implemented".into())
+    }
+
+    // ---- stepping and events --------------------------------------------------------------
+
+    fn capabilities() -> Fmi3Capabilities {
+        M::fmi3_capabilities()
+    }
+
+    /// May this step stop at events: to return early there, or to call the importer back?
+    fn until(&self) -> Until {
+        let caps = Self::capabilities();
+        let returns_early = self.importer.early_return_allowed && caps.might_return_early_from_do_step;
+        let calls_back = self.importer.intermediate_update && caps.provides_intermediate_update;
+        if returns_early || calls_back {
+            Until::FirstEvent
+        } else {
+            Until::Target
+        }
+    }
+
+    /// fmi3DoStep's arguments, checked; the step then runs in [`Instance::continue_step`].
+    pub fn begin_step(&mut self, point: f64, h: f64) -> Result<(), Rejection> {
+        let end = shared::step_end(self.model.time()?, point, h, self.experiment.stop_time)?;
+        self.step = Some(Step { end, stop_at: end, event_time: None });
+        Ok(())
+    }
+
+    /// Steps on, to the end of the step or to the next event (FMI 3.0 §4.2.1, docs/fmi3.md):
+    /// - neither early return nor a callback: through every event to the end, as FMI 2.0;
+    /// - with the importer's callback: at each event it is called with `canReturnEarly`; the
+    ///   step ends where it asks to return ([`Instance::intermediate_update_returned`]), and
+    ///   goes on through the event otherwise;
+    /// - with early return allowed and no callback: the step ends at the first event, with
+    ///   `earlyReturn` and `lastSuccessfulTime` = the event's time; with Event Mode it ends
+    ///   before the event's discrete update (`eventHandlingNeeded`), without it after.
+    ///
+    /// The next step starts at the event and goes past it (no return at the same instant).
+    pub fn continue_step(&mut self) -> Result<Progress, Rejection> {
+        let until = self.until();
+        let step = self.step.ok_or("no step is in progress")?;
+        let advance = self.model.advance_to(step.stop_at, until, &self.logger)?;
+        match advance.stop {
+            Stop::Reached => Ok(Progress::Done(self.finish(step.stop_at, false))),
+            Stop::Failed(why) => {
+                self.step = None;
+                self.last_successful_time = advance.time;
+                let message = format!("fmi3DoStep: the step to {} s failed at {} s: {why}", step.stop_at, advance.time);
+                self.log(Status::Error, "logStatusError", &message);
+                Ok(Progress::Failed)
+            }
+            Stop::Event if until == Until::Target => Err("the model stopped at an event it was not asked to stop at".into()),
+            Stop::Event if self.importer.intermediate_update && Self::capabilities().provides_intermediate_update => {
+                self.step = Some(Step { event_time: Some(advance.time), ..step });
+                self.internal_transition(Internal::IntermediateUpdate);
+                let can_return_early =
+                    self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
+                Ok(Progress::IntermediateUpdate { time: advance.time, can_return_early })
+            }
+            Stop::Event => self.return_at_event(advance.time),
+        }
+    }
+
+    /// The importer's callback returned with its request; Ok(None): step on with
+    /// [`Instance::continue_step`].
+    pub fn intermediate_update_returned(&mut self, requested: bool, requested_time: f64) -> Result<Option<Progress>, Rejection> {
+        if self.phase != Phase::IntermediateUpdateMode {
+            return Err(format!("the instance left Intermediate Update Mode during the callback (now {:?})", self.phase));
+        }
+        self.internal_transition(Internal::IntermediateUpdateReturned);
+        let mut step = self.step.ok_or("no step is in progress")?;
+        let event = step.event_time.take().ok_or("no event is being reported")?;
+        let may_return = self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
+        if requested && may_return {
+            // A time at or before the event (or none) is the event: the FMU is there already.
+            if requested_time.is_nan() || requested_time <= event {
+                return self.return_at_event(event).map(Some);
+            }
+            step.stop_at = requested_time.min(step.end);
+        }
+        self.step = Some(step);
+        self.handle_event()?;
+        Ok(None)
+    }
+
+    /// The step ends at the event at `time`: early, before its discrete update where the
+    /// importer uses Event Mode, after it otherwise.
+    fn return_at_event(&mut self, time: f64) -> Result<Progress, Rejection> {
+        if !self.importer.event_mode_used {
+            self.handle_event()?;
+        }
+        Ok(Progress::Done(self.finish(time, self.importer.event_mode_used)))
+    }
+
+    /// The FMU handles an event itself (no Event Mode, or it steps on through it).
+    fn handle_event(&mut self) -> Result<(), Rejection> {
+        for _ in 0..MAX_DISCRETE_UPDATES {
+            if !self.model.update_discrete_states()?.needs_another {
+                return Ok(());
+            }
+        }
+        Err(format!("the event's discrete update asked for another {MAX_DISCRETE_UPDATES} times"))
+    }
+
+    fn finish(&mut self, time: f64, event_handling_needed: bool) -> StepResult {
+        let end = self.step.take().map_or(time, |s| s.end);
+        self.last_successful_time = time;
+        StepResult { event_handling_needed, terminate_simulation: false, early_return: time < end, last_successful_time: time }
+    }
+
+    /// fmi3UpdateDiscreteStates in Event Mode: the event the last step ended at (if any) is
+    /// handled now.
+    pub fn update_discrete_states(&mut self) -> Result<crate::model::DiscreteUpdate, Rejection> {
+        self.model.update_discrete_states()
+    }
+
+    // ---- FMU states -----------------------------------------------------------------------
+
+    fn encode_state(&mut self) -> Result<Vec<u8>, Rejection> {
+        let phase = SavedPhase::try_from(self.phase)?;
+        shared::encode_state(&mut self.model, phase, self.experiment, self.last_successful_time)
+    }
+
+    /// The state and model of FMU state bytes, checked against this instance too.
+    fn decode_state(&self, bytes: &[u8]) -> Result<(Meta, M), Rejection> {
+        let (meta, model) = shared::decode_state::<M>(phase_table(), bytes)?;
+        if meta.phase == SavedPhase::EventMode && !self.importer.event_mode_used {
+            return Err("the FMU state was taken in Event Mode, which this instance does not use (eventModeUsed = false)".into());
+        }
+        Ok((meta, model))
+    }
+
+    /// Saves the current state into the handle `existing` (one handed out before) or a new
+    /// one; returns the handle.
+    pub fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
+        self.saved.check(existing)?;
+        let bytes = self.encode_state()?;
+        Ok(self.saved.keep(existing, bytes))
+    }
+
+    pub fn set_state(&mut self, handle: usize) -> Outcome {
+        let (meta, model) = self.decode_state(self.saved.bytes(handle)?)?;
+        self.model = model;
+        self.restored_phase = Some(meta.phase.into());
+        self.experiment = meta.experiment;
+        self.last_successful_time = meta.last_successful_time;
+        Ok(Status::Ok)
+    }
+
+    pub fn free_state(&mut self, handle: usize) -> Outcome {
+        self.saved.free(handle)?;
+        Ok(Status::Ok)
+    }
+
+    pub fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
+        self.saved.bytes(handle)
+    }
+
+    /// A new handle for serialized bytes, checked completely first.
+    pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
+        self.saved.check(existing)?;
+        self.decode_state(bytes)?;
+        Ok(self.saved.keep(existing, bytes.to_vec()))
+    }
+}
