@@ -79,8 +79,6 @@ struct Category {
 
 #[derive(Deserialize)]
 struct DefaultExperiment {
-    #[serde(rename = "@startTime")]
-    start_time: Option<f64>,
     #[serde(rename = "@stopTime")]
     stop_time: Option<f64>,
     #[serde(rename = "@tolerance")]

@@ -2,9 +2,9 @@
 //! variables of both archives. Every ScalarVariable becomes the FMI 3.0 element of its type
 //! (Real → Float64, Integer → Int32, Boolean → Boolean) with the same name, value reference,
 //! description, causality, variability, initial, unit, display unit and start text; the
-//! independent variable `time` is added at [`TIME_VR`]; UnitDefinitions and LogCategories,
-//! whose elements FMI 3.0 kept, are copied as they are written; the DefaultExperiment is the
-//! same; `<CoSimulation>` states what the layer's FMI 3.0 face does, with the model's
+//! independent variable `time` is added at [`TIME_VR`]; UnitDefinitions, LogCategories and
+//! DefaultExperiment, whose elements FMI 3.0 kept, are copied as they are written;
+//! `<CoSimulation>` states what the layer's FMI 3.0 face does, with the model's
 //! [`Fmi3Capabilities`]; the GUID becomes the instantiationToken.
 //!
 //! ```ignore
@@ -40,6 +40,13 @@ fn element_text<'a>(text: &'a str, name: &str) -> Option<&'a str> {
     let start = text.find(&format!("<{name}>"))?;
     let close = format!("</{name}>");
     let end = text[start..].find(&close)? + start + close.len();
+    Some(&text[start..end])
+}
+
+/// The empty element `<name … />` of `text` as it is written (None if absent).
+fn empty_element_text<'a>(text: &'a str, name: &str) -> Option<&'a str> {
+    let start = text.find(&format!("<{name} "))?;
+    let end = text[start..].find("/>")? + start + 2;
     Some(&text[start..end])
 }
 
@@ -130,17 +137,8 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
             writeln!(w, "  {element}").unwrap();
         }
     }
-    if let Some(e) = &md.default_experiment {
-        let number = |x: Option<f64>| x.map(|x| format!("{x:?}"));
-        let (start, stop, tolerance, step) =
-            (number(e.start_time), number(e.stop_time), number(e.tolerance), number(e.step_size));
-        let experiment = attributes(&[
-            ("startTime", start.as_deref()),
-            ("stopTime", stop.as_deref()),
-            ("tolerance", tolerance.as_deref()),
-            ("stepSize", step.as_deref()),
-        ]);
-        writeln!(w, "  <DefaultExperiment{experiment}/>").unwrap();
+    if let Some(element) = empty_element_text(text, "DefaultExperiment") {
+        writeln!(w, "  {element}").unwrap();
     }
     writeln!(w, "  <ModelVariables>").unwrap();
     writeln!(
