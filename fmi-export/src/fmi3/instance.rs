@@ -377,7 +377,8 @@ impl<M: Model> Instance<M> {
             if requested_time.is_nan() || requested_time <= event {
                 return self.return_at_event(event).map(Some);
             }
-            step.stop_at = requested_time.min(step.end);
+            // Never past the end, nor past a return asked for at an earlier event.
+            step.stop_at = requested_time.min(step.stop_at);
         }
         self.step = Some(step);
         self.handle_event()?;
