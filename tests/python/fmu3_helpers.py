@@ -3,7 +3,7 @@ the default experiment through fmpy in each mode, a low-level fmpy slave that re
 and the paper's stop facts the tests hold the events to.
 
 Run as a script, it continues a serialized FMI 3.0 state in this fresh process:
-    python fmu3_helpers.py continue STATE_FILE H FIRST_STEP STEPS OUT_FILE.npy
+    python fmu3_helpers.py continue STATE_FILE T0 STEPS OUT_FILE.npy step|event
 """
 
 import json
@@ -119,19 +119,37 @@ class Slave3:
         self.fmu.freeInstance()
 
 
-def continue_from(state_file, h, first_step, steps):
-    """Deserializes a state in a fresh instance and steps on: the outputs after each step."""
-    slave = Slave3()
-    state = slave.fmu.deserializeFMUState(open(state_file, "rb").read())
-    slave.fmu.setFMUState(state)
-    rows = []
-    for k in range(first_step, first_step + steps):
-        slave.fmu.doStep(k * h, h)
+def step_on(slave, t0, steps, in_event_mode=False):
+    """From t0 (an FMU state's time, in Event Mode if `in_event_mode`) over `steps` steps to the
+    next points of the 2^-11 s grid, handling every event the FMU asks for: the outputs after
+    the update (in Event Mode) and after each step."""
+    f, rows, t = slave.fmu, [], t0
+    if in_event_mode:
+        f.updateDiscreteStates()
+        f.enterStepMode()
         rows.append(slave.outputs())
-    slave.free()
+    for _ in range(steps):
+        needed, _, _, t = f.doStep(t, (np.floor(t / H) + 1) * H - t)
+        if needed:
+            f.enterEventMode()
+            f.updateDiscreteStates()
+            f.enterStepMode()
+        rows.append(slave.outputs())
     return np.array(rows)
 
 
+def continue_from(state_file, t0, steps, mode):
+    """Deserializes a state in a fresh instance (of the Event Mode kind if `mode` is "event")
+    and steps on as `step_on`."""
+    event_mode = mode == "event"
+    slave = Slave3(event_mode_used=event_mode, early_return_allowed=event_mode)
+    state = slave.fmu.deserializeFMUState(open(state_file, "rb").read())
+    slave.fmu.setFMUState(state)
+    rows = step_on(slave, t0, steps, in_event_mode=event_mode)
+    slave.free()
+    return rows
+
+
 if __name__ == "__main__" and sys.argv[1:2] == ["continue"]:
-    state_file, h, first, steps, out = sys.argv[2:7]
-    np.save(out, continue_from(state_file, float(h), int(first), int(steps)))
+    state_file, t0, steps, out, mode = sys.argv[2:7]
+    np.save(out, continue_from(state_file, float(t0), int(steps), mode))
