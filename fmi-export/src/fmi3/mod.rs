@@ -56,7 +56,9 @@ fn code(status: Status) -> fmi3Status {
 }
 
 /// An instance behind an fmi3Instance, with a tag that catches pointers that are not ours (an
-/// FMI 2.0 component of the same library included), and the importer's callback.
+/// FMI 2.0 component of the same library included), and the importer's callback. The tag comes
+/// first (`repr(C)`), so that it is read before anything else is assumed of the memory.
+#[repr(C)]
 struct Component<M: Model> {
     tag: u64,
     instance: Instance<M>,
@@ -67,8 +69,10 @@ struct Component<M: Model> {
 const TAG: u64 = u64::from_le_bytes(*b"FmiXprt\x03");
 
 unsafe fn component<'a, M: Model>(instance: fmi3Instance) -> Option<&'a mut Component<M>> {
-    let component = (instance as *mut Component<M>).as_mut()?;
-    (component.tag == TAG).then_some(component)
+    if instance.is_null() || (instance as *const u64).read_unaligned() != TAG {
+        return None;
+    }
+    (instance as *mut Component<M>).as_mut()
 }
 
 /// The instance behind `instance`, for tests and benchmarks inside Rust.
