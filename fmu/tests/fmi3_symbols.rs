@@ -399,14 +399,14 @@ fn a_null_or_foreign_instance_is_refused_by_every_function() {
 }
 
 /// One call of a case table.
-type Call = dyn Fn() -> fmi3Status;
+type Call<'a> = dyn Fn() -> fmi3Status + 'a;
 
 #[test]
 fn null_arguments_are_refused_with_the_reason() {
     let importer = Importer::default();
     let instance = in_phase(&importer, Phase::StepMode);
     let vr = [T];
-    let cases: Vec<(&str, Box<Call>)> = vec![
+    let cases: Vec<(&str, Box<Call<'_>>)> = vec![
         ("valueReferences[] is NULL", Box::new(|| unsafe { fmi3GetFloat64(instance, null(), 1, [0.0].as_mut_ptr(), 1) })),
         ("values[] is NULL", Box::new(|| unsafe { fmi3GetFloat64(instance, vr.as_ptr(), 1, null_mut(), 1) })),
         ("nValues", Box::new(|| unsafe { fmi3GetFloat64(instance, vr.as_ptr(), 1, [0.0; 2].as_mut_ptr(), 2) })),
