@@ -118,28 +118,30 @@ def test_event_mode_switches_the_contact_in_update_discrete_states(event_mode, p
         assert np.max(np.abs(grid[name].astype(float) - plain[name].astype(float))) <= 1e-9 * scale, name
 
 
-def test_event_mode_without_early_return_handles_events_inside_the_step(plain):
-    """Without early return an event cannot end a step: the FMU handles it inside, as without
-    Event Mode, and never asks for event handling; the importer's own Event Mode changes
-    nothing."""
+def test_event_mode_without_early_return_asks_for_it_at_the_end_of_the_step(plain, early):
+    """Without early return an event cannot end a step: the FMU handles it, steps on to the end
+    and asks for Event Mode there (the FMI guide's reading); the update then has nothing left
+    to switch. The importer's own events at a communication point change nothing either."""
     result = default_experiment(built_fmu3(), use_event_mode=True)
+    grid = on_grid(result)
     for name in ("time", *OUTPUTS):
-        assert np.array_equal(result[name], plain[name]), name
+        assert np.array_equal(grid[name], plain[name]), name
+    event_times = off_grid(early)["time"]
     slave = Slave3(event_mode_used=True)
     slave.start()
     slave.fmu.updateDiscreteStates()
     slave.fmu.enterStepMode()
     rows = []
-    steps = int(2.0 / H)
+    steps = int(6.0 / H)
     for k in range(steps):
-        needed, terminate, early, last = slave.fmu.doStep(k * H, H)
-        assert (needed, terminate, early, last) == (False, False, False, (k + 1) * H)
-        if k % 256 == 0:
-            # An importer's event at a communication point: nothing to switch.
+        needed, terminate, early_return, last = slave.fmu.doStep(k * H, H)
+        inside = np.any((event_times > k * H) & (event_times < (k + 1) * H))
+        assert (needed, terminate, early_return, last) == (inside, False, False, (k + 1) * H), k
+        if needed or k % 256 == 0:
             slave.fmu.enterEventMode()
             before = slave.outputs()
             assert slave.fmu.updateDiscreteStates()[0] is False
-            assert np.array_equal(slave.outputs(), before)
+            assert np.array_equal(slave.outputs(), before), "nothing left to switch"
             slave.fmu.enterStepMode()
         rows.append(slave.outputs())
     slave.free()

@@ -81,6 +81,8 @@ struct Step {
     stop_at: f64,
     /// The event the intermediate update is about.
     event_time: Option<f64>,
+    /// The FMU handled an event on the way (Event Mode is asked for at the end).
+    events_inside: bool,
 }
 
 pub struct Instance<M: Model> {
@@ -308,12 +310,23 @@ impl<M: Model> Instance<M> {
         M::fmi3_capabilities()
     }
 
-    /// May this step stop at events: to return early there, or to call the importer back?
+    /// Does the importer use Event Mode (and the model have one)?
+    fn event_mode(&self) -> bool {
+        self.importer.event_mode_used && Self::capabilities().has_event_mode
+    }
+
+    fn may_return_early(&self) -> bool {
+        self.importer.early_return_allowed && Self::capabilities().might_return_early_from_do_step
+    }
+
+    fn calls_back(&self) -> bool {
+        self.importer.intermediate_update && Self::capabilities().provides_intermediate_update
+    }
+
+    /// May this step stop at events: to return early there, to call the importer back, or to
+    /// tell it of the event at the end of the step?
     fn until(&self) -> Until {
-        let caps = Self::capabilities();
-        let returns_early = self.importer.early_return_allowed && caps.might_return_early_from_do_step;
-        let calls_back = self.importer.intermediate_update && caps.provides_intermediate_update;
-        if returns_early || calls_back {
+        if self.may_return_early() || self.calls_back() || self.event_mode() {
             Until::FirstEvent
         } else {
             Until::Target
@@ -323,42 +336,59 @@ impl<M: Model> Instance<M> {
     /// fmi3DoStep's arguments, checked; the step then runs in [`Instance::continue_step`].
     pub fn begin_step(&mut self, point: f64, h: f64) -> Result<(), Rejection> {
         let end = shared::step_end(self.model.time()?, point, h, self.experiment.stop_time)?;
-        self.step = Some(Step { end, stop_at: end, event_time: None });
+        self.step = Some(Step { end, stop_at: end, event_time: None, events_inside: false });
         Ok(())
     }
 
-    /// Steps on, to the end of the step or to the next event (FMI 3.0 §4.2.1, docs/fmi3.md):
-    /// - neither early return nor a callback: through every event to the end, as FMI 2.0;
+    /// Steps on, to the end of the step or to the next event (docs/fmi3.md, after FMI 3.0.2
+    /// §4.1.3 Early Return, §4.2.1 fmi3DoStep, §4.2.2 Intermediate Update Mode, and the FMI
+    /// guide's "Early Return" and "Event-Handling in Co-Simulation"):
+    /// - neither early return, callback nor Event Mode: through every event to the end, as FMI
+    ///   2.0;
     /// - with the importer's callback: at each event it is called with `canReturnEarly`; the
     ///   step ends where it asks to return ([`Instance::intermediate_update_returned`]), and
     ///   goes on through the event otherwise;
     /// - with early return allowed and no callback: the step ends at the first event, with
-    ///   `earlyReturn` and `lastSuccessfulTime` = the event's time; with Event Mode it ends
-    ///   before the event's discrete update (`eventHandlingNeeded`), without it after.
+    ///   `earlyReturn` and `lastSuccessfulTime` = the event's time; with Event Mode before the
+    ///   event's discrete update (`eventHandlingNeeded`), without it after (the FMU handled it);
+    /// - Event Mode where the step does not end at an event: the FMU handles the event itself,
+    ///   steps on to the end and sets `eventHandlingNeeded` there (its time has passed).
     ///
     /// The next step starts at the event and goes past it (no return at the same instant).
     pub fn continue_step(&mut self) -> Result<Progress, Rejection> {
         let until = self.until();
-        let step = self.step.ok_or("no step is in progress")?;
-        let advance = self.model.advance_to(step.stop_at, until, &self.logger)?;
-        match advance.stop {
-            Stop::Reached => Ok(Progress::Done(self.finish(step.stop_at, false))),
-            Stop::Failed(why) => {
-                self.step = None;
-                self.last_successful_time = advance.time;
-                let message = format!("fmi3DoStep: the step to {} s failed at {} s: {why}", step.stop_at, advance.time);
-                self.log(Status::Error, "logStatusError", &message);
-                Ok(Progress::Failed)
-            }
-            Stop::Event if until == Until::Target => Err("the model stopped at an event it was not asked to stop at".into()),
-            Stop::Event if self.importer.intermediate_update && Self::capabilities().provides_intermediate_update => {
-                self.step = Some(Step { event_time: Some(advance.time), ..step });
-                self.internal_transition(Internal::IntermediateUpdate);
-                let can_return_early =
-                    self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
-                Ok(Progress::IntermediateUpdate { time: advance.time, can_return_early })
-            }
-            Stop::Event => self.return_at_event(advance.time),
+        loop {
+            let step = self.step.ok_or("no step is in progress")?;
+            let advance = self.model.advance_to(step.stop_at, until, &self.logger)?;
+            return match advance.stop {
+                Stop::Reached => {
+                    let needed = step.events_inside && self.event_mode();
+                    Ok(Progress::Done(self.finish(step.stop_at, needed)))
+                }
+                Stop::Failed(why) => {
+                    self.step = None;
+                    self.last_successful_time = advance.time;
+                    let message =
+                        format!("fmi3DoStep: the step to {} s failed at {} s: {why}", step.stop_at, advance.time);
+                    self.log(Status::Error, "logStatusError", &message);
+                    Ok(Progress::Failed)
+                }
+                Stop::Event if until == Until::Target => {
+                    Err("the model stopped at an event it was not asked to stop at".into())
+                }
+                Stop::Event if self.calls_back() => {
+                    self.step = Some(Step { event_time: Some(advance.time), ..step });
+                    self.internal_transition(Internal::IntermediateUpdate);
+                    let can_return_early =
+                        self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
+                    Ok(Progress::IntermediateUpdate { time: advance.time, can_return_early })
+                }
+                Stop::Event if self.may_return_early() => self.return_at_event(advance.time),
+                Stop::Event => {
+                    self.step_through_event()?;
+                    continue;
+                }
+            };
         }
     }
 
@@ -381,8 +411,17 @@ impl<M: Model> Instance<M> {
             step.stop_at = requested_time.min(step.stop_at);
         }
         self.step = Some(step);
-        self.handle_event()?;
+        self.step_through_event()?;
         Ok(None)
+    }
+
+    /// The FMU handles the event it stopped at and the step goes on.
+    fn step_through_event(&mut self) -> Result<(), Rejection> {
+        self.handle_event()?;
+        if let Some(step) = self.step.as_mut() {
+            step.events_inside = true;
+        }
+        Ok(())
     }
 
     /// The step ends at the event at `time`: early, before its discrete update where the
