@@ -4,5 +4,5 @@
 fn main() {
     fmi_export::build::variable_table("../modelDescription.xml");
     // The corner locates every event: early return, Event Mode and the intermediate update.
-    fmi_export::build::fmi3::model_description("../modelDescription.xml", fmi_export::model::Fmi3Capabilities::EVENTS);
+    fmi_export::fmi3::build::model_description("../modelDescription.xml", fmi_export::model::Fmi3Capabilities::EVENTS);
 }

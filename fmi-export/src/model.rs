@@ -90,7 +90,7 @@ pub struct DiscreteUpdate {
 
 /// What a model offers an FMI 3.0 Co-Simulation importer beyond steps to the target: the
 /// capability flags of `<CoSimulation>`, which the layer's generator writes into the FMI 3.0
-/// modelDescription.xml (`build::fmi3`) and its FMI 3.0 face holds the importer to.
+/// modelDescription.xml (`fmi3::build`) and its FMI 3.0 face holds the importer to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Fmi3Capabilities {
     /// `advance_to` with [`Until::FirstEvent`] stops at events: fmi3DoStep may return early

@@ -1,7 +1,7 @@
-//! Parameters: the physical data of SPEC.md §4 and the quantities derived from them.
+//! Parameters: the physical data of docs/model.md §4 and the quantities derived from them.
 //!
-//! The calibrated defaults come from `data/paper-params.json` (a copy of the project's
-//! `shared/paper-params.json`); every derived quantity is computed here from physical data,
+//! The calibrated defaults come from `data/paper-params.json` (docs/model.md §4 says what was
+//! calibrated and why); every derived quantity is computed here from physical data,
 //! with its formula beside it, never typed in.
 
 /// Number of distortion orders carried by the friction model (n = 1..=N_ORDERS).
@@ -9,7 +9,7 @@ pub const N_ORDERS: usize = 5;
 
 const PAPER_PARAMS_JSON: &str = include_str!("../../data/paper-params.json");
 
-/// How the shaft's backlash enters the equations of motion (SPEC.md §2).
+/// How the shaft's backlash enters the equations of motion (docs/model.md §2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ClearanceModel {
     /// Method B: discontinuous g/h, switched at located events (the default).
@@ -146,6 +146,41 @@ pub struct Derived {
     pub omega_n: f64,
 }
 
+type DerivedField = (&'static str, fn(&Derived) -> f64);
+
+/// Every derived quantity under its FMU name (a calculated parameter), with where it lives.
+const DERIVED_FIELDS: &[DerivedField] = &[
+    ("K12", |d| d.k12),
+    ("I1", |d| d.i1),
+    ("I2", |d| d.i2),
+    ("C12", |d| d.c12),
+    ("kp", |d| d.kp),
+    ("cp", |d| d.cp),
+    ("A", |d| d.area),
+    ("Trf", |d| d.trf),
+    ("Tr", |d| d.tr),
+    ("omega_n", |d| d.omega_n),
+    ("rotor_mass", |d| d.rotor_mass),
+];
+
+impl Derived {
+    /// The names [`Derived::get`] accepts (the FMU's calculated parameters), in a stable order.
+    pub const NAMES: [&'static str; DERIVED_FIELDS.len()] = {
+        let mut names = [""; DERIVED_FIELDS.len()];
+        let mut i = 0;
+        while i < names.len() {
+            names[i] = DERIVED_FIELDS[i].0;
+            i += 1;
+        }
+        names
+    };
+
+    /// The derived quantity of a name in [`Derived::NAMES`].
+    pub fn get(&self, name: &str) -> Option<f64> {
+        DERIVED_FIELDS.iter().find(|(field, _)| *field == name).map(|(_, value)| value(self))
+    }
+}
+
 #[derive(serde::Deserialize)]
 struct PaperFile {
     shaft_length: f64,
@@ -226,7 +261,7 @@ impl Params {
         let rotor_mass = self.rho_rotor * PI * self.rotor_radius.powi(2) * self.rotor_thickness;
         let i1 = 0.5 * rotor_mass * self.rotor_radius.powi(2);
         let i2 = self.inertia_ratio * i1;
-        // C12 = 2·ζ1·√(K12·I1) (SPEC §4).
+        // C12 = 2·ζ1·√(K12·I1) (docs/model.md §4).
         let c12 = 2.0 * self.zeta1 * (k12 * i1).sqrt();
         // Pad contact: natural frequency f_pad with the rotor mass: kp = m·(2π f_pad)², cp = 2ζ√(kp·m).
         let kp = rotor_mass * (2.0 * PI * self.f_pad).powi(2);
@@ -385,6 +420,19 @@ mod tests {
         // paper-params notes: b·K12/Trf = 0.30 fixes the impact regimes.
         let p = Params::paper();
         assert!(close(p.b * d.k12 / d.trf, 0.30, 0.02));
+    }
+
+    #[test]
+    fn derived_quantities_by_name() {
+        let d = Params::paper().derived();
+        for (i, name) in Derived::NAMES.iter().enumerate() {
+            assert!(!Derived::NAMES[..i].contains(name), "`{name}` listed twice");
+            assert!(d.get(name).is_some_and(f64::is_finite), "`{name}`");
+        }
+        assert_eq!(d.get("A"), Some(d.area));
+        assert_eq!(d.get("omega_n"), Some(d.omega_n));
+        assert_eq!(d.get("Trf"), Some(2.0 * d.tr));
+        assert_eq!(d.get("area"), None);
     }
 
     #[test]

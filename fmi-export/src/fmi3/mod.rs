@@ -11,6 +11,8 @@
 //! into the FMU (its gets and sets are checked against Intermediate Update Mode).
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
+#[cfg(feature = "build")]
+pub mod build;
 pub mod instance;
 pub mod types;
 
