@@ -108,7 +108,7 @@ pub struct AngleSignal {
     pub values: Vec<f64>,
     /// When the shaft passed each sample's angle [s].
     pub time: Vec<f64>,
-    /// The shaft speed there [rev/min].
+    /// The shaft speed there [rev/min] (instantaneous, as the speed signal has it).
     pub rpm: Vec<f64>,
 }
 
@@ -393,7 +393,7 @@ pub struct OrderSpectrum {
     pub amplitude: Vec<f64>,
     /// Whole revolutions analysed.
     pub revolutions: usize,
-    /// Speed [rev/min] at the first and at the last sample analysed.
+    /// Mean speed [rev/min] over the first and over the last revolution analysed.
     pub rpm: (f64, f64),
     /// Time [s] of the first and of the last sample analysed.
     pub time: (f64, f64),
@@ -411,50 +411,92 @@ impl OrderSpectrum {
     }
 }
 
-/// The order spectrum of the longest stretch of `signal` whose speed lies in `rpm_range`
-/// (low, high) [rev/min], cut to whole revolutions, mean removed.
+/// The order spectrum of the longest stretch of `signal` whose speed, averaged over one
+/// revolution (the instantaneous speed of a rotor in impacts swings by ±100 rev/min), lies in
+/// `rpm_range` (low, high) [rev/min]; cut to whole revolutions, mean removed.
 pub fn order_spectrum(
     signal: &AngleSignal,
     rpm_range: (f64, f64),
     window: SpectrumWindow,
 ) -> Result<OrderSpectrum, AnalysisError> {
     let (low, high) = (rpm_range.0.min(rpm_range.1), rpm_range.0.max(rpm_range.1));
-    let mut best = (0, 0);
-    let mut run_start = None;
-    for (i, rpm) in signal
-        .rpm
-        .iter()
-        .enumerate()
-        .chain([(signal.len(), &f64::NAN)])
-    {
-        let inside = (low..=high).contains(rpm);
+    let spr = signal.samples_per_revolution;
+    let mut prefix = Vec::with_capacity(signal.len() + 1);
+    prefix.push(0.0);
+    for rpm in &signal.rpm {
+        prefix.push(prefix[prefix.len() - 1] + rpm);
+    }
+    let averaged = |m: usize| {
+        let (from, to) = (
+            m.saturating_sub(spr / 2),
+            (m + spr / 2 + 1).min(signal.len()),
+        );
+        (prefix[to] - prefix[from]) / (to - from) as f64
+    };
+    let inside = (0..signal.len()).map(|m| (low..=high).contains(&averaged(m)));
+    let (mut best, mut run_start) = ((0, 0), None);
+    for (m, inside) in inside.chain([false]).enumerate() {
         match (inside, run_start) {
-            (true, None) => run_start = Some(i),
+            (true, None) => run_start = Some(m),
             (false, Some(start)) => {
-                if i - start > best.1 - best.0 {
-                    best = (start, i);
+                if m - start > best.1 - best.0 {
+                    best = (start, m);
                 }
                 run_start = None;
             }
             _ => {}
         }
     }
-    let spr = signal.samples_per_revolution;
-    let revolutions = (best.1 - best.0) / spr;
-    if revolutions == 0 {
-        return Err(AnalysisError::BadConfig(format!(
+    spectrum_of(signal, best, window).ok_or_else(|| {
+        AnalysisError::BadConfig(format!(
             "the signal has not one whole revolution between {low} and {high} rev/min"
-        )));
+        ))
+    })
+}
+
+/// The order spectrum of the samples of `signal` between the times `time_range` (from, to)
+/// [s], cut to whole revolutions, mean removed.
+pub fn order_spectrum_between(
+    signal: &AngleSignal,
+    time_range: (f64, f64),
+    window: SpectrumWindow,
+) -> Result<OrderSpectrum, AnalysisError> {
+    let first = signal.time.partition_point(|&t| t < time_range.0);
+    let end = signal.time.partition_point(|&t| t <= time_range.1);
+    spectrum_of(signal, (first, end.max(first)), window).ok_or_else(|| {
+        AnalysisError::BadConfig(format!(
+            "the signal has not one whole revolution between {} and {} s",
+            time_range.0, time_range.1
+        ))
+    })
+}
+
+/// The spectrum of the whole revolutions from sample `first` on within `first..end`; `None`
+/// if there is not one.
+fn spectrum_of(
+    signal: &AngleSignal,
+    (first, end): (usize, usize),
+    window: SpectrumWindow,
+) -> Option<OrderSpectrum> {
+    let spr = signal.samples_per_revolution;
+    let revolutions = (end - first) / spr;
+    if revolutions == 0 {
+        return None;
     }
-    let (first, len) = (best.0, revolutions * spr);
+    let len = revolutions * spr;
     let mut spectrum = FrameSpectrum::new(len, window);
-    spectrum.transform(&signal.values[first..first + len])?;
+    spectrum
+        .transform(&signal.values[first..first + len])
+        .ok()?;
     let bins = len / 2 + 1;
-    Ok(OrderSpectrum {
+    Some(OrderSpectrum {
         order: (0..bins).map(|k| k as f64 / revolutions as f64).collect(),
         amplitude: (0..bins).map(|k| spectrum.amplitude(k)).collect(),
         revolutions,
-        rpm: (signal.rpm[first], signal.rpm[first + len - 1]),
+        rpm: (
+            signal.mean_rpm(first, spr),
+            signal.mean_rpm(first + len - spr, spr),
+        ),
         time: (signal.time[first], signal.time[first + len - 1]),
     })
 }

@@ -1,4 +1,6 @@
-//! The report's figures (PNG): the paper's Figs 3a/10, 3b, 4/12, 11 and 9 for this model.
+//! The report's figures (PNG): the paper's Figs 3a/10, 3b, 4/12, 11 and 9 for this model, and
+//! two of computed order tracking (docs/order-tracking.md): order spectra of two regimes and
+//! the rpm–order map.
 
 use std::path::{Path, PathBuf};
 
@@ -8,6 +10,8 @@ use plotters::prelude::*;
 use super::plot::{draw_axes, draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE};
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
+use crate::analysis::angle_domain::{order_spectrum_between, resample_to_angle, rpm_order_map, AngleResampling, AngleSignal, SpectrumWindow};
+use crate::analysis::regimes::{ContactKind, RegimeRow};
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
 use crate::analytic::QuasiLinear;
 use crate::model::{rad_s_to_rpm, ClearanceModel};
@@ -21,6 +25,11 @@ const STFT_DB_RANGE: (f64, f64) = (-50.0, 20.0);
 /// Orders drawn in the order-track figure and marked on the STFT map.
 const TRACKED_ORDERS: usize = 3;
 const MARKED_ORDERS: usize = 5;
+/// The order axis of the angle-domain figures: the T̄ orders above 10 are below 10⁻³.
+const MAX_ORDER: f64 = 10.0;
+/// Revolutions per frame of the rpm–order map (order resolution 1/8) and between frames.
+const MAP_REVOLUTIONS: usize = 8;
+const MAP_HOP_REVOLUTIONS: usize = 1;
 /// Samples per second of the closed form in the envelope figure.
 const CLOSED_FORM_RATE: f64 = 2048.0;
 
@@ -303,6 +312,81 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
     root.present().map_err(plot_error)
 }
 
+/// T̄ of the run resampled to rotor angle (64 samples per revolution, down to 30 rev/min).
+fn t_norm_by_angle(run: &Run) -> Result<AngleSignal, String> {
+    let theta1 = run.column("theta1");
+    resample_to_angle(&run.column("time"), &run.column("T_norm"), &run.column("omega1"), Some(&theta1), &AngleResampling::default())
+        .map_err(|e| e.to_string())
+}
+
+/// The order spectra (flat-top window) of T̄ over the first full-contact regime and the
+/// double-sided one: sharp orders in the first, the impacts' broadband floor in the second.
+fn order_spectra(run: &Run, rows: &[RegimeRow], path: &Path) -> Result<(), String> {
+    let by_angle = t_norm_by_angle(run)?;
+    let first_of = |kind: ContactKind| rows.iter().find(|r| r.kind == kind && !r.startup);
+    let regimes = [first_of(ContactKind::FullContact), first_of(ContactKind::DoubleSided)];
+    let root = new_figure(path, SIZE_WIDE)?;
+    let (y0, y1) = (1e-4, 20.0);
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Order spectra of T/Tr over two regimes (resampled to rotor angle, flat-top window)", text(22))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..MAX_ORDER, (y0..y1).log_scale())
+        .map_err(plot_error)?;
+    draw_axes(&mut chart, "order of the rotor speed", "amplitude of T / Tr [–]", true)?;
+    for (i, row) in regimes.iter().flatten().enumerate() {
+        let spectrum = order_spectrum_between(&by_angle, (row.t_start, row.t_end), SpectrumWindow::FlatTop).map_err(|e| e.to_string())?;
+        let colour = CURVE_COLOURS[i];
+        let points = spectrum.order.iter().zip(&spectrum.amplitude).filter(|(o, _)| **o <= MAX_ORDER).map(|(&o, &a)| (o, a.max(y0)));
+        let label = row.paper.map_or_else(|| row.kind.label().to_string(), |p| format!("{} ({})", p.label, row.kind.label()));
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map_err(plot_error)?
+            .label(format!("{label}, {:.0}-{:.0} rev/min, {} revolutions", row.rpm_start, row.rpm_end, spectrum.revolutions))
+            .legend(legend_line(colour));
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    root.present().map_err(plot_error)
+}
+
+/// The rpm–order map of T̄ (8-revolution Hann frames, dB re 1.0), with the torsional
+/// resonance ωn/2π as the curve order = 60·fn / rpm that the orders cross.
+fn rpm_order_map_figure(run: &Run, resonance_hz: f64, path: &Path) -> Result<(), String> {
+    let by_angle = t_norm_by_angle(run)?;
+    let map = rpm_order_map(&by_angle, MAP_REVOLUTIONS, MAP_HOP_REVOLUTIONS, MAX_ORDER).map_err(|e| e.to_string())?;
+    let root = new_figure(path, SIZE_WIDE)?;
+    let (plot_area, bar_area) = root.split_horizontally(SIZE_WIDE.0 - 130);
+    let mut chart = ChartBuilder::on(&plot_area)
+        .caption("RPM-order map of T/Tr (resampled to rotor angle, 8-revolution Hann frames), dB re 1.0", text(22))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(RPM_AXIS.0..RPM_AXIS.1, 0.0..MAX_ORDER)
+        .map_err(plot_error)?;
+    draw_axes(&mut chart, "rotor speed Ω1 [rev/min] (frame average)", "order", false)?;
+    let (db_lo, db_hi) = STFT_DB_RANGE;
+    let half_bin = 0.5 / map.revolutions as f64;
+    // Each frame spans half-way to its neighbours on the speed axis.
+    let edge = |i: usize, j: usize| 0.5 * (map.rpm[i] + map.rpm[j]);
+    let last = map.rpm.len().saturating_sub(1);
+    let cells = map.amplitude.iter().enumerate().flat_map(|(i, row)| {
+        let (high, low) = (if i == 0 { map.rpm[0] } else { edge(i - 1, i) }, if i == last { map.rpm[last] } else { edge(i, i + 1) });
+        map.order.iter().zip(row).map(move |(&order, &a)| {
+            let colour = ViridisRGB::get_color_normalized(to_db(a).clamp(db_lo, db_hi), db_lo, db_hi);
+            Rectangle::new([(low, order - half_bin), (high, order + half_bin)], colour.filled())
+        })
+    });
+    chart.draw_series(cells).map_err(plot_error)?;
+    let resonance = (1..=400).map(|i| RPM_AXIS.1 * i as f64 / 400.0).map(|rpm| (rpm, 60.0 * resonance_hz / rpm)).filter(|&(_, o)| o <= MAX_ORDER);
+    chart.draw_series(DashedLineSeries::new(resonance, 10, 6, RED.stroke_width(2))).map_err(plot_error)?;
+    chart
+        .draw_series(std::iter::once(Text::new(format!("order · f1 = ωn/2π = {resonance_hz:.1} Hz"), (270.0, 6.4), text(15).color(&WHITE))))
+        .map_err(plot_error)?;
+    colour_bar(&bar_area, (db_lo, db_hi), "dB re 1.0")?;
+    root.present().map_err(plot_error)
+}
+
 /// Draws every figure into `dir`; returns the files written.
 pub fn draw_all(runs: &Runs, tables: &Tables, dir: &Path) -> Result<Vec<PathBuf>, String> {
     let regimes = RegimeBands::of(&tables.table_4.method_b.table);
@@ -313,11 +397,16 @@ pub fn draw_all(runs: &Runs, tables: &Tables, dir: &Path) -> Result<Vec<PathBuf>
         file("fig_order_tracks.png"),
         file("fig_twist_vs_speed.png"),
         file("fig_envelope.png"),
+        file("fig_order_spectra.png"),
+        file("fig_rpm_order_map.png"),
     ];
+    let resonance_hz = runs.params.derived().omega_n / (2.0 * std::f64::consts::PI);
     torque_vs_speed(&runs.method_b, &regimes, &files[0])?;
-    stft_map(&runs.method_b, runs.params.derived().omega_n / (2.0 * std::f64::consts::PI), &files[1])?;
+    stft_map(&runs.method_b, resonance_hz, &files[1])?;
     order_tracks_vs_speed(&runs.method_b, &regimes, tables.table_2.separated_above_rpm, &files[2])?;
     twist_vs_speed(&runs.method_b, &regimes, &files[3])?;
     envelope(runs, &files[4])?;
+    order_spectra(&runs.method_b, &tables.table_4.method_b.table.rows, &files[5])?;
+    rpm_order_map_figure(&runs.method_b, resonance_hz, &files[6])?;
     Ok(files.to_vec())
 }
