@@ -3,6 +3,7 @@
 pub mod angle_domain;
 mod banded;
 mod error;
+pub mod live_orders;
 pub mod orders;
 pub mod regimes;
 pub mod signals;
