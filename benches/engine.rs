@@ -79,7 +79,10 @@ fn main() {
     let engine_before = run_stop::<brake_corner::sim::EngineMethod>(5);
     let scipy = match scipy_wall() {
         Ok((wall, events)) => {
-            println!("scipy solve_ivp DOP853 (rtol {RTOL:e}): {:.3} s, {events} switches (sign check at step ends)", wall);
+            println!(
+                "scipy solve_ivp DOP853 (rtol {RTOL:e}): {:.3} s, {events} switches (sign check at step ends)",
+                wall
+            );
             Some(wall)
         }
         Err(e) => {

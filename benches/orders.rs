@@ -21,9 +21,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
 
-use brake_corner::analysis::orders::{
-    order_tracks, Bandwidth, OrderConfig, OrderFrame, OrderTracker,
-};
+use brake_corner::analysis::orders::{order_tracks, Bandwidth, OrderConfig, OrderFrame, OrderTracker};
 use brake_corner::analysis::signals::RunDown;
 use brake_corner::analysis::vold_kalman::{BlockVoldKalman, TrackedOrder, VkfConfig};
 use brake_corner::model::rad_s_to_rpm;
@@ -97,16 +95,11 @@ fn compare() -> Result<(), String> {
     let start = Instant::now();
     let batch = order_tracks(&time, &signal, &speed, &config).map_err(|e| e.to_string())?;
     let batch_seconds = start.elapsed().as_secs_f64();
-    println!(
-        "rust batch     : {batch_seconds:8.3} s ({} frames)",
-        batch.time.len()
-    );
+    println!("rust batch     : {batch_seconds:8.3} s ({} frames)", batch.time.len());
     drop((signal, speed, time));
 
     // Python: scipy ShortTimeFFT + numpy bands.
-    let python = std::env::var_os("BRAKE_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo.join(".venv/bin/python"));
+    let python = std::env::var_os("BRAKE_PYTHON").map(PathBuf::from).unwrap_or_else(|| repo.join(".venv/bin/python"));
     let python_tracks = dir.join("tracks-scipy.f64");
     let script = repo.join("benches").join("orders_scipy.py");
     let wall = Instant::now();
@@ -115,24 +108,14 @@ fn compare() -> Result<(), String> {
         .arg(&signal_path)
         .arg(&python_tracks)
         .args(
-            [
-                SAMPLE_RATE,
-                config.stft.window_len as f64,
-                config.stft.hop as f64,
-                config.orders as f64,
-                bandwidth,
-            ]
-            .map(|v| v.to_string()),
+            [SAMPLE_RATE, config.stft.window_len as f64, config.stft.hop as f64, config.orders as f64, bandwidth]
+                .map(|v| v.to_string()),
         )
         .output()
         .map_err(|e| format!("cannot run {} (set BRAKE_PYTHON): {e}", python.display()))?;
     let wall = wall.elapsed().as_secs_f64();
     if !output.status.success() {
-        return Err(format!(
-            "{} failed: {}",
-            script.display(),
-            String::from_utf8_lossy(&output.stderr)
-        ));
+        return Err(format!("{} failed: {}", script.display(), String::from_utf8_lossy(&output.stderr)));
     }
     let report = String::from_utf8_lossy(&output.stdout).to_string();
     let scipy_seconds = field(&report, "seconds")?;
@@ -142,19 +125,10 @@ fn compare() -> Result<(), String> {
         "scipy + numpy  : {scipy_seconds:8.3} s ({wall:.2} s with start-up), peak RSS {scipy_mb:6.1} MB ({loaded_mb:.1} MB after import and load)"
     );
 
-    let difference = max_difference(
-        &read_f64(&rust_tracks)?,
-        &read_f64(&python_tracks)?,
-        config.orders,
-    )?;
-    println!(
-        "largest track difference rust vs scipy: amplitude {:.2e}, phase {:.2e} rad",
-        difference.0, difference.1
-    );
+    let difference = max_difference(&read_f64(&rust_tracks)?, &read_f64(&python_tracks)?, config.orders)?;
+    println!("largest track difference rust vs scipy: amplitude {:.2e}, phase {:.2e} rad", difference.0, difference.1);
     if difference.0 > 1e-9 || difference.1 > 1e-6 {
-        return Err(
-            "the Rust and the scipy tracks disagree: the comparison is not like for like".into(),
-        );
+        return Err("the Rust and the scipy tracks disagree: the comparison is not like for like".into());
     }
     println!(
         "speed-up over scipy: streaming {:.1}x, batch {:.1}x (goal >= 5x); streaming memory {stream_hwm_mb:.1} MB (goal < 50 MB)",
@@ -194,10 +168,7 @@ fn run_child(env: &str, input: &Path, output: &Path) -> Result<String, String> {
         .output()
         .map_err(|e| format!("cannot start the child ({env}): {e}"))?;
     if !child.status.success() {
-        return Err(format!(
-            "child ({env}) failed: {}",
-            String::from_utf8_lossy(&child.stderr)
-        ));
+        return Err(format!("child ({env}) failed: {}", String::from_utf8_lossy(&child.stderr)));
     }
     Ok(String::from_utf8_lossy(&child.stdout).to_string())
 }
@@ -218,8 +189,7 @@ fn vkf_errors(knots: &[f64], orders: usize) -> Result<(f64, f64), String> {
         }
         for n in 0..orders {
             worst.0 = worst.0.max((knot[1 + n] / truth.amplitudes[n] - 1.0).abs());
-            let phase =
-                brake_corner::analysis::orders::wrap_phase(knot[1 + orders + n] - truth.phases[n]);
+            let phase = brake_corner::analysis::orders::wrap_phase(knot[1 + orders + n] - truth.phases[n]);
             worst.1 = worst.1.max(phase.abs());
         }
     }
@@ -227,10 +197,7 @@ fn vkf_errors(knots: &[f64], orders: usize) -> Result<(f64, f64), String> {
 }
 
 /// Calls `visit(index, signal, speed)` for every sample of the file, read in chunks.
-fn for_each_sample(
-    path: &str,
-    mut visit: impl FnMut(usize, f64, f64) -> Result<(), String>,
-) -> Result<(), String> {
+fn for_each_sample(path: &str, mut visit: impl FnMut(usize, f64, f64) -> Result<(), String>) -> Result<(), String> {
     let mut input = BufReader::new(File::open(path).map_err(|e| e.to_string())?);
     let mut bytes = vec![0u8; CHUNK * 16];
     let mut index = 0usize;
@@ -253,14 +220,10 @@ fn stream_child(paths: &str) -> Result<(), String> {
     let (signal_path, tracks_path) = paths.split_once('\n').ok_or("bad child arguments")?;
     let start = Instant::now();
     let mut output = BufWriter::new(File::create(tracks_path).map_err(|e| e.to_string())?);
-    let mut tracker =
-        OrderTracker::new(&OrderConfig::default(), SAMPLE_RATE).map_err(|e| e.to_string())?;
+    let mut tracker = OrderTracker::new(&OrderConfig::default(), SAMPLE_RATE).map_err(|e| e.to_string())?;
     let mut frames = 0usize;
     for_each_sample(signal_path, |index, signal, speed| {
-        if let Some(frame) = tracker
-            .push(index as f64 / SAMPLE_RATE, signal, speed)
-            .map_err(|e| e.to_string())?
-        {
+        if let Some(frame) = tracker.push(index as f64 / SAMPLE_RATE, signal, speed).map_err(|e| e.to_string())? {
             write_frame(&mut output, &frame).map_err(|e| e.to_string())?;
             frames += 1;
         }
@@ -268,10 +231,7 @@ fn stream_child(paths: &str) -> Result<(), String> {
     })?;
     output.flush().map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
-    println!(
-        "{}",
-        serde_json::json!({ "seconds": seconds, "vmhwm_mb": vm_hwm_mb()?, "frames": frames })
-    );
+    println!("{}", serde_json::json!({ "seconds": seconds, "vmhwm_mb": vm_hwm_mb()?, "frames": frames }));
     Ok(())
 }
 
@@ -283,19 +243,14 @@ fn vkf_child(paths: &str) -> Result<(), String> {
     let mut output = BufWriter::new(File::create(knots_path).map_err(|e| e.to_string())?);
     let orders = TrackedOrder::first_orders(OrderConfig::default().orders);
     let highest = rad_s_to_rpm(run_down().speed_at(0.0)) / 60.0 * orders.len() as f64;
-    let mut vkf = BlockVoldKalman::new(&VkfConfig::default(), SAMPLE_RATE, &orders, highest)
-        .map_err(|e| e.to_string())?;
+    let mut vkf =
+        BlockVoldKalman::new(&VkfConfig::default(), SAMPLE_RATE, &orders, highest).map_err(|e| e.to_string())?;
     let (mut angle, mut previous_speed, mut knots) = (0.0, None, 0usize);
     let mut write = |knot: brake_corner::analysis::vold_kalman::Knot| -> Result<(), String> {
         let amplitudes = knot.envelopes.iter().map(|z| z.norm());
         let phases = knot.envelopes.iter().map(|z| z.arg());
-        for value in std::iter::once(knot.sample as f64)
-            .chain(amplitudes)
-            .chain(phases)
-        {
-            output
-                .write_all(&value.to_le_bytes())
-                .map_err(|e| e.to_string())?;
+        for value in std::iter::once(knot.sample as f64).chain(amplitudes).chain(phases) {
+            output.write_all(&value.to_le_bytes()).map_err(|e| e.to_string())?;
         }
         knots += 1;
         Ok(())
@@ -308,10 +263,7 @@ fn vkf_child(paths: &str) -> Result<(), String> {
         vkf.push(signal, &[angle]).map_err(|e| e.to_string())?;
         vkf.drain().try_for_each(&mut write)
     })?;
-    vkf.finish()
-        .map_err(|e| e.to_string())?
-        .into_iter()
-        .try_for_each(&mut write)?;
+    vkf.finish().map_err(|e| e.to_string())?.into_iter().try_for_each(&mut write)?;
     output.flush().map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
     let (block, _) = vkf.block_knots();
@@ -329,11 +281,7 @@ fn vkf_child(paths: &str) -> Result<(), String> {
 }
 
 fn write_frame(out: &mut impl Write, frame: &OrderFrame) -> std::io::Result<()> {
-    for value in [frame.time, frame.rpm]
-        .iter()
-        .chain(&frame.amplitude)
-        .chain(&frame.phase)
-    {
+    for value in [frame.time, frame.rpm].iter().chain(&frame.amplitude).chain(&frame.phase) {
         out.write_all(&value.to_le_bytes())?;
     }
     Ok(())
@@ -350,18 +298,12 @@ fn write_signal(path: &Path) -> std::io::Result<()> {
 
 fn read_signal(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
     let values = read_f64(path)?;
-    Ok(values
-        .chunks_exact(2)
-        .map(|pair| (pair[0], pair[1]))
-        .unzip())
+    Ok(values.chunks_exact(2).map(|pair| (pair[0], pair[1])).unzip())
 }
 
 fn read_f64(path: &Path) -> Result<Vec<f64>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(bytes
-        .chunks_exact(8)
-        .map(|b| f64::from_le_bytes(b.try_into().unwrap_or_default()))
-        .collect())
+    Ok(bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap_or_default())).collect())
 }
 
 /// Fills `buffer` as far as the input goes; returns the bytes read.
@@ -380,38 +322,25 @@ fn read_full(input: &mut impl Read, buffer: &mut [u8]) -> std::io::Result<usize>
 fn max_difference(rust: &[f64], scipy: &[f64], orders: usize) -> Result<(f64, f64), String> {
     let width = 2 + 2 * orders;
     if rust.len() != scipy.len() || !rust.len().is_multiple_of(width) {
-        return Err(format!(
-            "track files differ in size: {} vs {} values",
-            rust.len(),
-            scipy.len()
-        ));
+        return Err(format!("track files differ in size: {} vs {} values", rust.len(), scipy.len()));
     }
     let mut worst: (f64, f64) = (0.0, 0.0);
     for (r, s) in rust.chunks_exact(width).zip(scipy.chunks_exact(width)) {
         for n in 0..orders {
             let (ra, sa) = (r[2 + n], s[2 + n]);
             if ra.is_nan() != sa.is_nan() {
-                return Err(format!(
-                    "at t = {} s order {} is NaN in one only",
-                    r[0],
-                    n + 1
-                ));
+                return Err(format!("at t = {} s order {} is NaN in one only", r[0], n + 1));
             }
             if ra.is_nan() {
                 continue;
             }
             worst.0 = worst.0.max((ra - sa).abs());
             if ra > 1e-3 {
-                let phase = brake_corner::analysis::orders::wrap_phase(
-                    r[2 + orders + n] - s[2 + orders + n],
-                );
+                let phase = brake_corner::analysis::orders::wrap_phase(r[2 + orders + n] - s[2 + orders + n]);
                 worst.1 = worst.1.max(phase.abs());
             }
         }
-        worst.0 = worst
-            .0
-            .max((r[0] - s[0]).abs())
-            .max((r[1] - s[1]).abs() * 1e-3);
+        worst.0 = worst.0.max((r[0] - s[0]).abs()).max((r[1] - s[1]).abs() * 1e-3);
     }
     Ok(worst)
 }

@@ -60,7 +60,8 @@ fn cpu_seconds() -> f64 {
 }
 
 fn child(spec: &str) {
-    let [threads, stops, out]: [&str; 3] = spec.splitn(3, ' ').collect::<Vec<_>>().try_into().expect("THREADS STOPS PATH");
+    let [threads, stops, out]: [&str; 3] =
+        spec.splitn(3, ' ').collect::<Vec<_>>().try_into().expect("THREADS STOPS PATH");
     let design = design(stops.parse().expect("stops"));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.parse().expect("threads")).build().expect("pool");
     let summary =
@@ -157,7 +158,10 @@ fn main() {
         one.seconds / two.seconds
     );
     if two.cores() < 1.8 {
-        println!("  note: the machine gave the 2-thread sweep {:.2} cores, so the speed-up measures the load, not the sweep", two.cores());
+        println!(
+            "  note: the machine gave the 2-thread sweep {:.2} cores, so the speed-up measures the load, not the sweep",
+            two.cores()
+        );
     }
     let few = sweep_in_child(2, stops / 10, &results("few"));
     println!(

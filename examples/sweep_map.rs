@@ -36,14 +36,19 @@ fn main() -> Result<(), String> {
     let design = Design::new("backlash x pressure", vec!["b".into(), "p_r".into()], rows).map_err(|e| e.to_string())?;
     let results = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/sweep_map.csv");
     let summary = run_sweep(&design, &results, &SweepOptions::default(), &|_| {}).map_err(|e| e.to_string())?;
-    println!("{} stops in {:.1} s on {} threads -> {}", summary.ran, summary.seconds, summary.threads, results.display());
+    println!(
+        "{} stops in {:.1} s on {} threads -> {}",
+        summary.ran,
+        summary.seconds,
+        summary.threads,
+        results.display()
+    );
 
     let text_of_results = std::fs::read_to_string(&results).map_err(|e| e.to_string())?;
     let mut lines = text_of_results.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let tpp: Vec<Option<f64>> = lines
-        .map(|line| double_sided_tpp(&header.iter().copied().zip(line.split(',')).collect()))
-        .collect();
+    let tpp: Vec<Option<f64>> =
+        lines.map(|line| double_sided_tpp(&header.iter().copied().zip(line.split(',')).collect())).collect();
     let (lo, hi) = tpp.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
 
     register_font()?;
@@ -63,17 +68,20 @@ fn main() -> Result<(), String> {
         )
         .map_err(plot_error)?;
     draw_axes(&mut chart, "backlash b [°]", "pressure p_r [kPa]", false)?;
-    let cells = backlash.iter().flat_map(|&b| pressure.iter().map(move |&p| (b, p / 1e3))).zip(&tpp).map(|((b, p), v)| {
-        let colour = match v {
-            Some(v) => ViridisRGB::get_color_normalized(*v, lo, hi).filled(),
-            None => RGBColor(200, 200, 200).filled(),
-        };
-        Rectangle::new([(b - half_b, p - half_p), (b + half_b, p + half_p)], colour)
-    });
+    let cells =
+        backlash.iter().flat_map(|&b| pressure.iter().map(move |&p| (b, p / 1e3))).zip(&tpp).map(|((b, p), v)| {
+            let colour = match v {
+                Some(v) => ViridisRGB::get_color_normalized(*v, lo, hi).filled(),
+                None => RGBColor(200, 200, 200).filled(),
+            };
+            Rectangle::new([(b - half_b, p - half_p), (b + half_b, p + half_p)], colour)
+        });
     chart.draw_series(cells).map_err(plot_error)?;
-    let labels = backlash.iter().flat_map(|&b| pressure.iter().map(move |&p| (b, p / 1e3))).zip(&tpp).filter_map(|((b, p), v)| {
-        v.map(|v| Text::new(format!("{v:.1}"), (b - 0.6 * half_b, p + 0.3 * half_p), text(13).color(&WHITE)))
-    });
+    let labels = backlash.iter().flat_map(|&b| pressure.iter().map(move |&p| (b, p / 1e3))).zip(&tpp).filter_map(
+        |((b, p), v)| {
+            v.map(|v| Text::new(format!("{v:.1}"), (b - 0.6 * half_b, p + 0.3 * half_p), text(13).color(&WHITE)))
+        },
+    );
     chart.draw_series(labels).map_err(plot_error)?;
 
     let mut bar = ChartBuilder::on(&bar_area)

@@ -30,7 +30,8 @@ use brake_corner::vehicle::{corner_as_wheel, QuarterVehicle, VehicleParams, WHEE
 use serde_json::Value;
 
 /// The communication steps of the study [s].
-const STEPS: [(&str, f64); 5] = [("2^-13", 1.0 / 8192.0), ("2^-11", 1.0 / 2048.0), ("2^-9", 1.0 / 512.0), ("2^-7", 1.0 / 128.0), ("1e-2", 1e-2)];
+const STEPS: [(&str, f64); 5] =
+    [("2^-13", 1.0 / 8192.0), ("2^-11", 1.0 / 2048.0), ("2^-9", 1.0 / 512.0), ("2^-7", 1.0 / 128.0), ("1e-2", 1e-2)];
 /// A run that has not stopped by then never will (the reference stops at ≈ 20.15 s) [s].
 const T_MAX: f64 = 40.0;
 /// Beyond these the coupling has gone unstable: stop before the integrators grind [rad/s, N·m].
@@ -96,7 +97,8 @@ impl Reference {
             format!("{}: {e}\nwrite it first: python tests/python/vehicle_reference.py", path.display())
         })?;
         let json: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let number = |v: &Value, what: &str| v.as_f64().ok_or_else(|| format!("{}: `{what}` is not a number", path.display()));
+        let number =
+            |v: &Value, what: &str| v.as_f64().ok_or_else(|| format!("{}: `{what}` is not a number", path.display()));
         let numbers = |key: &str| -> Result<Vec<f64>, String> {
             json[key].as_array().ok_or(format!("no `{key}` list"))?.iter().map(|v| number(v, key)).collect()
         };
@@ -106,7 +108,12 @@ impl Reference {
                 continue;
             }
             let kind = kind_of(row["kind"].as_str().ok_or("a regime without kind")?)?;
-            regimes.push((kind, number(&row["t_start"], "t_start")?, number(&row["t_end"], "t_end")?, number(&row["t_norm_pp"], "t_norm_pp")?));
+            regimes.push((
+                kind,
+                number(&row["t_start"], "t_start")?,
+                number(&row["t_end"], "t_end")?,
+                number(&row["t_norm_pp"], "t_norm_pp")?,
+            ));
         }
         Ok(Reference {
             stop_time: number(&json["stop_time"], "stop_time")?,
@@ -256,7 +263,8 @@ fn own_table(run: &Run, reference: &Reference, b: f64) -> String {
     let rows: Vec<_> = table.rows.iter().filter(|r| !r.startup).collect();
     let same = rows.len() == reference.regimes.len() && rows.iter().zip(&reference.regimes).all(|(r, q)| r.kind == q.0);
     if same {
-        let worst = rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
+        let worst =
+            rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
         format!("same regimes, worst {:+.2} %", 100.0 * worst)
     } else {
         let kinds: Vec<&str> = rows.iter().map(|r| r.kind.label().split(' ').next().unwrap_or("")).collect();
@@ -359,7 +367,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut check_failures = Vec::new();
     for &scheme in &args.schemes {
         println!("\n{}", scheme.title());
-        println!("{:<7} {:>22} {:>6} {:>9} {:^32}   own regime table", "h", "standstill [s]", "events", "max|Δv|", "T̄pp error per regime [%]");
+        println!(
+            "{:<7} {:>22} {:>6} {:>9} {:^32}   own regime table",
+            "h", "standstill [s]", "events", "max|Δv|", "T̄pp error per regime [%]"
+        );
         let mut within = None;
         let mut broken = false;
         let mut steps = args.steps.clone();
@@ -376,7 +387,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     check_failures.push(format!("Gauss–Seidel at 2^-11: T̄pp off by {worst:?} (limit {CHECK_PP})"));
                 }
                 if outcome.dv.is_none_or(|d| d >= CHECK_V) {
-                    check_failures.push(format!("Gauss–Seidel at 2^-11: v off by {:?} m/s (limit {CHECK_V})", outcome.dv));
+                    check_failures
+                        .push(format!("Gauss–Seidel at 2^-11: v off by {:?} m/s (limit {CHECK_V})", outcome.dv));
                 }
             }
         }

@@ -200,7 +200,8 @@ impl QuasiLinearInputs {
     }
 
     fn check(&self) -> Result<(), ParamError> {
-        let reject = |name: &str, requirement: &'static str| Err(ParamError::new(name, ParamProblem::Requirement(requirement)));
+        let reject =
+            |name: &str, requirement: &'static str| Err(ParamError::new(name, ParamProblem::Requirement(requirement)));
         let scalars = [
             ("i1", self.i1),
             ("i2", self.i2),

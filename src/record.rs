@@ -2,8 +2,8 @@
 //! report's figures and tables, the tests).
 
 use crate::analysis::regimes::{regime_table, RegimeTable};
-use crate::analysis::AnalysisError;
 use crate::analysis::signals::{CsvWriter, SignalError};
+use crate::analysis::AnalysisError;
 use crate::model::Params;
 use crate::sim::{Outputs, SimError, Simulation, SolverOptions, OUTPUT_COUNT, OUTPUT_NAMES};
 

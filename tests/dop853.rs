@@ -72,7 +72,10 @@ fn observed_orders(name: &str, errors: &[(usize, f64)]) -> Vec<f64> {
     let mut orders = Vec::new();
     for pair in errors.windows(2) {
         let p = (pair[0].1 / pair[1].1).log2();
-        println!("{name}: {} → {} steps, error {:.3e} → {:.3e}, observed order {p:.2}", pair[0].0, pair[1].0, pair[0].1, pair[1].1);
+        println!(
+            "{name}: {} → {} steps, error {:.3e} → {:.3e}, observed order {p:.2}",
+            pair[0].0, pair[1].0, pair[0].1, pair[1].1
+        );
         orders.push(p);
     }
     orders
@@ -88,7 +91,8 @@ fn global_error_is_of_order_8() {
     // Kepler, e = 0.5, one period: with uniform steps the pericentre passage keeps 70 → 140
     // pre-asymptotic (≈ 7.1); 140 → 280 is asymptotic, 560 would be round-off.
     let period = 2.0 * std::f64::consts::PI;
-    let errors: Vec<_> = [70, 140, 280].iter().map(|&n| (n, fixed_step_error(kepler, kepler_exact, period, n))).collect();
+    let errors: Vec<_> =
+        [70, 140, 280].iter().map(|&n| (n, fixed_step_error(kepler, kepler_exact, period, n))).collect();
     let orders = observed_orders("Kepler e = 0.5, one period", &errors);
     let p = orders[orders.len() - 1];
     assert!((7.5..=8.7).contains(&p), "observed order {p:.2}");

@@ -31,7 +31,13 @@ fn default_stop_reproduces_table_4_and_the_event_count() {
     for row in table.rows.iter().filter(|r| !r.startup) {
         let paper = row.paper.expect("paper row").method_b;
         let rel = (row.t_norm_pp / paper - 1.0).abs();
-        assert!(rel < 0.10, "{}: T̄pp {} vs paper B {paper} ({:.1} %)", row.paper.unwrap().label, row.t_norm_pp, rel * 100.0);
+        assert!(
+            rel < 0.10,
+            "{}: T̄pp {} vs paper B {paper} ({:.1} %)",
+            row.paper.unwrap().label,
+            row.t_norm_pp,
+            rel * 100.0
+        );
     }
     // The impact regimes sit where docs/model.md §4 puts them.
     let single = &table.rows[2];
@@ -121,7 +127,8 @@ fn linear_case_matches_the_modal_solution() {
         let decay = (-zeta * wn * t).exp();
         let (a, bcoef) = (-static_delta, -static_delta * zeta * wn / wd);
         let delta = static_delta + decay * (a * (wd * t).cos() + bcoef * (wd * t).sin());
-        let rate = decay * ((-zeta * wn * a + wd * bcoef) * (wd * t).cos() + (-zeta * wn * bcoef - wd * a) * (wd * t).sin());
+        let rate =
+            decay * ((-zeta * wn * a + wd * bcoef) * (wd * t).cos() + (-zeta * wn * bcoef - wd * a) * (wd * t).sin());
         let centre = om0 * t + 0.5 * accel * t * t; // centre-of-inertia angle
         let centre_rate = om0 + accel * t;
         let theta1 = centre + i2 / total * delta;

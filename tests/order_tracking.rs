@@ -4,8 +4,8 @@
 //! the rpm–order map) (docs/order-tracking.md).
 
 use brake_corner::analysis::angle_domain::{
-    angle_order_tracks, order_spectrum, resample_to_angle, rpm_order_map, AngleResampling,
-    AngleTrackConfig, SpectrumWindow,
+    angle_order_tracks, order_spectrum, resample_to_angle, rpm_order_map, AngleResampling, AngleTrackConfig,
+    SpectrumWindow,
 };
 use brake_corner::analysis::orders::{order_tracks, wrap_phase, OrderConfig, OrderTracks};
 use brake_corner::analysis::regimes::ContactKind;
@@ -44,11 +44,7 @@ impl Ramp {
 }
 
 /// The run-down: 1050 → 30 rev/min in 8 s (≈ 2.4× the paper's sweep rate).
-const RUN_DOWN: Ramp = Ramp {
-    start: 1050.0,
-    end: 30.0,
-    duration: 8.0,
-};
+const RUN_DOWN: Ramp = Ramp { start: 1050.0, end: 30.0, duration: 8.0 };
 
 fn amplitude(k: usize, t: f64) -> f64 {
     let swing = (2.0 * std::f64::consts::PI * t / SWING_PERIODS[k] + k as f64).sin();
@@ -83,9 +79,7 @@ fn known_answer() -> [Vec<f64>; 4] {
         .iter()
         .zip(time.iter().zip(&angle))
         .map(|(eta, (&t, &theta))| {
-            let orders: f64 = (0..5)
-                .map(|k| amplitude(k, t) * ((k + 1) as f64 * theta + PHASES[k]).sin())
-                .sum();
+            let orders: f64 = (0..5).map(|k| amplitude(k, t) * ((k + 1) as f64 * theta + PHASES[k]).sin()).sum();
             2.0 + orders + eta
         })
         .collect();
@@ -95,9 +89,7 @@ fn known_answer() -> [Vec<f64>; 4] {
 /// Worst relative amplitude error and worst phase error [rad] of every order over the rows
 /// of `tracks` above `min_rpm` (true speed at the row's time); also the rows' count.
 fn worst_errors(tracks: &OrderTracks, orders: usize, min_rpm: f64) -> (Vec<(f64, f64)>, usize) {
-    let rows: Vec<usize> = (0..tracks.time.len())
-        .filter(|&i| RUN_DOWN.rpm(tracks.time[i]) > min_rpm)
-        .collect();
+    let rows: Vec<usize> = (0..tracks.time.len()).filter(|&i| RUN_DOWN.rpm(tracks.time[i]) > min_rpm).collect();
     let worst = (0..orders)
         .map(|k| {
             rows.iter().fold((0.0f64, 0.0f64), |(amp, phase), &i| {
@@ -140,10 +132,7 @@ fn vold_kalman_reads_a_fast_run_down_within_one_percent() {
     print_errors("Vold–Kalman 2 Hz, p = 2, above 120 rev/min:", &errors);
     for stft_window in [4096, 2048] {
         let stft = OrderConfig {
-            stft: StftConfig {
-                window_len: stft_window,
-                ..StftConfig::default()
-            },
+            stft: StftConfig { window_len: stft_window, ..StftConfig::default() },
             ..OrderConfig::default()
         };
         let tracks = order_tracks(&time, &signal, &speed, &stft).unwrap();
@@ -166,24 +155,14 @@ fn vold_kalman_reads_a_fast_run_down_within_one_percent() {
 #[test]
 fn vold_kalman_keeps_the_low_orders_down_to_60_rpm() {
     let [time, signal, speed, angle] = known_answer();
-    let vkf = vkf_order_tracks(
-        &time,
-        &signal,
-        &speed,
-        Some(&angle),
-        5,
-        16,
-        &VkfConfig::default(),
-    )
-    .unwrap();
+    let vkf = vkf_order_tracks(&time, &signal, &speed, Some(&angle), 5, 16, &VkfConfig::default()).unwrap();
     let (errors, _) = worst_errors(&vkf, 3, 60.0);
     print_errors("Vold–Kalman 2 Hz, p = 2, above 60 rev/min:", &errors);
     for (k, (amp, _)) in errors.iter().enumerate() {
         assert!(*amp < 0.02, "order {}: amplitude error {amp}", k + 1);
     }
     // The speed integrated by the tracker instead of the exact angle changes nothing that shows.
-    let integrated =
-        vkf_order_tracks(&time, &signal, &speed, None, 5, 16, &VkfConfig::default()).unwrap();
+    let integrated = vkf_order_tracks(&time, &signal, &speed, None, 5, 16, &VkfConfig::default()).unwrap();
     let (errors, _) = worst_errors(&integrated, 3, 60.0);
     assert!(errors.iter().all(|(amp, _)| *amp < 0.02), "{errors:?}");
 }
@@ -193,15 +172,10 @@ fn vold_kalman_keeps_the_low_orders_down_to_60_rpm() {
 /// a time, they are not (the premise: the joint solve is what separates them).
 #[test]
 fn crossing_orders_of_two_shafts_are_kept_apart() {
-    let second = Ramp {
-        start: 600.0,
-        end: 1800.0,
-        duration: RUN_DOWN.duration,
-    };
+    let second = Ramp { start: 600.0, end: 1800.0, duration: RUN_DOWN.duration };
     // 2·(1050 − 127.5 t) = 600 + 150 t.
     let crossing = (2.0 * RUN_DOWN.start - second.start)
-        / (2.0 * (RUN_DOWN.start - RUN_DOWN.end) / RUN_DOWN.duration
-            + (second.end - second.start) / second.duration);
+        / (2.0 * (RUN_DOWN.start - RUN_DOWN.end) / RUN_DOWN.duration + (second.end - second.start) / second.duration);
     let samples = (RUN_DOWN.duration * SAMPLE_RATE) as usize;
     let time: Vec<f64> = (0..samples).map(|i| i as f64 / SAMPLE_RATE).collect();
     let rotor: Vec<f64> = time.iter().map(|&t| RUN_DOWN.angle(t)).collect();
@@ -212,28 +186,15 @@ fn crossing_orders_of_two_shafts_are_kept_apart() {
         .enumerate()
         .map(|(i, eta)| {
             let t = time[i];
-            2.0 + truth(1, t) * (2.0 * rotor[i] + PHASES[1]).sin()
-                + truth(0, t) * (shaft[i] + PHASES[0]).sin()
-                + eta
+            2.0 + truth(1, t) * (2.0 * rotor[i] + PHASES[1]).sin() + truth(0, t) * (shaft[i] + PHASES[0]).sin() + eta
         })
         .collect();
-    let orders = [
-        TrackedOrder {
-            shaft: 0,
-            order: 2.0,
-        },
-        TrackedOrder {
-            shaft: 1,
-            order: 1.0,
-        },
-    ];
+    let orders = [TrackedOrder { shaft: 0, order: 2.0 }, TrackedOrder { shaft: 1, order: 1.0 }];
     let config = VkfConfig::default();
     let joint = vold_kalman(&signal, SAMPLE_RATE, &[&rotor, &shaft], &orders, &config).unwrap();
     let alone: Vec<_> = orders
         .iter()
-        .map(|order| {
-            vold_kalman(&signal, SAMPLE_RATE, &[&rotor, &shaft], &[*order], &config).unwrap()
-        })
+        .map(|order| vold_kalman(&signal, SAMPLE_RATE, &[&rotor, &shaft], &[*order], &config).unwrap())
         .collect();
     let truths = [1, 0];
     let worst = |away: f64, error: &dyn Fn(usize, usize) -> f64| {
@@ -247,15 +208,9 @@ fn crossing_orders_of_two_shafts_are_kept_apart() {
             })
             .collect::<Vec<f64>>()
     };
-    let joint_error = worst(0.2, &|k, i| {
-        (joint.amplitude(k, i) / truth(truths[k], time[i]) - 1.0).abs()
-    });
-    let alone_error = worst(0.2, &|k, i| {
-        (alone[k].amplitude(0, i) / truth(truths[k], time[i]) - 1.0).abs()
-    });
-    let joint_phase = worst(0.2, &|k, i| {
-        wrap_phase(joint.phase(k, i) - PHASES[truths[k]]).abs()
-    });
+    let joint_error = worst(0.2, &|k, i| (joint.amplitude(k, i) / truth(truths[k], time[i]) - 1.0).abs());
+    let alone_error = worst(0.2, &|k, i| (alone[k].amplitude(0, i) / truth(truths[k], time[i]) - 1.0).abs());
+    let joint_phase = worst(0.2, &|k, i| wrap_phase(joint.phase(k, i) - PHASES[truths[k]]).abs());
     println!(
         "crossing at {crossing:.3} s ({:.0} rev/min of the rotor); outside ±0.2 s: joint {:.3} % / {:.3} % ({:.4} / {:.4} rad), one at a time {:.1} % / {:.1} %",
         RUN_DOWN.rpm(crossing),
@@ -268,11 +223,7 @@ fn crossing_orders_of_two_shafts_are_kept_apart() {
     );
     for k in 0..2 {
         assert!(joint_error[k] < 0.02, "component {k}: {}", joint_error[k]);
-        assert!(
-            alone_error[k] > 0.1,
-            "tracked alone, component {k} should suffer: {}",
-            alone_error[k]
-        );
+        assert!(alone_error[k] > 0.1, "tracked alone, component {k} should suffer: {}", alone_error[k]);
     }
 }
 
@@ -292,22 +243,11 @@ fn vold_kalman_agrees_with_the_stft_on_the_paper_stop() {
         .map(|r| r.reading_window())
         .collect();
     assert!(cores.len() >= 2, "{}", table.to_text());
-    let vkf = vold_kalman(
-        &t_norm,
-        2048.0,
-        &[&column("theta1")],
-        &TrackedOrder::first_orders(5),
-        &VkfConfig::default(),
-    )
-    .unwrap();
+    let vkf = vold_kalman(&t_norm, 2048.0, &[&column("theta1")], &TrackedOrder::first_orders(5), &VkfConfig::default())
+        .unwrap();
     for window in [2048, 4096] {
-        let config = OrderConfig {
-            stft: StftConfig {
-                window_len: window,
-                ..StftConfig::default()
-            },
-            ..OrderConfig::default()
-        };
+        let config =
+            OrderConfig { stft: StftConfig { window_len: window, ..StftConfig::default() }, ..OrderConfig::default() };
         let stft = order_tracks(&time, &t_norm, &omega1, &config).unwrap();
         let mut worst = 0.0f64;
         let mut compared = 0;
@@ -330,9 +270,7 @@ fn vold_kalman_agrees_with_the_stft_on_the_paper_stop() {
 
 /// The known-answer orders without noise or offset, at shaft angle θ and time t.
 fn orders_at(theta: f64, t: f64) -> f64 {
-    (0..5)
-        .map(|k| amplitude(k, t) * ((k + 1) as f64 * theta + PHASES[k]).sin())
-        .sum()
+    (0..5).map(|k| amplitude(k, t) * ((k + 1) as f64 * theta + PHASES[k]).sin()).sum()
 }
 
 /// The resampled signal is the signal at the resampled angles: orders 1–5 of the run-down
@@ -340,20 +278,13 @@ fn orders_at(theta: f64, t: f64) -> f64 {
 #[test]
 fn resampling_to_angle_keeps_the_orders() {
     let [time, _, speed, angle] = known_answer();
-    let clean: Vec<f64> = time
-        .iter()
-        .zip(&angle)
-        .map(|(&t, &theta)| 2.0 + orders_at(theta, t))
-        .collect();
+    let clean: Vec<f64> = time.iter().zip(&angle).map(|(&t, &theta)| 2.0 + orders_at(theta, t)).collect();
     let config = AngleResampling::default();
     let resampled = resample_to_angle(&time, &clean, &speed, Some(&angle), &config).unwrap();
     let revolutions = resampled.len() as f64 / config.samples_per_revolution as f64;
     let truth = RUN_DOWN.angle(RUN_DOWN.duration) / (2.0 * std::f64::consts::PI);
     // It stops at 30 rev/min, the end of the run-down: every revolution but the last sample's.
-    assert!(
-        (revolutions - truth).abs() < 0.05,
-        "{revolutions} of {truth}"
-    );
+    assert!((revolutions - truth).abs() < 0.05, "{revolutions} of {truth}");
     // Away from the record's ends, where the kernel is cut.
     let worst = (200..resampled.len() - 200)
         .map(|m| {
@@ -378,16 +309,12 @@ fn the_anti_alias_filter_follows_the_speed() {
         .iter()
         .map(|&t| (rpm_to_rad_s(600.0) * t).sin() + (2.0 * std::f64::consts::PI * 900.0 * t).sin())
         .collect();
-    let resampled =
-        resample_to_angle(&time, &signal, &speed, None, &AngleResampling::default()).unwrap();
+    let resampled = resample_to_angle(&time, &signal, &speed, None, &AngleResampling::default()).unwrap();
     let spectrum = order_spectrum(&resampled, (590.0, 610.0), SpectrumWindow::Hann).unwrap();
     let (_, folded) = spectrum.peak_near(26.0, 1.0).unwrap();
     let (_, order_1) = spectrum.peak_near(1.0, 0.05).unwrap();
     println!("order 1 {order_1:.5}, around order 26 (the fold of 900 Hz) {folded:.2e}");
-    assert!(
-        (order_1 - 1.0).abs() < 1e-3 && folded < 1e-4,
-        "{order_1} {folded}"
-    );
+    assert!((order_1 - 1.0).abs() < 1e-3 && folded < 1e-4, "{order_1} {folded}");
 }
 
 /// Acceptance: the order spectrum of a constant-speed segment of ≥ 100 revolutions puts every
@@ -404,29 +331,17 @@ fn order_spectrum_of_a_steady_segment() {
         .zip(&noise)
         .map(|(&t, eta)| {
             let theta = rpm_to_rad_s(rpm) * t;
-            2.0 + (0..5)
-                .map(|k| AMPLITUDES[k] * ((k + 1) as f64 * theta + PHASES[k]).sin())
-                .sum::<f64>()
-                + eta
+            2.0 + (0..5).map(|k| AMPLITUDES[k] * ((k + 1) as f64 * theta + PHASES[k]).sin()).sum::<f64>() + eta
         })
         .collect();
-    let resampled =
-        resample_to_angle(&time, &signal, &speed, None, &AngleResampling::default()).unwrap();
-    let spectrum =
-        order_spectrum(&resampled, (rpm - 1.0, rpm + 1.0), SpectrumWindow::FlatTop).unwrap();
-    assert!(
-        spectrum.revolutions >= 100,
-        "{} revolutions",
-        spectrum.revolutions
-    );
+    let resampled = resample_to_angle(&time, &signal, &speed, None, &AngleResampling::default()).unwrap();
+    let spectrum = order_spectrum(&resampled, (rpm - 1.0, rpm + 1.0), SpectrumWindow::FlatTop).unwrap();
+    assert!(spectrum.revolutions >= 100, "{} revolutions", spectrum.revolutions);
     for (k, truth) in AMPLITUDES.iter().enumerate() {
         let order = (k + 1) as f64;
         let (at, peak) = spectrum.peak_near(order, 0.5).unwrap();
         println!("order {order}: peak {peak:.5} (truth {truth}) at order {at:.4}");
-        assert!(
-            (peak / truth - 1.0).abs() < 0.005,
-            "order {order}: {peak} vs {truth}"
-        );
+        assert!((peak / truth - 1.0).abs() < 0.005, "order {order}: {peak} vs {truth}");
         assert!((at - order).abs() <= 0.01, "order {order} peaks at {at}");
     }
 }
@@ -437,35 +352,21 @@ fn order_spectrum_of_a_steady_segment() {
 #[test]
 fn order_spectrum_of_a_run_down_stays_sharp() {
     let [time, signal, speed, angle] = known_answer();
-    let resampled = resample_to_angle(
-        &time,
-        &signal,
-        &speed,
-        Some(&angle),
-        &AngleResampling::default(),
-    )
-    .unwrap();
+    let resampled = resample_to_angle(&time, &signal, &speed, Some(&angle), &AngleResampling::default()).unwrap();
     let spectrum = order_spectrum(&resampled, (500.0, 1100.0), SpectrumWindow::FlatTop).unwrap();
     let len = spectrum.revolutions * resampled.samples_per_revolution;
-    let first = resampled
-        .time
-        .iter()
-        .position(|&t| t == spectrum.time.0)
-        .unwrap();
+    let first = resampled.time.iter().position(|&t| t == spectrum.time.0).unwrap();
     let window = SpectrumWindow::FlatTop.periodic(len);
     for k in 0..5 {
         let order = (k + 1) as f64;
-        let averaged: f64 = (0..len)
-            .map(|j| window[j] * amplitude(k, resampled.time[first + j]))
-            .sum::<f64>()
+        let averaged: f64 = (0..len).map(|j| window[j] * amplitude(k, resampled.time[first + j])).sum::<f64>()
             / window.iter().sum::<f64>();
         let (at, peak) = spectrum.peak_near(order, 0.5).unwrap();
-        println!("run-down 1050 → 500 rev/min, order {order}: {peak:.5} (window average {averaged:.5}) at order {at:.4}");
-        assert!((at - order).abs() < 1e-9, "order {order} peaks at {at}");
-        assert!(
-            (peak / averaged - 1.0).abs() < 0.005,
-            "order {order}: {peak} vs {averaged}"
+        println!(
+            "run-down 1050 → 500 rev/min, order {order}: {peak:.5} (window average {averaged:.5}) at order {at:.4}"
         );
+        assert!((at - order).abs() < 1e-9, "order {order} peaks at {at}");
+        assert!((peak / averaged - 1.0).abs() < 0.005, "order {order}: {peak} vs {averaged}");
     }
 }
 
@@ -473,14 +374,7 @@ fn order_spectrum_of_a_run_down_stays_sharp() {
 #[test]
 fn rpm_order_map_has_the_orders_ridges() {
     let [time, signal, speed, angle] = known_answer();
-    let resampled = resample_to_angle(
-        &time,
-        &signal,
-        &speed,
-        Some(&angle),
-        &AngleResampling::default(),
-    )
-    .unwrap();
+    let resampled = resample_to_angle(&time, &signal, &speed, Some(&angle), &AngleResampling::default()).unwrap();
     let map = rpm_order_map(&resampled, 8, 2, 10.0).unwrap();
     assert_eq!(map.order.len(), 81);
     assert!(map.rpm.windows(2).all(|w| w[1] < w[0]), "speeds fall");
@@ -488,17 +382,9 @@ fn rpm_order_map_has_the_orders_ridges() {
         for k in 0..5 {
             let a = row[8 * (k + 1)];
             // The Hann frame averages the swing over 8 revolutions: well within 5 %.
-            assert!(
-                (a / amplitude(k, t) - 1.0).abs() < 0.05,
-                "t {t}, order {}: {a}",
-                k + 1
-            );
+            assert!((a / amplitude(k, t) - 1.0).abs() < 0.05, "t {t}, order {}: {a}", k + 1);
         }
-        assert!(
-            row[8 * 7] < 0.01,
-            "order 7 is not in the signal: {}",
-            row[56]
-        );
+        assert!(row[8 * 7] < 0.01, "order 7 is not in the signal: {}", row[56]);
     }
 }
 
@@ -507,38 +393,15 @@ fn rpm_order_map_has_the_orders_ridges() {
 #[test]
 fn angle_domain_tracks_of_the_run_down() {
     let [time, signal, speed, angle] = known_answer();
-    let tracks = angle_order_tracks(
-        &time,
-        &signal,
-        &speed,
-        Some(&angle),
-        5,
-        &AngleTrackConfig::default(),
-    )
-    .unwrap();
+    let tracks = angle_order_tracks(&time, &signal, &speed, Some(&angle), 5, &AngleTrackConfig::default()).unwrap();
     for floor in [120.0, 300.0] {
         let (errors, rows) = worst_errors(&tracks, 5, floor);
-        print_errors(
-            &format!("angle domain, 8 rev frames, above {floor:.0} rev/min ({rows}):"),
-            &errors,
-        );
+        print_errors(&format!("angle domain, 8 rev frames, above {floor:.0} rev/min ({rows}):"), &errors);
         for (k, (amp, phase)) in errors.iter().enumerate() {
-            assert!(
-                *amp < 0.01 && *phase < 0.01,
-                "above {floor}: order {}: {amp} {phase}",
-                k + 1
-            );
+            assert!(*amp < 0.01 && *phase < 0.01, "above {floor}: order {}: {amp} {phase}", k + 1);
         }
     }
-    let integrated = angle_order_tracks(
-        &time,
-        &signal,
-        &speed,
-        None,
-        5,
-        &AngleTrackConfig::default(),
-    )
-    .unwrap();
+    let integrated = angle_order_tracks(&time, &signal, &speed, None, 5, &AngleTrackConfig::default()).unwrap();
     assert_eq!(integrated.time.len(), tracks.time.len());
 }
 
@@ -551,28 +414,15 @@ mod command {
     use std::process::Command;
 
     fn analyze(args: &[&str]) -> (bool, String, String) {
-        let out = Command::new(env!("CARGO_BIN_EXE_brake-corner"))
-            .arg("analyze")
-            .args(args)
-            .output()
-            .unwrap();
-        (
-            out.status.success(),
-            String::from_utf8_lossy(&out.stdout).into(),
-            String::from_utf8_lossy(&out.stderr).into(),
-        )
+        let out = Command::new(env!("CARGO_BIN_EXE_brake-corner")).arg("analyze").args(args).output().unwrap();
+        (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
     }
 
     fn write_known_answer(dir: &Path) -> PathBuf {
         let [time, signal, speed, angle] = known_answer();
-        let names = ["time", "T_norm", "omega1", "theta1"]
-            .map(String::from)
-            .to_vec();
+        let names = ["time", "T_norm", "omega1", "theta1"].map(String::from).to_vec();
         let path = dir.join("run-down.csv");
-        Table::new(names, vec![time, signal, speed, angle])
-            .unwrap()
-            .write_csv(&path)
-            .unwrap();
+        Table::new(names, vec![time, signal, speed, angle]).unwrap().write_csv(&path).unwrap();
         path
     }
 
@@ -604,15 +454,8 @@ mod command {
             names.extend((1..=5).map(|n| format!("order{n}")));
             names.extend((1..=5).map(|n| format!("phase{n}")));
             assert_eq!(tracks.names(), names, "{method}");
-            let row_975 = stdout
-                .lines()
-                .find(|l| l.trim_start().starts_with("975.0"))
-                .unwrap();
-            let values: Vec<f64> = row_975
-                .split_whitespace()
-                .skip(1)
-                .map(|v| v.parse().unwrap())
-                .collect();
+            let row_975 = stdout.lines().find(|l| l.trim_start().starts_with("975.0")).unwrap();
+            let values: Vec<f64> = row_975.split_whitespace().skip(1).map(|v| v.parse().unwrap()).collect();
             for (k, a) in values.iter().enumerate().filter(|_| method != "stft") {
                 let truth = amplitude(k, t_975);
                 assert!((a / truth - 1.0).abs() < 0.01, "{method}: {row_975}");
@@ -626,10 +469,7 @@ mod command {
         let input = write_known_answer(dir.path());
         let input = input.to_str().unwrap();
         let (ok, _, stderr) = analyze(&[input, "--method", "angle", "--bandwidth", "3"]);
-        assert!(
-            !ok && stderr.contains("--bandwidth has no meaning"),
-            "{stderr}"
-        );
+        assert!(!ok && stderr.contains("--bandwidth has no meaning"), "{stderr}");
         let (ok, _, stderr) = analyze(&[input, "--method", "vkf", "--filter-order", "4"]);
         assert!(!ok && stderr.contains("filter order 4"), "{stderr}");
         let (ok, _, stderr) = analyze(&[input, "--method", "fft"]);

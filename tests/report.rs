@@ -47,7 +47,10 @@ fn quasi_linear_two_dof_matches_the_closed_form_before_the_first_resonance() {
         let numerical = peak_to_peak(t_norm[first..=last].iter().copied());
         let analytical = closed.torque_norm_pp(t0, t1);
         let deviation = numerical / analytical - 1.0;
-        println!("{high:.0} → {low:.0} rev/min: T̄pp numerical {numerical:.3}, closed form {analytical:.3} ({:+.1} %)", 100.0 * deviation);
+        println!(
+            "{high:.0} → {low:.0} rev/min: T̄pp numerical {numerical:.3}, closed form {analytical:.3} ({:+.1} %)",
+            100.0 * deviation
+        );
         assert!(deviation.abs() < 0.10, "{high} → {low} rev/min: {numerical} vs {analytical}");
     }
 }
@@ -63,7 +66,13 @@ fn tables_hold_the_model_beside_the_paper() {
     }
     let b = tables.table_4.method_b.paper_rows().unwrap();
     for (row, paper) in b.iter().zip(PAPER_TABLE_4) {
-        assert!((row.t_norm_pp / paper.method_b - 1.0).abs() < 0.10, "{}: {} vs {}", paper.label, row.t_norm_pp, paper.method_b);
+        assert!(
+            (row.t_norm_pp / paper.method_b - 1.0).abs() < 0.10,
+            "{}: {} vs {}",
+            paper.label,
+            row.t_norm_pp,
+            paper.method_b
+        );
     }
     assert_eq!(tables.contact_switches, 225);
     assert!((tables.standstill_time.unwrap() - 20.197).abs() < 2e-3);
@@ -111,7 +120,13 @@ fn report_command_writes_the_tables_and_every_figure() {
     assert!(out.status.success(), "report failed: {}\n{stdout}", String::from_utf8_lossy(&out.stderr));
     // Timing is printed, not tested.
     println!("{}", stdout.lines().last().unwrap_or_default());
-    let figures = ["fig_torque_vs_speed.png", "fig_stft.png", "fig_order_tracks.png", "fig_twist_vs_speed.png", "fig_envelope.png"];
+    let figures = [
+        "fig_torque_vs_speed.png",
+        "fig_stft.png",
+        "fig_order_tracks.png",
+        "fig_twist_vs_speed.png",
+        "fig_envelope.png",
+    ];
     for name in figures {
         let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 10_000, "{name}: {} bytes", bytes.len());

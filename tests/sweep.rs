@@ -78,7 +78,8 @@ fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
         assert_eq!(row["error"], "");
         let csv = dir.join(format!("stop{i}.csv"));
         let (set_b, set_p) = (format!("b={b}"), format!("p_r={p}"));
-        let out = brake_corner(&["simulate", "--set", &set_b, "--set", &set_p, "--json", "--csv", csv.to_str().unwrap()]);
+        let out =
+            brake_corner(&["simulate", "--set", &set_b, "--set", &set_p, "--json", "--csv", csv.to_str().unwrap()]);
         let single: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert!(same_as_json(number(row, "standstill_time"), &single["standstill_time"]), "row {i}");
         assert_eq!(number(row, "contact_switches"), single["contact_switches"].as_f64().unwrap(), "row {i}");
@@ -168,8 +169,12 @@ fn resume_drops_a_half_written_line_and_runs_only_the_missing_rows() {
 fn a_stop_that_does_not_stand_still_is_a_row_with_its_error() {
     let scratch = tempfile::tempdir().unwrap();
     // Row 1's external torque drives the flywheel faster than the brake slows it.
-    let design = Design::new("driven", vec!["Omega0".into(), "T_ext".into()], vec![vec![10.0, 0.0], vec![10.0, 500.0], vec![10.0, 0.0]])
-        .unwrap();
+    let design = Design::new(
+        "driven",
+        vec!["Omega0".into(), "T_ext".into()],
+        vec![vec![10.0, 0.0], vec![10.0, 500.0], vec![10.0, 0.0]],
+    )
+    .unwrap();
     let out = scratch.path().join("driven.csv");
     let options = SweepOptions { stop_time: 3.0, ..SweepOptions::default() };
     let summary = run_sweep(&design, &out, &options, &|_| {}).unwrap();
@@ -178,7 +183,10 @@ fn a_stop_that_does_not_stand_still_is_a_row_with_its_error() {
     assert_eq!(rows[1]["error"], "no standstill by t = 3 s");
     assert_eq!(rows[1]["standstill_time"], "");
     assert!(number(&rows[1], "contact_switches") > 0.0);
-    assert_eq!(rows[0], rows[2].iter().map(|(k, v)| (k.clone(), if k == "row" { "0".into() } else { v.clone() })).collect());
+    assert_eq!(
+        rows[0],
+        rows[2].iter().map(|(k, v)| (k.clone(), if k == "row" { "0".into() } else { v.clone() })).collect()
+    );
     assert!(rows[0]["error"].is_empty() && number(&rows[0], "standstill_time") < 3.0);
 }
 
@@ -195,7 +203,10 @@ fn a_bad_design_names_its_row_and_column() {
     assert!(message.contains("`colour`"), "{message}");
     let message = rejected("pressure.csv", "p_r\n1e5\n-2\n");
     assert!(message.contains("row 1") && message.contains("p_r"), "{message}");
-    let message = rejected("drawn.toml", "design = \"latin-hypercube\"\nstops = 8\nseed = 1\n[parameters]\nzeta1 = { min = -0.01, max = 0.01 }\n");
+    let message = rejected(
+        "drawn.toml",
+        "design = \"latin-hypercube\"\nstops = 8\nseed = 1\n[parameters]\nzeta1 = { min = -0.01, max = 0.01 }\n",
+    );
     assert!(message.contains("row ") && message.contains("`zeta1`"), "{message}");
 }
 
@@ -215,7 +226,8 @@ fn a_killed_sweep_resumed_gives_the_file_of_an_uninterrupted_one() {
     let cut_path = cut.to_str().unwrap();
     // One thread, killed once a few rows are out: the rest of the 32 stops are still to come.
     let mut running = command(&["sweep", design, "--out", cut_path]).env("RAYON_NUM_THREADS", "1").spawn().unwrap();
-    let rows_written = || std::fs::read(&cut).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1));
+    let rows_written =
+        || std::fs::read(&cut).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1));
     while rows_written() < 3 {
         assert!(running.try_wait().unwrap().is_none(), "the sweep ended before it was killed");
         std::thread::sleep(std::time::Duration::from_millis(2));

@@ -198,7 +198,9 @@ fn kind_of(v: &ScalarVariable) -> Result<(&'static str, Option<&str>), String> {
 fn parse_start(name: &str, kind: &str, text: &str) -> Result<f64, String> {
     let bad = || format!("`{name}`: start \"{text}\" is not a valid {kind}");
     match kind {
-        "Real" => text.trim().parse::<f64>().map_err(|_| bad()).and_then(|v| v.is_finite().then_some(v).ok_or_else(bad)),
+        "Real" => {
+            text.trim().parse::<f64>().map_err(|_| bad()).and_then(|v| v.is_finite().then_some(v).ok_or_else(bad))
+        }
         "Integer" => text.trim().parse::<i32>().map(f64::from).map_err(|_| bad()),
         "Boolean" => match text.trim() {
             "true" | "1" => Ok(1.0),
@@ -231,7 +233,9 @@ fn row(v: &ScalarVariable) -> Result<Row, String> {
     let needs_start = matches!(causality, "Input" | "Parameter");
     match (needs_start, start.is_some()) {
         (true, false) => return Err(format!("`{}` ({causality}) needs a start value", v.name)),
-        (false, true) => return Err(format!("`{}` ({causality}) is calculated and must not have a start value", v.name)),
+        (false, true) => {
+            return Err(format!("`{}` ({causality}) is calculated and must not have a start value", v.name))
+        }
         _ => {}
     }
     if causality == "Parameter" && v.initial.as_deref().is_some_and(|i| i != "exact") {

@@ -40,7 +40,15 @@ impl Logger {
     /// Switches the listed categories (all when none are listed) on or off, all or none.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), Rejection> {
         let all = self.description.all_categories();
-        let mut enabled = if categories.is_empty() { if on { all } else { 0 } } else { self.enabled };
+        let mut enabled = if categories.is_empty() {
+            if on {
+                all
+            } else {
+                0
+            }
+        } else {
+            self.enabled
+        };
         for name in categories {
             let bit = self.description.category_bit(name).ok_or_else(|| {
                 format!("unknown log category \"{name}\" (known: {})", self.description.log_categories.join(", "))

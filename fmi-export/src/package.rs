@@ -123,7 +123,8 @@ impl Fmu<'_> {
     pub fn write(&self, library: &Path, fmu: &Path) -> io::Result<()> {
         let binary = std::fs::read(library)
             .map_err(|e| io::Error::new(e.kind(), format!("cannot read the FMU library {}: {e}", library.display())))?;
-        let mut entries = vec![Entry { name: "modelDescription.xml".into(), data: self.model_description.as_bytes(), mode: 0o644 }];
+        let mut entries =
+            vec![Entry { name: "modelDescription.xml".into(), data: self.model_description.as_bytes(), mode: 0o644 }];
         for platform in self.platforms {
             let name = format!("{}/{}.so", platform.directory(), self.model_identifier);
             entries.push(Entry { name, data: &binary, mode: 0o755 });

@@ -49,7 +49,12 @@ pub fn read_chunked<T: Copy + Default, C>(
 pub fn variable<M: Model>(face: &Face, vr: u32, kind: Kind) -> Result<&'static Variable, Rejection> {
     let v = M::description().by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
     if v.kind != kind {
-        return Err(format!("{} is a {} variable, not {}", v.describe(), (face.kind_name)(v.kind), (face.kind_name)(kind)));
+        return Err(format!(
+            "{} is a {} variable, not {}",
+            v.describe(),
+            (face.kind_name)(v.kind),
+            (face.kind_name)(kind)
+        ));
     }
     Ok(v)
 }
@@ -204,7 +209,10 @@ impl StateStore {
 
     /// The bytes of a handle this store handed out.
     pub fn bytes(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.saved.get(&handle).map(|b| b.as_slice()).ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
+        self.saved
+            .get(&handle)
+            .map(|b| b.as_slice())
+            .ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
     }
 
     /// Checks that `existing`, if given, is one of ours (before anything is computed for it).
@@ -213,6 +221,9 @@ impl StateStore {
     }
 
     pub fn free(&mut self, handle: usize) -> Result<(), Rejection> {
-        self.saved.remove(&handle).map(|_| ()).ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
+        self.saved
+            .remove(&handle)
+            .map(|_| ())
+            .ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
     }
 }

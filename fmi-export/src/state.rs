@@ -129,10 +129,8 @@ pub fn decode<'a>(description: &Description, inputs: usize, bytes: &'a [u8]) -> 
     if crc32(body) != u32::from_le_bytes(tail.try_into().expect("4 bytes")) {
         return Err("FMU state checksum mismatch (truncated or corrupted bytes)".into());
     }
-    let phase = SAVED_PHASES
-        .into_iter()
-        .find(|p| *p as u8 == body[HEADER_LEN])
-        .ok_or("FMU state with an unknown phase")?;
+    let phase =
+        SAVED_PHASES.into_iter().find(|p| *p as u8 == body[HEADER_LEN]).ok_or("FMU state with an unknown phase")?;
     let flags = body[HEADER_LEN + 1];
     let number = |i: usize| f64_at(body, HEADER_LEN + 2 + 8 * i);
     let model_len = u64::from_le_bytes(body[fixed - 8..fixed].try_into().expect("8 bytes"));

@@ -145,25 +145,40 @@ impl System<'_> {
             escape(self.name)
         )
         .unwrap();
-        writeln!(w, r#"  <ssd:System name="{}" description="{}">"#, escape(self.name), escape(self.description)).unwrap();
+        writeln!(w, r#"  <ssd:System name="{}" description="{}">"#, escape(self.name), escape(self.description))
+            .unwrap();
         writeln!(w, "    <ssd:Elements>").unwrap();
         for c in &self.components {
-            writeln!(w, r#"      <ssd:Component name="{}" type="application/x-fmu-sharedlibrary" source="resources/{}">"#, c.name, c.fmu)
-                .unwrap();
+            writeln!(
+                w,
+                r#"      <ssd:Component name="{}" type="application/x-fmu-sharedlibrary" source="resources/{}">"#,
+                c.name, c.fmu
+            )
+            .unwrap();
             writeln!(w, "        <ssd:Connectors>").unwrap();
             for k in &c.connectors {
                 let kind = if k.causality == Causality::Input { "input" } else { "output" };
-                writeln!(w, r#"          <ssd:Connector name="{}" kind="{kind}"><ssc:{}/></ssd:Connector>"#, k.name, type_name(k.kind))
-                    .unwrap();
+                writeln!(
+                    w,
+                    r#"          <ssd:Connector name="{}" kind="{kind}"><ssc:{}/></ssd:Connector>"#,
+                    k.name,
+                    type_name(k.kind)
+                )
+                .unwrap();
             }
             writeln!(w, "        </ssd:Connectors>").unwrap();
             if !c.parameters.is_empty() {
                 writeln!(w, "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>").unwrap();
-                writeln!(w, r#"              <ssv:ParameterSet version="1.0" name="{}">"#, escape(self.parameter_set)).unwrap();
+                writeln!(w, r#"              <ssv:ParameterSet version="1.0" name="{}">"#, escape(self.parameter_set))
+                    .unwrap();
                 writeln!(w, "                <ssv:Parameters>").unwrap();
                 for (name, value) in &c.parameters {
                     let (kind, text) = value.type_and_text();
-                    writeln!(w, r#"                  <ssv:Parameter name="{name}"><ssv:{kind} value="{text}"/></ssv:Parameter>"#).unwrap();
+                    writeln!(
+                        w,
+                        r#"                  <ssv:Parameter name="{name}"><ssv:{kind} value="{text}"/></ssv:Parameter>"#
+                    )
+                    .unwrap();
                 }
                 writeln!(w, "                </ssv:Parameters>\n              </ssv:ParameterSet>").unwrap();
                 writeln!(w, "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>").unwrap();
@@ -183,10 +198,16 @@ impl System<'_> {
         writeln!(w, "    </ssd:Connections>").unwrap();
         writeln!(w, "  </ssd:System>").unwrap();
         // libcosim reads its base step from this annotation; the others ignore it.
-        writeln!(w, r#"  <ssd:DefaultExperiment startTime="{:?}" stopTime="{:?}">"#, self.start_time, self.stop_time).unwrap();
+        writeln!(w, r#"  <ssd:DefaultExperiment startTime="{:?}" stopTime="{:?}">"#, self.start_time, self.stop_time)
+            .unwrap();
         writeln!(w, r#"    <ssd:Annotations>"#).unwrap();
         writeln!(w, r#"      <ssc:Annotation type="com.opensimulationplatform">"#).unwrap();
-        writeln!(w, r#"        <osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="{:?}"/></osp:Algorithm>"#, self.step_size).unwrap();
+        writeln!(
+            w,
+            r#"        <osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="{:?}"/></osp:Algorithm>"#,
+            self.step_size
+        )
+        .unwrap();
         writeln!(w, "      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>").unwrap();
         writeln!(w, "</ssd:SystemStructureDescription>").unwrap();
         x
@@ -201,7 +222,8 @@ impl System<'_> {
             .iter()
             .map(|c| {
                 let path = fmu_dir.join(c.fmu);
-                let bytes = std::fs::read(&path).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+                let bytes =
+                    std::fs::read(&path).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
                 Ok((format!("resources/{}", c.fmu), bytes))
             })
             .collect::<io::Result<_>>()?;
@@ -216,7 +238,11 @@ impl System<'_> {
         let w = &mut x;
         writeln!(w, r#"<?xml version="1.0" encoding="UTF-8"?>"#).unwrap();
         writeln!(w, "<!-- {} -->", self.description.replace("--", "-")).unwrap();
-        writeln!(w, r#"<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">"#).unwrap();
+        writeln!(
+            w,
+            r#"<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">"#
+        )
+        .unwrap();
         writeln!(w, "  <StartTime>{:?}</StartTime>", self.start_time).unwrap();
         writeln!(w, "  <BaseStepSize>{:?}</BaseStepSize>", self.step_size).unwrap();
         writeln!(w, "  <Algorithm>fixedStep</Algorithm>").unwrap();
@@ -227,7 +253,8 @@ impl System<'_> {
                 writeln!(w, "      <InitialValues>").unwrap();
                 for (name, value) in &c.parameters {
                     let (kind, text) = value.type_and_text();
-                    writeln!(w, r#"        <InitialValue variable="{name}"><{kind} value="{text}"/></InitialValue>"#).unwrap();
+                    writeln!(w, r#"        <InitialValue variable="{name}"><{kind} value="{text}"/></InitialValue>"#)
+                        .unwrap();
                 }
                 writeln!(w, "      </InitialValues>").unwrap();
             }
@@ -252,7 +279,10 @@ impl System<'_> {
         std::fs::create_dir_all(dir)?;
         write_whole(&dir.join("OspSystemStructure.xml"), self.osp_system_structure(fmu_prefix).as_bytes())?;
         for c in &self.components {
-            write_whole(&dir.join(format!("{}_OspModelDescription.xml", c.model_name)), c.osp_model_description().as_bytes())?;
+            write_whole(
+                &dir.join(format!("{}_OspModelDescription.xml", c.model_name)),
+                c.osp_model_description().as_bytes(),
+            )?;
         }
         Ok(())
     }
@@ -273,7 +303,8 @@ impl Component<'_> {
         writeln!(w, "  <VariableGroups>").unwrap();
         for p in &self.ports {
             writeln!(w, r#"    <AngularMechanicalPort name="{}">"#, p.name).unwrap();
-            writeln!(w, r#"      <Torque name="{}.torque"><Variable ref="{}" unit="N.m"/></Torque>"#, p.name, p.torque).unwrap();
+            writeln!(w, r#"      <Torque name="{}.torque"><Variable ref="{}" unit="N.m"/></Torque>"#, p.name, p.torque)
+                .unwrap();
             writeln!(w, r#"      <AngularVelocity name="{}.angular_velocity"><Variable ref="{}" unit="rad/s"/></AngularVelocity>"#, p.name, p.angular_velocity)
                 .unwrap();
             writeln!(w, "    </AngularMechanicalPort>").unwrap();
@@ -321,7 +352,10 @@ mod tests {
                     ports: vec![AngularMechanicalPort { name: "flange", torque: "tau_out", angular_velocity: "w_in" }],
                 },
             ],
-            connections: vec![Connection { from: ("a", "w"), to: ("b", "w_in") }, Connection { from: ("b", "tau_out"), to: ("a", "tau") }],
+            connections: vec![
+                Connection { from: ("a", "w"), to: ("b", "w_in") },
+                Connection { from: ("b", "tau_out"), to: ("a", "tau") },
+            ],
             port_connections: vec![(("a", "flange"), ("b", "flange"))],
             parameter_set: "set",
             start_time: 0.0,
@@ -336,7 +370,9 @@ mod tests {
         s.check().unwrap();
         let ssd = s.ssd();
         assert!(ssd.contains(r#"description="a &amp; b""#));
-        assert!(ssd.contains(r#"<ssd:Component name="a" type="application/x-fmu-sharedlibrary" source="resources/A.fmu">"#));
+        assert!(
+            ssd.contains(r#"<ssd:Component name="a" type="application/x-fmu-sharedlibrary" source="resources/A.fmu">"#)
+        );
         assert!(ssd.contains(r#"<ssd:Connector name="tau" kind="input"><ssc:Real/></ssd:Connector>"#));
         assert!(ssd.contains(r#"<ssv:ParameterSet version="1.0" name="set">"#));
         assert!(ssd.contains(r#"<ssv:Parameter name="mode"><ssv:Integer value="1"/></ssv:Parameter>"#));

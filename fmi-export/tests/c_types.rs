@@ -42,9 +42,9 @@ fn fmi3_types_are_the_headers_types() {
 
 #[test]
 fn the_callback_struct_of_fmi2_instantiate_has_the_standard_layout() {
-    use std::mem::{align_of, offset_of, size_of};
     use ours2::fmi2CallbackFunctions as Ours;
     use standard2::fmi2CallbackFunctions as Theirs;
+    use std::mem::{align_of, offset_of, size_of};
     assert_eq!((size_of::<Ours>(), align_of::<Ours>()), (size_of::<Theirs>(), align_of::<Theirs>()));
     assert_eq!(offset_of!(Ours, logger), offset_of!(Theirs, logger));
     assert_eq!(offset_of!(Ours, allocateMemory), offset_of!(Theirs, allocateMemory));

@@ -23,7 +23,8 @@ fn refusal(xml: &str) -> String {
 #[test]
 fn a_consistent_description_gives_its_rows_in_order() {
     let code = generate_from_text(XML).expect("the oscillator's XML is consistent");
-    let rows: Vec<&str> = code.lines().filter(|l| l.trim_start().starts_with("::fmi_export::variables::Variable {")).collect();
+    let rows: Vec<&str> =
+        code.lines().filter(|l| l.trim_start().starts_with("::fmi_export::variables::Variable {")).collect();
     let names: Vec<&str> = rows.iter().map(|r| r.split('"').nth(1).expect("a quoted name")).collect();
     assert_eq!(names, ["x", "v", "F", "omega", "zeta", "x0", "v0"]);
     assert!(rows[2].contains("vr: 2,") && rows[2].contains("Causality::Input") && rows[2].contains("start: Some(0.0)"));

@@ -7,7 +7,9 @@
 
 use std::collections::BTreeMap;
 
-use fmi_export::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext};
+use fmi_export::phases::{
+    table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext,
+};
 
 /// The allowed cells of one interface and their conditions.
 type Cells = BTreeMap<(Function, Phase), Option<Condition>>;
@@ -324,8 +326,8 @@ Intermediate Update Mode [CS]:
 
 /// The types of fmi3Get{VariableType} and fmi3Set{VariableType} (§2.2.7.2).
 const VARIABLE_TYPES: [&str; 13] = [
-    "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Boolean", "String",
-    "Binary",
+    "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Boolean",
+    "String", "Binary",
 ];
 
 /// The states a heading of [`FMI3_LISTS`] stands for in `interface`, as the three diagrams draw
@@ -399,10 +401,8 @@ fn list_cells(interface: Interface) -> Cells {
         for entry in entries.split(',').map(str::trim).filter(|entry| !excluded(entry, interface)) {
             let mut words = entry.split_whitespace();
             let called = words.next().unwrap();
-            let condition = words
-                .filter_map(|w| w.strip_prefix('(')?.strip_suffix(')'))
-                .find(|w| *w != "erratum")
-                .map(condition);
+            let condition =
+                words.filter_map(|w| w.strip_prefix('(')?.strip_suffix(')')).find(|w| *w != "erratum").map(condition);
             let functions: Vec<Function> = match called.split_once("{VariableType}") {
                 Some((prefix, "")) => VARIABLE_TYPES.iter().map(|t| function(&format!("{prefix}{t}"))).collect(),
                 _ => vec![function(called)],
@@ -562,9 +562,8 @@ fn calls_lead_where_the_figures_say() {
         .iter()
         .filter_map(|&(interface, from, call, status, context, to)| {
             let reached = table(interface).after(call, from, status, &context);
-            (reached != to).then(|| {
-                format!("{interface}: {call} in {from} returning {status:?} led to {reached}, not {to}")
-            })
+            (reached != to)
+                .then(|| format!("{interface}: {call} in {from} returning {status:?} led to {reached}, not {to}"))
         })
         .collect();
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));

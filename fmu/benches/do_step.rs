@@ -84,6 +84,11 @@ fn main() {
     let [engine, fmu, fmu_read] = best_of([&mut engine_stop, &mut || fmu_stop(false), &mut || fmu_stop(true)]);
     println!("paper stop, {STEPS} communication steps of 2^-11 s, best thread CPU time of {REPEATS}:");
     println!("  Simulation::advance_to          {:8.2} ms", engine * 1e3);
-    println!("  fmi2DoStep                      {:8.2} ms   ratio {:.3} (FMI layer {:+.1} %)", fmu * 1e3, fmu / engine, (fmu / engine - 1.0) * 1e2);
+    println!(
+        "  fmi2DoStep                      {:8.2} ms   ratio {:.3} (FMI layer {:+.1} %)",
+        fmu * 1e3,
+        fmu / engine,
+        (fmu / engine - 1.0) * 1e2
+    );
     println!("  fmi2DoStep + fmi2GetReal(all)   {:8.2} ms   ratio {:.3}", fmu_read * 1e3, fmu_read / engine);
 }

@@ -149,7 +149,9 @@ impl Corner {
                 Binding::Input(input) => input.get(&self.inputs),
                 Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
                 Binding::Extrapolation => self.extrapolation.code() as f64,
-                Binding::Calculated => derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling"),
+                Binding::Calculated => {
+                    derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling")
+                }
                 Binding::Output(i) => outputs.expect("read above")[i],
                 Binding::Step(slot) => slot.get(step.as_ref().expect("read above")),
             };
@@ -166,8 +168,12 @@ impl Corner {
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
                 (_, Binding::Input(slot)) => slot.set(&mut inputs, value),
-                (_, Binding::Extrapolation) if stage == Stage::Setup => extrapolation = Extrapolation::from_number(value)?,
-                (v, Binding::Parameter) if stage == Stage::Setup => params.set(v.name, value).map_err(|e| e.to_string())?,
+                (_, Binding::Extrapolation) if stage == Stage::Setup => {
+                    extrapolation = Extrapolation::from_number(value)?
+                }
+                (v, Binding::Parameter) if stage == Stage::Setup => {
+                    params.set(v.name, value).map_err(|e| e.to_string())?
+                }
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
         }
@@ -202,7 +208,11 @@ impl Corner {
         let shown = (count as usize).min(events.len());
         for e in events.iter().skip(events.len() - shown) {
             let at = self.experiment.start_time + e.time;
-            log.log(Status::Ok, "logEvents", &format!("t = {at:.9} s: {:?}, now {:?} (delta = {:.6e} rad)", e.kind, e.mode, e.delta));
+            log.log(
+                Status::Ok,
+                "logEvents",
+                &format!("t = {at:.9} s: {:?}, now {:?} (delta = {:.6e} rad)", e.kind, e.mode, e.delta),
+            );
         }
     }
 }

@@ -37,7 +37,13 @@ impl StepOutputs {
     pub fn at(sim: &Simulation) -> StepOutputs {
         let t_norm = sim.outputs().t_norm;
         let contact = sim.mode().contact;
-        StepOutputs { t_norm_max: t_norm, t_norm_min: t_norm, impacts: 0, contact_positive: contact == 1, free: contact == 0 }
+        StepOutputs {
+            t_norm_max: t_norm,
+            t_norm_min: t_norm,
+            impacts: 0,
+            contact_positive: contact == 1,
+            free: contact == 0,
+        }
     }
 
     fn sample(&mut self, t_norm: f64) {
@@ -63,7 +69,8 @@ impl StepOutputs {
             let log = sim.event_log();
             let new = ((sim.all_events() - events_before) as usize).min(log.len());
             for e in log.iter().skip(log.len() - new) {
-                step.impacts += matches!(e.kind, EventKind::EnterNegativeContact | EventKind::EnterPositiveContact) as u64;
+                step.impacts +=
+                    matches!(e.kind, EventKind::EnterNegativeContact | EventKind::EnterPositiveContact) as u64;
                 step.contact_positive |= e.mode.contact == 1;
                 step.free |= e.mode.contact == 0;
                 // T_norm jumps at a contact switch (by C12·δ̇): both sides of the edge are extremes
@@ -94,7 +101,13 @@ impl StepOutputs {
         let flag = |v: f64| (v == 0.0 || v == 1.0).then_some(v == 1.0);
         let counted = impacts >= 0.0 && impacts.fract() == 0.0;
         (max >= min && counted).then_some(())?;
-        Some(StepOutputs { t_norm_max: max, t_norm_min: min, impacts: impacts as u64, contact_positive: flag(positive)?, free: flag(free)? })
+        Some(StepOutputs {
+            t_norm_max: max,
+            t_norm_min: min,
+            impacts: impacts as u64,
+            contact_positive: flag(positive)?,
+            free: flag(free)?,
+        })
     }
 }
 
@@ -123,15 +136,26 @@ mod tests {
                 let o = fine.outputs();
                 (max, min) = (max.max(o.t_norm), min.min(o.t_norm));
             }
-            assert!(step.t_norm_max >= max - 1e-3 * (max - min).max(1.0), "step to {end}: {} vs {max}", step.t_norm_max);
-            assert!(step.t_norm_min <= min + 1e-3 * (max - min).max(1.0), "step to {end}: {} vs {min} (max {max})", step.t_norm_min);
+            assert!(
+                step.t_norm_max >= max - 1e-3 * (max - min).max(1.0),
+                "step to {end}: {} vs {max}",
+                step.t_norm_max
+            );
+            assert!(
+                step.t_norm_min <= min + 1e-3 * (max - min).max(1.0),
+                "step to {end}: {} vs {min} (max {max})",
+                step.t_norm_min
+            );
             assert_eq!(fine.outputs(), coarse.outputs(), "watching a step changes nothing");
             impacts += step.impacts;
             any_positive |= step.contact_positive;
             any_free_after_start |= step.free && k > 1;
         }
         // The paper's stop to 10 s: single- and double-sided impacts (docs/model.md §6a).
-        assert!(impacts > 10 && any_positive && any_free_after_start, "{impacts} {any_positive} {any_free_after_start}");
+        assert!(
+            impacts > 10 && any_positive && any_free_after_start,
+            "{impacts} {any_positive} {any_free_after_start}"
+        );
         let step = StepOutputs::advance(&mut coarse, 10.1).0;
         assert_eq!(StepOutputs::from_numbers(&step.to_numbers()), Some(step));
         assert_eq!(StepOutputs::from_numbers(&[1.0, 2.0, 0.0, 0.0, 0.0]), None, "max below min");

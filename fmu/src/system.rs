@@ -119,7 +119,8 @@ mod tests {
     #[test]
     fn the_binding_makes_the_corners_flywheel_the_wheel() {
         let system = brake_corner_vehicle();
-        let Some((_, Value::Real(ratio))) = system.components[0].parameters.iter().find(|(n, _)| *n == "inertia_ratio") else {
+        let Some((_, Value::Real(ratio))) = system.components[0].parameters.iter().find(|(n, _)| *n == "inertia_ratio")
+        else {
             panic!("no inertia_ratio binding");
         };
         assert!((ratio - 6.0485).abs() < 5e-4);

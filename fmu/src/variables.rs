@@ -80,7 +80,9 @@ const fn input_slot(name: &str) -> InputSlot {
 const fn derived(name: &str) -> Binding {
     match position(&Derived::NAMES, name) {
         Some(_) => Binding::Calculated,
-        None => panic!("modelDescription.xml declares a calculatedParameter that brake_corner::model::Derived does not have"),
+        None => panic!(
+            "modelDescription.xml declares a calculatedParameter that brake_corner::model::Derived does not have"
+        ),
     }
 }
 
@@ -202,7 +204,13 @@ mod tests {
         for v in engine_parameters() {
             let engine = paper.get(v.name).unwrap();
             // Bit-identical: the XML carries shortest round-trip numbers of the engine's values.
-            assert_eq!(v.start.map(f64::to_bits), Some(engine.to_bits()), "start of `{}`: XML {:?}, engine {engine:?}", v.name, v.start);
+            assert_eq!(
+                v.start.map(f64::to_bits),
+                Some(engine.to_bits()),
+                "start of `{}`: XML {:?}, engine {engine:?}",
+                v.name,
+                v.start
+            );
         }
         let inputs = start_inputs();
         assert_eq!(inputs.p_r, paper.p_nom, "p_r starts at the nominal pressure");

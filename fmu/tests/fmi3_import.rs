@@ -42,7 +42,8 @@ fn readable_by_the_fmi_crate(xml: &str) -> String {
         for attribute in [" unit=\"", " displayUnit=\""] {
             if line.trim_start().starts_with("<Float64") {
                 while let Some(at) = line.find(attribute) {
-                    let end = line[at + attribute.len()..].find('"').expect("a closing quote") + at + attribute.len() + 1;
+                    let end =
+                        line[at + attribute.len()..].find('"').expect("a closing quote") + at + attribute.len() + 1;
                     line.replace_range(at..end, "");
                 }
             }

@@ -45,7 +45,12 @@ impl Importer {
     }
 }
 
-unsafe extern "C" fn log_message(env: *mut c_void, status: fmi3Status, category: *const c_char, message: *const c_char) {
+unsafe extern "C" fn log_message(
+    env: *mut c_void,
+    status: fmi3Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let importer = &*(env as *const Importer);
     let text = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
     importer.log.borrow_mut().push((status, text(category), text(message)));
@@ -225,7 +230,9 @@ fn invoke(function: Function, i: fmi3Instance, s: &mut Scratch) -> fmi3Status {
             }
             F::Fmi3EnterConfigurationMode => fmi3EnterConfigurationMode(i),
             F::Fmi3ExitConfigurationMode => fmi3ExitConfigurationMode(i),
-            F::Fmi3GetIntervalDecimal => fmi3GetIntervalDecimal(i, r, n, s.real.as_mut_ptr(), s.int.as_mut_ptr() as *mut _),
+            F::Fmi3GetIntervalDecimal => {
+                fmi3GetIntervalDecimal(i, r, n, s.real.as_mut_ptr(), s.int.as_mut_ptr() as *mut _)
+            }
             F::Fmi3GetIntervalFraction => {
                 let (counters, resolutions) = (s.real.as_mut_ptr() as *mut u64, s.sizes.as_mut_ptr() as *mut u64);
                 fmi3GetIntervalFraction(i, r, n, counters, resolutions, s.int.as_mut_ptr() as *mut _)
@@ -258,7 +265,9 @@ fn invoke(function: Function, i: fmi3Instance, s: &mut Scratch) -> fmi3Status {
             F::Fmi3GetNumberOfEventIndicators => fmi3GetNumberOfEventIndicators(i, s.sizes.as_mut_ptr()),
             F::Fmi3GetNumberOfContinuousStates => fmi3GetNumberOfContinuousStates(i, s.sizes.as_mut_ptr()),
             F::Fmi3EnterStepMode => fmi3EnterStepMode(i),
-            F::Fmi3GetOutputDerivatives => fmi3GetOutputDerivatives(i, [T].as_ptr(), 1, [1].as_ptr(), s.real.as_mut_ptr(), 1),
+            F::Fmi3GetOutputDerivatives => {
+                fmi3GetOutputDerivatives(i, [T].as_ptr(), 1, [1].as_ptr(), s.real.as_mut_ptr(), 1)
+            }
             F::Fmi3DoStep => {
                 let mut last = 0.0;
                 fmi3DoStep(i, 0.0, H, false, a, b, f, &mut last)
@@ -303,7 +312,8 @@ fn every_function_in_every_reachable_phase_follows_the_fmi3_co_simulation_table(
                 assert!(importer.logged("illegal call sequence"), "{what}: the reason is logged");
             } else if status == fmi3OK {
                 served += 1;
-                let context = TransitionContext { event_mode_used: start == Phase::EventMode, restored_phase: Some(start) };
+                let context =
+                    TransitionContext { event_mode_used: start == Phase::EventMode, restored_phase: Some(start) };
                 assert_eq!(after, machine.after(function, start, Status::Ok, &context), "{what}");
             } else {
                 assert_eq!(status, fmi3Error, "{what}: a call is served or refused");
@@ -383,9 +393,7 @@ fn a_null_or_foreign_instance_is_refused_by_every_function() {
             componentEnvironment: null_mut(),
         };
         let name = c"fmi2";
-        unsafe {
-            BrakeCorner::fmi2::fmi2Instantiate(name.as_ptr(), 1, token().as_ptr(), null(), &functions, 0, 0)
-        }
+        unsafe { BrakeCorner::fmi2::fmi2Instantiate(name.as_ptr(), 1, token().as_ptr(), null(), &functions, 0, 0) }
     };
     assert!(!fmi2.is_null());
     for instance in [null_mut(), foreign.as_mut_ptr() as fmi3Instance, fmi2] {
@@ -407,27 +415,42 @@ fn null_arguments_are_refused_with_the_reason() {
     let instance = in_phase(&importer, Phase::StepMode);
     let vr = [T];
     let cases: Vec<(&str, Box<Call<'_>>)> = vec![
-        ("valueReferences[] is NULL", Box::new(|| unsafe { fmi3GetFloat64(instance, null(), 1, [0.0].as_mut_ptr(), 1) })),
+        (
+            "valueReferences[] is NULL",
+            Box::new(|| unsafe { fmi3GetFloat64(instance, null(), 1, [0.0].as_mut_ptr(), 1) }),
+        ),
         ("values[] is NULL", Box::new(|| unsafe { fmi3GetFloat64(instance, vr.as_ptr(), 1, null_mut(), 1) })),
         ("nValues", Box::new(|| unsafe { fmi3GetFloat64(instance, vr.as_ptr(), 1, [0.0; 2].as_mut_ptr(), 2) })),
         ("values[] is NULL", Box::new(|| unsafe { fmi3SetFloat64(instance, [P_R].as_ptr(), 1, null(), 1) })),
-        ("eventHandlingNeeded is NULL", Box::new(|| unsafe {
-            let (mut b, mut t) = ([false; 2], 0.0);
-            fmi3DoStep(instance, 0.0, H, false, null_mut(), &mut b[0], &mut b[1], &mut t)
-        })),
-        ("lastSuccessfulTime is NULL", Box::new(|| unsafe {
-            let mut b = [false; 3];
-            let p = b.as_mut_ptr();
-            fmi3DoStep(instance, 0.0, H, false, p, p.add(1), p.add(2), null_mut())
-        })),
+        (
+            "eventHandlingNeeded is NULL",
+            Box::new(|| unsafe {
+                let (mut b, mut t) = ([false; 2], 0.0);
+                fmi3DoStep(instance, 0.0, H, false, null_mut(), &mut b[0], &mut b[1], &mut t)
+            }),
+        ),
+        (
+            "lastSuccessfulTime is NULL",
+            Box::new(|| unsafe {
+                let mut b = [false; 3];
+                let p = b.as_mut_ptr();
+                fmi3DoStep(instance, 0.0, H, false, p, p.add(1), p.add(2), null_mut())
+            }),
+        ),
         ("FMUState is NULL", Box::new(|| unsafe { fmi3GetFMUState(instance, null_mut()) })),
         ("FMUState is NULL", Box::new(|| unsafe { fmi3SetFMUState(instance, null_mut()) })),
-        ("size is NULL", Box::new(|| unsafe {
-            let mut state = null_mut();
-            assert_eq!(fmi3GetFMUState(instance, &mut state), fmi3OK);
-            fmi3SerializedFMUStateSize(instance, state, null_mut())
-        })),
-        ("serializedState is NULL", Box::new(|| unsafe { fmi3DeserializeFMUState(instance, null(), 10, &mut null_mut()) })),
+        (
+            "size is NULL",
+            Box::new(|| unsafe {
+                let mut state = null_mut();
+                assert_eq!(fmi3GetFMUState(instance, &mut state), fmi3OK);
+                fmi3SerializedFMUStateSize(instance, state, null_mut())
+            }),
+        ),
+        (
+            "serializedState is NULL",
+            Box::new(|| unsafe { fmi3DeserializeFMUState(instance, null(), 10, &mut null_mut()) }),
+        ),
         ("categories[] is NULL", Box::new(|| unsafe { fmi3SetDebugLogging(instance, true, 2, null()) })),
         ("values[] is NULL", Box::new(|| unsafe { fmi3GetBoolean(instance, [STUCK].as_ptr(), 1, null_mut(), 1) })),
     ];
@@ -481,8 +504,20 @@ fn refused_instantiations_return_null_and_say_why() {
     let importer = Importer::default();
     let env = importer.environment();
     let instantiate_with = |name: *const c_char, token: *const c_char, required: &[u32]| unsafe {
-        fmi3InstantiateCoSimulation(name, token, null(), false, false, false, false, required.as_ptr(), required.len(), env,
-            Some(log_message), None)
+        fmi3InstantiateCoSimulation(
+            name,
+            token,
+            null(),
+            false,
+            false,
+            false,
+            false,
+            required.as_ptr(),
+            required.len(),
+            env,
+            Some(log_message),
+            None,
+        )
     };
     let good = token();
     let cases: [(&str, fmi3Instance); 5] = [
@@ -497,9 +532,20 @@ fn refused_instantiations_return_null_and_say_why() {
         assert!(importer.logged(needle), "{needle}: {:?}", importer.log.borrow());
     }
     unsafe {
-        let me = fmi3InstantiateModelExchange(c"x".as_ptr(), good.as_ptr(), null(), false, false, env, Some(log_message));
+        let me =
+            fmi3InstantiateModelExchange(c"x".as_ptr(), good.as_ptr(), null(), false, false, env, Some(log_message));
         let se = fmi3InstantiateScheduledExecution(
-            c"x".as_ptr(), good.as_ptr(), null(), false, false, env, Some(log_message), None, None, None);
+            c"x".as_ptr(),
+            good.as_ptr(),
+            null(),
+            false,
+            false,
+            env,
+            Some(log_message),
+            None,
+            None,
+            None,
+        );
         assert!(me.is_null() && se.is_null());
     }
     assert!(importer.logged("fmi3InstantiateModelExchange") && importer.logged("fmi3InstantiateScheduledExecution"));
@@ -520,7 +566,11 @@ fn a_step_the_engine_cannot_finish_is_fmi3_error_and_terminates() {
     assert!(importer.logged("gave up"));
     assert_eq!(phase(instance), Phase::Terminated);
     let mut value = [0.0];
-    assert_eq!(unsafe { fmi3GetFloat64(instance, [T].as_ptr(), 1, value.as_mut_ptr(), 1) }, fmi3OK, "outputs stay readable");
+    assert_eq!(
+        unsafe { fmi3GetFloat64(instance, [T].as_ptr(), 1, value.as_mut_ptr(), 1) },
+        fmi3OK,
+        "outputs stay readable"
+    );
     assert_eq!(unsafe { fmi3Reset(instance) }, fmi3OK);
     unsafe { fmi3FreeInstance(instance) };
 }

@@ -55,8 +55,13 @@ fn model_description_parses_strictly_and_declares_the_contract() {
     assert_eq!(cs.can_serialize_fmu_state, Some(true));
     assert_eq!(cs.can_not_use_memory_management_functions, Some(true));
     let experiment = md.default_experiment.as_ref().expect("DefaultExperiment");
-    assert_eq!((experiment.start_time, experiment.stop_time, experiment.step_size), (Some(0.0), Some(21.0), Some(2f64.powi(-11))));
-    for name in ["p_r", "T_ext", "b", "Omega0", "clearance_model", "X[5]", "phi[1]", "K12", "Tr", "T_norm", "events", "stuck"] {
+    assert_eq!(
+        (experiment.start_time, experiment.stop_time, experiment.step_size),
+        (Some(0.0), Some(21.0), Some(2f64.powi(-11)))
+    );
+    for name in
+        ["p_r", "T_ext", "b", "Omega0", "clearance_model", "X[5]", "phi[1]", "K12", "Tr", "T_norm", "events", "stuck"]
+    {
         vr(&import, name);
     }
 }

@@ -34,16 +34,28 @@ fn the_readme_snippet_returns_at_the_impacts() {
     let (h, mut t, mut returns) = (1.0 / 2048.0, 0.0f64, Vec::new());
     unsafe {
         // eventModeUsed = false, earlyReturnAllowed = true; no logger, no callback.
-        let fmu = fmi3InstantiateCoSimulation(c"corner".as_ptr(), token.as_ptr(), null(), false, false,
-                                              false, true, null(), 0, null_mut(), None, None);
+        let fmu = fmi3InstantiateCoSimulation(
+            c"corner".as_ptr(),
+            token.as_ptr(),
+            null(),
+            false,
+            false,
+            false,
+            true,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        );
         fmi3EnterInitializationMode(fmu, false, 0.0, 0.0, true, 21.0);
         fmi3ExitInitializationMode(fmu);
         while t < 6.0 {
             let (mut event, mut stop, mut early) = (false, false, false);
-            let next = ((t / h).floor() + 1.0) * h;                 // the next grid point
+            let next = ((t / h).floor() + 1.0) * h; // the next grid point
             fmi3DoStep(fmu, t, next - t, false, &mut event, &mut stop, &mut early, &mut t);
             if early {
-                returns.push(t);                                     // an impact, at its time
+                returns.push(t); // an impact, at its time
             }
         }
         fmi3FreeInstance(fmu);

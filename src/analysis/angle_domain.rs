@@ -57,12 +57,7 @@ impl Default for AngleResampling {
     /// 64 samples per revolution, cut-off at 0.8 of the 32nd order, 16 zero crossings: flat
     /// (< 10⁻⁴) up to order ≈ 21, below −80 dB from order 32 on; down to 30 rev/min.
     fn default() -> Self {
-        AngleResampling {
-            samples_per_revolution: 64,
-            cutoff: 0.8,
-            zero_crossings: 16,
-            min_rpm: 30.0,
-        }
+        AngleResampling { samples_per_revolution: 64, cutoff: 0.8, zero_crossings: 16, min_rpm: 30.0 }
     }
 }
 
@@ -70,25 +65,16 @@ impl AngleResampling {
     pub fn validate(&self) -> Result<(), AnalysisError> {
         let bad = |what: String| Err(AnalysisError::BadConfig(what));
         if self.samples_per_revolution < 4 {
-            return bad(format!(
-                "{} samples per revolution (at least 4)",
-                self.samples_per_revolution
-            ));
+            return bad(format!("{} samples per revolution (at least 4)", self.samples_per_revolution));
         }
         if !(self.cutoff > 0.0 && self.cutoff <= 1.0) {
-            return bad(format!(
-                "anti-alias cut-off {} of the Nyquist order (0 < cut-off ≤ 1)",
-                self.cutoff
-            ));
+            return bad(format!("anti-alias cut-off {} of the Nyquist order (0 < cut-off ≤ 1)", self.cutoff));
         }
         if self.zero_crossings == 0 {
             return bad("an anti-alias kernel of 0 zero crossings".into());
         }
         if !(self.min_rpm.is_finite() && self.min_rpm > 0.0) {
-            return bad(format!(
-                "lowest resampled speed {} rev/min (must be > 0)",
-                self.min_rpm
-            ));
+            return bad(format!("lowest resampled speed {} rev/min (must be > 0)", self.min_rpm));
         }
         Ok(())
     }
@@ -122,8 +108,7 @@ impl AngleSignal {
     }
 
     pub fn angle(&self, sample: usize) -> f64 {
-        self.start_angle
-            + sample as f64 * 2.0 * std::f64::consts::PI / self.samples_per_revolution as f64
+        self.start_angle + sample as f64 * 2.0 * std::f64::consts::PI / self.samples_per_revolution as f64
     }
 
     /// The mean speed [rev/min] over `first..first + len`: revolutions over elapsed time.
@@ -153,19 +138,12 @@ impl Kernel {
                 if x >= z {
                     return 0.0;
                 }
-                let sinc = if x == 0.0 {
-                    1.0
-                } else {
-                    (std::f64::consts::PI * x).sin() / (std::f64::consts::PI * x)
-                };
+                let sinc = if x == 0.0 { 1.0 } else { (std::f64::consts::PI * x).sin() / (std::f64::consts::PI * x) };
                 let r = x / z;
                 sinc * bessel_i0(KAISER_BETA * (1.0 - r * r).sqrt()) / bessel_i0(KAISER_BETA)
             })
             .collect();
-        Kernel {
-            table,
-            zero_crossings: z,
-        }
+        Kernel { table, zero_crossings: z }
     }
 
     /// The kernel at `x` zero crossings from its centre.
@@ -204,18 +182,10 @@ pub fn resample_to_angle(
     config: &AngleResampling,
 ) -> Result<AngleSignal, AnalysisError> {
     config.validate()?;
-    for (what, column) in [
-        ("signal", Some(signal)),
-        ("speed", Some(speed)),
-        ("angle", angle),
-    ] {
+    for (what, column) in [("signal", Some(signal)), ("speed", Some(speed)), ("angle", angle)] {
         match column {
             Some(column) if column.len() != time.len() => {
-                return Err(AnalysisError::LengthMismatch {
-                    what,
-                    expected: time.len(),
-                    found: column.len(),
-                })
+                return Err(AnalysisError::LengthMismatch { what, expected: time.len(), found: column.len() })
             }
             Some(column) => {
                 if let Some(index) = column.iter().position(|v| !v.is_finite()) {
@@ -241,23 +211,16 @@ pub fn resample_to_angle(
         )));
     }
     let min_speed = crate::model::rpm_to_rad_s(config.min_rpm);
-    let (Some(first), Some(last)) = (
-        speed.iter().position(|&w| w >= min_speed),
-        speed.iter().rposition(|&w| w >= min_speed),
-    ) else {
-        return Ok(AngleSignal {
-            samples_per_revolution: config.samples_per_revolution,
-            ..AngleSignal::default()
-        });
+    let (Some(first), Some(last)) =
+        (speed.iter().position(|&w| w >= min_speed), speed.iter().rposition(|&w| w >= min_speed))
+    else {
+        return Ok(AngleSignal { samples_per_revolution: config.samples_per_revolution, ..AngleSignal::default() });
     };
     let kernel = Kernel::new(config.zero_crossings);
     let spr = config.samples_per_revolution as f64;
     let step = config.step();
     let nyquist_hz = |omega: f64| 0.5 * spr * omega / (2.0 * std::f64::consts::PI);
-    let (lowest_cutoff, highest_cutoff) = (
-        config.cutoff * nyquist_hz(min_speed),
-        config.cutoff * 0.5 * sample_rate,
-    );
+    let (lowest_cutoff, highest_cutoff) = (config.cutoff * nyquist_hz(min_speed), config.cutoff * 0.5 * sample_rate);
     let mut out = AngleSignal {
         samples_per_revolution: config.samples_per_revolution,
         start_angle: angle[first],
@@ -273,11 +236,8 @@ pub fn resample_to_angle(
             i += 1;
         }
         // Where the shaft passes the target: between samples i and i + 1 (linear in angle).
-        let frac = if i < last && angle[i + 1] > angle[i] {
-            (target - angle[i]) / (angle[i + 1] - angle[i])
-        } else {
-            0.0
-        };
+        let frac =
+            if i < last && angle[i + 1] > angle[i] { (target - angle[i]) / (angle[i + 1] - angle[i]) } else { 0.0 };
         let next = (i + 1).min(time.len() - 1);
         let position = i as f64 + frac;
         let omega = speed[i] + frac * (speed[next] - speed[i]);
@@ -315,13 +275,7 @@ impl SpectrumWindow {
     pub fn periodic(self, len: usize) -> Vec<f64> {
         let coefficients: &[f64] = match self {
             SpectrumWindow::Hann => &[0.5, 0.5],
-            SpectrumWindow::FlatTop => &[
-                0.21557895,
-                0.41663158,
-                0.277263158,
-                0.083578947,
-                0.006947368,
-            ],
+            SpectrumWindow::FlatTop => &[0.21557895, 0.41663158, 0.277263158, 0.083578947, 0.006947368],
         };
         let step = 2.0 * std::f64::consts::PI / len as f64;
         (0..len)
@@ -427,10 +381,7 @@ pub fn order_spectrum(
         prefix.push(prefix[prefix.len() - 1] + rpm);
     }
     let averaged = |m: usize| {
-        let (from, to) = (
-            m.saturating_sub(spr / 2),
-            (m + spr / 2 + 1).min(signal.len()),
-        );
+        let (from, to) = (m.saturating_sub(spr / 2), (m + spr / 2 + 1).min(signal.len()));
         (prefix[to] - prefix[from]) / (to - from) as f64
     };
     let inside = (0..signal.len()).map(|m| (low..=high).contains(&averaged(m)));
@@ -448,9 +399,7 @@ pub fn order_spectrum(
         }
     }
     spectrum_of(signal, best, window).ok_or_else(|| {
-        AnalysisError::BadConfig(format!(
-            "the signal has not one whole revolution between {low} and {high} rev/min"
-        ))
+        AnalysisError::BadConfig(format!("the signal has not one whole revolution between {low} and {high} rev/min"))
     })
 }
 
@@ -473,11 +422,7 @@ pub fn order_spectrum_between(
 
 /// The spectrum of the whole revolutions from sample `first` on within `first..end`; `None`
 /// if there is not one.
-fn spectrum_of(
-    signal: &AngleSignal,
-    (first, end): (usize, usize),
-    window: SpectrumWindow,
-) -> Option<OrderSpectrum> {
+fn spectrum_of(signal: &AngleSignal, (first, end): (usize, usize), window: SpectrumWindow) -> Option<OrderSpectrum> {
     let spr = signal.samples_per_revolution;
     let revolutions = (end - first) / spr;
     if revolutions == 0 {
@@ -485,18 +430,13 @@ fn spectrum_of(
     }
     let len = revolutions * spr;
     let mut spectrum = FrameSpectrum::new(len, window);
-    spectrum
-        .transform(&signal.values[first..first + len])
-        .ok()?;
+    spectrum.transform(&signal.values[first..first + len]).ok()?;
     let bins = len / 2 + 1;
     Some(OrderSpectrum {
         order: (0..bins).map(|k| k as f64 / revolutions as f64).collect(),
         amplitude: (0..bins).map(|k| spectrum.amplitude(k)).collect(),
         revolutions,
-        rpm: (
-            signal.mean_rpm(first, spr),
-            signal.mean_rpm(first + len - spr, spr),
-        ),
+        rpm: (signal.mean_rpm(first, spr), signal.mean_rpm(first + len - spr, spr)),
         time: (signal.time[first], signal.time[first + len - 1]),
     })
 }
@@ -543,8 +483,7 @@ pub fn rpm_order_map(
     let mut first = 0;
     while first + len <= signal.len() {
         spectrum.transform(&signal.values[first..first + len])?;
-        map.amplitude
-            .push((0..kept).map(|k| spectrum.amplitude(k)).collect());
+        map.amplitude.push((0..kept).map(|k| spectrum.amplitude(k)).collect());
         map.rpm.push(signal.mean_rpm(first, len));
         map.time.push(signal.time[first + len / 2]);
         first += hop;
@@ -565,11 +504,7 @@ pub struct AngleTrackConfig {
 impl Default for AngleTrackConfig {
     /// 8 revolutions a frame (0.46 s at 1050 rev/min, 4 s at 120), one frame per revolution.
     fn default() -> Self {
-        AngleTrackConfig {
-            resampling: AngleResampling::default(),
-            revolutions: 8,
-            hop_revolutions: 1,
-        }
+        AngleTrackConfig { resampling: AngleResampling::default(), revolutions: 8, hop_revolutions: 1 }
     }
 }
 
@@ -585,9 +520,7 @@ pub fn angle_order_tracks(
     config: &AngleTrackConfig,
 ) -> Result<OrderTracks, AnalysisError> {
     if orders == 0 {
-        return Err(AnalysisError::BadConfig(
-            "no orders to track (orders = 0)".into(),
-        ));
+        return Err(AnalysisError::BadConfig("no orders to track (orders = 0)".into()));
     }
     let resampled = resample_to_angle(time, signal, speed, angle, &config.resampling)?;
     let highest_bin = orders * config.revolutions;
@@ -598,23 +531,11 @@ pub fn angle_order_tracks(
             resampled.samples_per_revolution
         )));
     }
-    let map = rpm_order_map(
-        &resampled,
-        config.revolutions,
-        config.hop_revolutions,
-        orders as f64,
-    )?;
+    let map = rpm_order_map(&resampled, config.revolutions, config.hop_revolutions, orders as f64)?;
     let mut tracks = OrderTracks {
         time: map.time.clone(),
         rpm: map.rpm.clone(),
-        amp: (1..=orders)
-            .map(|n| {
-                map.amplitude
-                    .iter()
-                    .map(|row| row[n * config.revolutions])
-                    .collect()
-            })
-            .collect(),
+        amp: (1..=orders).map(|n| map.amplitude.iter().map(|row| row[n * config.revolutions]).collect()).collect(),
         phase: vec![Vec::with_capacity(map.time.len()); orders],
     };
     // Phases need the complex bins: a second pass over the same frames.
@@ -629,9 +550,7 @@ pub fn angle_order_tracks(
         for (n, track) in tracks.phase.iter_mut().enumerate() {
             let order = (n + 1) as f64;
             let bin = bins[(n + 1) * config.revolutions];
-            track.push(wrap_phase(
-                bin.arg() + std::f64::consts::FRAC_PI_2 - order * first_angle,
-            ));
+            track.push(wrap_phase(bin.arg() + std::f64::consts::FRAC_PI_2 - order * first_angle));
         }
     }
     Ok(tracks)
@@ -661,10 +580,7 @@ mod tests {
         let mut spectrum = FrameSpectrum::new(len, SpectrumWindow::FlatTop);
         for offset in [0.0, 0.25, 0.5] {
             let frame: Vec<f64> = (0..len)
-                .map(|j| {
-                    0.7 * (2.0 * std::f64::consts::PI * (100.0 + offset) * j as f64 / len as f64)
-                        .sin()
-                })
+                .map(|j| 0.7 * (2.0 * std::f64::consts::PI * (100.0 + offset) * j as f64 / len as f64).sin())
                 .collect();
             spectrum.transform(&frame).unwrap();
             let peak = (95..105).map(|k| spectrum.amplitude(k)).fold(0.0, f64::max);

@@ -16,11 +16,7 @@ pub(crate) struct SymmetricBand {
 
 impl SymmetricBand {
     pub fn zeros(size: usize, band: usize) -> SymmetricBand {
-        SymmetricBand {
-            size,
-            band,
-            rows: vec![0.0; size * (band + 1)],
-        }
+        SymmetricBand { size, band, rows: vec![0.0; size * (band + 1)] }
     }
 
     /// Adds `value` to `A[i][j]` (and so to `A[j][i]`).
@@ -92,12 +88,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
     let mut lanes = [0.0; 4];
     let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = a4
-        .remainder()
-        .iter()
-        .zip(b4.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
+    let tail: f64 = a4.remainder().iter().zip(b4.remainder()).map(|(x, y)| x * y).sum();
     for (x, y) in a4.zip(b4) {
         for lane in 0..4 {
             lanes[lane] += x[lane] * y[lane];
@@ -117,18 +108,12 @@ mod tests {
         let mut dense = DMatrix::zeros(size, size);
         let mut seed = 12345u64;
         let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for i in 0..size {
             for j in i.saturating_sub(band)..=i {
-                let v = if i == j {
-                    2.0 * band as f64 + 1.0
-                } else {
-                    next()
-                };
+                let v = if i == j { 2.0 * band as f64 + 1.0 } else { next() };
                 sparse.add(i, j, v);
                 dense[(i, j)] = v;
                 dense[(j, i)] = v;
@@ -143,18 +128,11 @@ mod tests {
             let band = band.min(size.saturating_sub(1));
             let (sparse, dense) = example(size, band);
             let rhs: Vec<f64> = (0..size).map(|i| (i as f64 * 0.7).sin()).collect();
-            let expected = dense
-                .clone()
-                .cholesky()
-                .unwrap()
-                .solve(&DVector::from_vec(rhs.clone()));
+            let expected = dense.clone().cholesky().unwrap().solve(&DVector::from_vec(rhs.clone()));
             let mut x = rhs;
             sparse.cholesky().unwrap().solve(&mut x);
             for (a, b) in x.iter().zip(expected.iter()) {
-                assert!(
-                    (a - b).abs() < 1e-12,
-                    "{size}×{size}, band {band}: {a} vs {b}"
-                );
+                assert!((a - b).abs() < 1e-12, "{size}×{size}, band {band}: {a} vs {b}");
             }
         }
     }

@@ -48,11 +48,7 @@ impl Default for LowLagConfig {
     /// 5 orders, τ = 45 ms (90 % of a step within 0.15 s at any speed the orders are
     /// separated), a frame every 64 samples.
     fn default() -> Self {
-        LowLagConfig {
-            orders: 5,
-            time_constant: 0.045,
-            hop: 64,
-        }
+        LowLagConfig { orders: 5, time_constant: 0.045, hop: 64 }
     }
 }
 
@@ -65,10 +61,7 @@ impl LowLagConfig {
             )));
         }
         if !(self.time_constant.is_finite() && self.time_constant > 0.0) {
-            return Err(AnalysisError::BadConfig(format!(
-                "time constant {} s (must be > 0)",
-                self.time_constant
-            )));
+            return Err(AnalysisError::BadConfig(format!("time constant {} s (must be > 0)", self.time_constant)));
         }
         Ok(())
     }
@@ -126,9 +119,7 @@ impl LowLagTracker {
     pub fn new(config: &LowLagConfig, sample_rate: f64) -> Result<LowLagTracker, AnalysisError> {
         config.validate()?;
         if !(sample_rate.is_finite() && sample_rate > 0.0) {
-            return Err(AnalysisError::BadConfig(format!(
-                "sample rate {sample_rate} Hz"
-            )));
+            return Err(AnalysisError::BadConfig(format!("sample rate {sample_rate} Hz")));
         }
         let unknowns = 1 + 2 * config.orders;
         Ok(LowLagTracker {
@@ -148,12 +139,7 @@ impl LowLagTracker {
 
     /// Adds one sample (time [s], signal, rotor speed [rad/s]); the rotor angle is the
     /// trapezoidal integral of the speed from 0. Returns the frame it completes.
-    pub fn push(
-        &mut self,
-        time: f64,
-        signal: f64,
-        speed: f64,
-    ) -> Result<Option<OrderFrame>, AnalysisError> {
+    pub fn push(&mut self, time: f64, signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError> {
         let angle = match self.integrated {
             None => 0.0,
             Some((t, w, theta)) => theta + 0.5 * (w + speed) * (time - t),
@@ -218,16 +204,9 @@ impl LowLagTracker {
         }
         let mut solution = self.moment.clone();
         matrix.cholesky()?.solve(&mut solution);
-        let (amplitude, phase) = solution[1..]
-            .chunks_exact(2)
-            .map(|ab| (ab[0].hypot(ab[1]), wrap_phase(ab[0].atan2(ab[1]))))
-            .unzip();
-        Ok(OrderFrame {
-            time,
-            rpm: rad_s_to_rpm(self.weighted_speed / self.weight),
-            amplitude,
-            phase,
-        })
+        let (amplitude, phase) =
+            solution[1..].chunks_exact(2).map(|ab| (ab[0].hypot(ab[1]), wrap_phase(ab[0].atan2(ab[1])))).unzip();
+        Ok(OrderFrame { time, rpm: rad_s_to_rpm(self.weighted_speed / self.weight), amplitude, phase })
     }
 
     /// The weights' mean age [s]: how late a steadily changing amplitude is read.
@@ -278,10 +257,7 @@ mod tests {
     /// phases of the other orders; the exact new value once the old one is forgotten.
     #[test]
     fn follows_a_step_within_0_15_s_where_orders_are_separated() {
-        let config = LowLagConfig {
-            hop: 4,
-            ..LowLagConfig::default()
-        };
+        let config = LowLagConfig { hop: 4, ..LowLagConfig::default() };
         let floor = config.separated_above_rpm();
         assert!((360.0..380.0).contains(&floor), "{floor}");
         let mut worst: f64 = 0.0;
@@ -293,28 +269,16 @@ mod tests {
                 worst = worst.max(reached);
             }
         }
-        println!(
-            "90 % of a step after at most {worst:.3} s (nominal {:.3} s)",
-            config.rise_seconds()
-        );
+        println!("90 % of a step after at most {worst:.3} s (nominal {:.3} s)", config.rise_seconds());
         assert!(worst <= 0.15 && worst >= config.rise_seconds(), "{worst}");
     }
 
     #[test]
     fn bad_settings_and_samples_are_errors() {
         for config in [
-            LowLagConfig {
-                orders: 0,
-                ..LowLagConfig::default()
-            },
-            LowLagConfig {
-                hop: 0,
-                ..LowLagConfig::default()
-            },
-            LowLagConfig {
-                time_constant: 0.0,
-                ..LowLagConfig::default()
-            },
+            LowLagConfig { orders: 0, ..LowLagConfig::default() },
+            LowLagConfig { hop: 0, ..LowLagConfig::default() },
+            LowLagConfig { time_constant: 0.0, ..LowLagConfig::default() },
         ] {
             assert!(LowLagTracker::new(&config, 2048.0).is_err(), "{config:?}");
         }

@@ -28,11 +28,9 @@
 
 use rustfft::num_complex::Complex;
 
-use crate::model::rad_s_to_rpm;
-use super::stft::{
-    check_signal, sum, FrameClock, FrameRing, FrameTransform, StftConfig, UniformSampling,
-};
+use super::stft::{check_signal, sum, FrameClock, FrameRing, FrameTransform, StftConfig, UniformSampling};
 use super::AnalysisError;
+use crate::model::rad_s_to_rpm;
 
 /// Width of the band that collects an order's energy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,9 +45,7 @@ impl Bandwidth {
     pub fn width_hz(&self, order_frequency: f64) -> f64 {
         match *self {
             Bandwidth::Constant(width) => width,
-            Bandwidth::PercentOfOrder { percent, min_hz } => {
-                (percent / 100.0 * order_frequency).max(min_hz)
-            }
+            Bandwidth::PercentOfOrder { percent, min_hz } => (percent / 100.0 * order_frequency).max(min_hz),
         }
     }
 }
@@ -67,12 +63,7 @@ pub struct OrderConfig {
 
 impl Default for OrderConfig {
     fn default() -> Self {
-        OrderConfig {
-            stft: StftConfig::default(),
-            orders: 5,
-            bandwidth: Bandwidth::Constant(5.0),
-            remove_mean: true,
-        }
+        OrderConfig { stft: StftConfig::default(), orders: 5, bandwidth: Bandwidth::Constant(5.0), remove_mean: true }
     }
 }
 
@@ -81,8 +72,7 @@ impl OrderConfig {
     /// (half band + half main lobe ≤ f1, the order spacing; the sweep within the window is
     /// ignored). Below it the tracks read sums of orders.
     pub fn separated_above_rpm(&self, sample_rate: f64) -> f64 {
-        let half_lobe =
-            0.5 * self.stft.window.main_lobe_bins() * sample_rate / self.stft.window_len as f64;
+        let half_lobe = 0.5 * self.stft.window.main_lobe_bins() * sample_rate / self.stft.window_len as f64;
         let min_f1 = match self.bandwidth {
             Bandwidth::Constant(width) => 0.5 * width + half_lobe,
             Bandwidth::PercentOfOrder { percent, min_hz } => {
@@ -100,22 +90,15 @@ impl OrderConfig {
     pub fn validate(&self) -> Result<(), AnalysisError> {
         self.stft.validate()?;
         if self.orders == 0 {
-            return Err(AnalysisError::BadConfig(
-                "no orders to track (orders = 0)".into(),
-            ));
+            return Err(AnalysisError::BadConfig("no orders to track (orders = 0)".into()));
         }
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let ok = match self.bandwidth {
             Bandwidth::Constant(width) => positive(width),
-            Bandwidth::PercentOfOrder { percent, min_hz } => {
-                positive(percent) && min_hz.is_finite() && min_hz >= 0.0
-            }
+            Bandwidth::PercentOfOrder { percent, min_hz } => positive(percent) && min_hz.is_finite() && min_hz >= 0.0,
         };
         if !ok {
-            return Err(AnalysisError::BadConfig(format!(
-                "bandwidth {:?} must be positive",
-                self.bandwidth
-            )));
+            return Err(AnalysisError::BadConfig(format!("bandwidth {:?} must be positive", self.bandwidth)));
         }
         Ok(())
     }
@@ -184,9 +167,7 @@ impl OrderTracker {
     pub fn new(config: &OrderConfig, sample_rate: f64) -> Result<OrderTracker, AnalysisError> {
         config.validate()?;
         if !(sample_rate.is_finite() && sample_rate > 0.0) {
-            return Err(AnalysisError::BadConfig(format!(
-                "sample rate {sample_rate} Hz"
-            )));
+            return Err(AnalysisError::BadConfig(format!("sample rate {sample_rate} Hz")));
         }
         let n = config.stft.window_len;
         Ok(OrderTracker {
@@ -205,12 +186,7 @@ impl OrderTracker {
 
     /// Adds one sample (time [s], signal, rotor speed [rad/s]); the rotor angle is the
     /// integral of the speed from 0 at the first sample. Returns the frame it completes.
-    pub fn push(
-        &mut self,
-        time: f64,
-        signal: f64,
-        speed: f64,
-    ) -> Result<Option<OrderFrame>, AnalysisError> {
+    pub fn push(&mut self, time: f64, signal: f64, speed: f64) -> Result<Option<OrderFrame>, AnalysisError> {
         let angle = match self.integrated {
             None => 0.0,
             Some(last) => last.angle + 0.5 * (last.speed + speed) * (time - last.time),
@@ -255,18 +231,11 @@ impl OrderTracker {
             energy_to_amplitude: 4.0 / (n as f64 * self.transform.window_energy()),
         };
         let centre_angle = self.angle.window()[mid];
-        let spectrum = self
-            .transform
-            .transform(self.signal.window(), self.config.remove_mean)?;
+        let spectrum = self.transform.transform(self.signal.window(), self.config.remove_mean)?;
         let (amplitude, phase) = (1..=self.config.orders)
             .map(|order| bands.measure(spectrum, order, &self.config.bandwidth, centre_angle))
             .unzip();
-        Ok(OrderFrame {
-            time: self.time.window()[mid],
-            rpm: rad_s_to_rpm(mean_speed),
-            amplitude,
-            phase,
-        })
+        Ok(OrderFrame { time: self.time.window()[mid], rpm: rad_s_to_rpm(mean_speed), amplitude, phase })
     }
 
     /// How far a frame's time stamp lags the newest sample when it is reported [s].
@@ -292,13 +261,7 @@ struct BandGeometry {
 
 impl BandGeometry {
     /// Amplitude and phase of `order` from the raw, centre-referenced spectrum.
-    fn measure(
-        &self,
-        spectrum: &[Complex<f64>],
-        order: usize,
-        bandwidth: &Bandwidth,
-        centre_angle: f64,
-    ) -> (f64, f64) {
+    fn measure(&self, spectrum: &[Complex<f64>], order: usize, bandwidth: &Bandwidth, centre_angle: f64) -> (f64, f64) {
         let centre = order as f64 * self.fundamental;
         let half = 0.5 * bandwidth.width_hz(centre);
         let first = ((centre - half) / self.bin_hz).ceil().max(0.0) as usize;
@@ -311,8 +274,7 @@ impl BandGeometry {
         let sum: Complex<f64> = band.iter().sum();
         // a·sin(ψ + 2πf·t) has the bin value a/(2i)·e^{iψ}·W (W > 0 on the main lobe), so
         // ψ = arg + π/2; the order's own phase is ψ − n·θ1 at the centre.
-        let phase =
-            wrap_phase(sum.arg() + std::f64::consts::FRAC_PI_2 - order as f64 * centre_angle);
+        let phase = wrap_phase(sum.arg() + std::f64::consts::FRAC_PI_2 - order as f64 * centre_angle);
         ((energy * self.energy_to_amplitude).sqrt(), phase)
     }
 }
@@ -343,11 +305,7 @@ pub struct OrderTracks {
 
 impl OrderTracks {
     fn with_orders(orders: usize) -> OrderTracks {
-        OrderTracks {
-            amp: vec![Vec::new(); orders],
-            phase: vec![Vec::new(); orders],
-            ..Default::default()
-        }
+        OrderTracks { amp: vec![Vec::new(); orders], phase: vec![Vec::new(); orders], ..Default::default() }
     }
 
     fn add(&mut self, frame: OrderFrame) {
@@ -367,9 +325,7 @@ impl OrderTracks {
 
     /// The track of order n (1-based), if tracked.
     pub fn order(&self, n: usize) -> Option<&[f64]> {
-        n.checked_sub(1)
-            .and_then(|i| self.amp.get(i))
-            .map(Vec::as_slice)
+        n.checked_sub(1).and_then(|i| self.amp.get(i)).map(Vec::as_slice)
     }
 
     /// Speed [rev/min] and amplitude of order n's largest value at speeds of at least
@@ -389,22 +345,10 @@ impl OrderTracks {
     /// Order amplitudes at speed `rpm` (Table 2), interpolated linearly in speed between the
     /// first two consecutive frames that bracket it; `None` if the run never passes it.
     pub fn amplitudes_at(&self, rpm: f64) -> Option<Vec<f64>> {
-        let i = self
-            .rpm
-            .windows(2)
-            .position(|pair| (pair[0] - rpm) * (pair[1] - rpm) <= 0.0)?;
+        let i = self.rpm.windows(2).position(|pair| (pair[0] - rpm) * (pair[1] - rpm) <= 0.0)?;
         let (r0, r1) = (self.rpm[i], self.rpm[i + 1]);
-        let weight = if r1 == r0 {
-            0.0
-        } else {
-            (rpm - r0) / (r1 - r0)
-        };
-        Some(
-            self.amp
-                .iter()
-                .map(|track| track[i] + weight * (track[i + 1] - track[i]))
-                .collect(),
-        )
+        let weight = if r1 == r0 { 0.0 } else { (rpm - r0) / (r1 - r0) };
+        Some(self.amp.iter().map(|track| track[i] + weight * (track[i + 1] - track[i])).collect())
     }
 }
 
@@ -440,11 +384,7 @@ fn tracks_of(
     let sample_rate = check_signal(time, signal, &config.stft)?;
     for (what, column) in [("speed", Some(speed)), ("angle", angle)] {
         if let Some(column) = column.filter(|c| c.len() != time.len()) {
-            return Err(AnalysisError::LengthMismatch {
-                what,
-                expected: time.len(),
-                found: column.len(),
-            });
+            return Err(AnalysisError::LengthMismatch { what, expected: time.len(), found: column.len() });
         }
     }
     let mut tracker = OrderTracker::new(config, sample_rate)?;

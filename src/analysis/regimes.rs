@@ -41,7 +41,6 @@ impl ContactKind {
     }
 }
 
-
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeRow {
     /// The start-up bounce (the run starts mid-clearance): reported apart from the paper's six.
@@ -127,7 +126,11 @@ fn cluster(runs: &[(usize, usize)], time: &[f64], gap: f64) -> Vec<(usize, usize
 
 fn peak_to_peak(values: &[f64]) -> f64 {
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    if lo.is_finite() { hi - lo } else { 0.0 }
+    if lo.is_finite() {
+        hi - lo
+    } else {
+        0.0
+    }
 }
 
 fn index_range(time: &[f64], t0: f64, t1: f64) -> (usize, usize) {
@@ -159,7 +162,13 @@ impl RegimeRow {
 
 /// The regime table of one stop from sampled signals. `b` is the clearance [rad] that decides
 /// the contact state of each sample (δ > b, |δ| ≤ b, δ < −b).
-pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, AnalysisError> {
+pub fn regime_table(
+    time: &[f64],
+    t_norm: &[f64],
+    omega1: &[f64],
+    delta: &[f64],
+    b: f64,
+) -> Result<RegimeTable, AnalysisError> {
     let n = time.len();
     if n < 2 || t_norm.len() != n || omega1.len() != n || delta.len() != n {
         return Err(AnalysisError::RegimeColumns {
@@ -185,10 +194,8 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
         .into_iter()
         .map(|(a, b)| (a, b, ContactKind::DoubleSided))
         .collect();
-    let flights: Vec<(usize, usize)> = runs_of(&contact, 0)
-        .into_iter()
-        .filter(|&(a, b)| !impact.iter().any(|&(s, e, _)| a <= e && b >= s))
-        .collect();
+    let flights: Vec<(usize, usize)> =
+        runs_of(&contact, 0).into_iter().filter(|&(a, b)| !impact.iter().any(|&(s, e, _)| a <= e && b >= s)).collect();
     for (a, b) in cluster(&flights, time, CLUSTER_GAP) {
         impact.push((a, b, ContactKind::SingleSided));
     }
@@ -237,7 +244,8 @@ pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64],
         .map(|&(a, b, kind)| {
             let (t0, t1) = (time[a], time[b]);
             let window = reading_window(kind, t0, t1);
-            let window = if kind == ContactKind::FullContact { index_range(time, window.0, window.1) } else { (a, b + 1) };
+            let window =
+                if kind == ContactKind::FullContact { index_range(time, window.0, window.1) } else { (a, b + 1) };
             // Contact entries after the regime's first sample, up to the one that ends its last interval.
             let impacts = (a + 1..=(b + 1).min(end - 1)).filter(|&i| contact[i] != 0 && contact[i - 1] == 0).count();
             RegimeRow {
@@ -321,7 +329,15 @@ impl RegimeTable {
         let mut out = String::new();
         out.push_str(&format!(
             "{:<2} {:<10} {:<21} {:>16} {:>9} {:>8} {:>11} {:>9} {:>7}\n",
-            "#", "regime", "contact", "speed [rev/min]", "T̄pp", "impacts", column.label(), "measured", "Δ"
+            "#",
+            "regime",
+            "contact",
+            "speed [rev/min]",
+            "T̄pp",
+            "impacts",
+            column.label(),
+            "measured",
+            "Δ"
         ));
         for (i, r) in self.rows.iter().enumerate() {
             let label = if r.startup { "start-up" } else { r.paper.map_or("-", |p| p.label) };
@@ -385,11 +401,25 @@ mod tests {
             let d = if t < 1.0 {
                 0.0
             } else if (5.0..8.0).contains(&t) {
-                if phase < 0.2 { 0.0 } else { -0.02 }
+                if phase < 0.2 {
+                    0.0
+                } else {
+                    -0.02
+                }
             } else if (8.0..11.0).contains(&t) {
-                if phase < 0.3 { 0.02 } else if phase < 0.5 { 0.0 } else { -0.02 }
+                if phase < 0.3 {
+                    0.02
+                } else if phase < 0.5 {
+                    0.0
+                } else {
+                    -0.02
+                }
             } else if (16.0..18.0).contains(&t) {
-                if phase < 0.1 { 0.0 } else { -0.02 }
+                if phase < 0.1 {
+                    0.0
+                } else {
+                    -0.02
+                }
             } else {
                 -0.02
             };
@@ -401,7 +431,10 @@ mod tests {
         let table = regime_table(&time, &t_norm, &omega1, &delta, b).unwrap();
         let kinds: Vec<ContactKind> = table.rows.iter().map(|r| r.kind).collect();
         use ContactKind::*;
-        assert_eq!(kinds, vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]);
+        assert_eq!(
+            kinds,
+            vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]
+        );
         assert!(table.rows[0].startup);
         assert!(table.matches_paper);
         assert!((table.rows[3].t_start - 8.0).abs() < 0.01);

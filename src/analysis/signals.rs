@@ -19,34 +19,15 @@ pub enum SignalError {
     #[error("{}:1: bad header: {message}", .path.display())]
     BadHeader { path: PathBuf, message: String },
     #[error("{}:{line}: {found} fields, the header has {expected}", .path.display())]
-    FieldCount {
-        path: PathBuf,
-        line: usize,
-        expected: usize,
-        found: usize,
-    },
+    FieldCount { path: PathBuf, line: usize, expected: usize, found: usize },
     #[error("{}:{line}: column `{column}`: `{text}` is not a finite number", .path.display())]
-    BadNumber {
-        path: PathBuf,
-        line: usize,
-        column: String,
-        text: String,
-    },
+    BadNumber { path: PathBuf, line: usize, column: String, text: String },
     #[error("{}:{line}: time {value} does not increase (previous line {previous})", .path.display())]
-    TimeNotIncreasing {
-        path: PathBuf,
-        line: usize,
-        previous: f64,
-        value: f64,
-    },
+    TimeNotIncreasing { path: PathBuf, line: usize, previous: f64, value: f64 },
     #[error("no column `{name}`; available: {}", .available.join(", "))]
     MissingColumn { name: String, available: Vec<String> },
     #[error("column `{name}` has {found} values, expected {expected}")]
-    ColumnLength {
-        name: String,
-        expected: usize,
-        found: usize,
-    },
+    ColumnLength { name: String, expected: usize, found: usize },
 }
 
 /// Named columns of equal length, as read from (or written to) a CSV file.
@@ -71,37 +52,22 @@ impl Table {
         }
         for (name, column) in names.iter().zip(&columns) {
             if column.len() != rows {
-                return Err(SignalError::ColumnLength {
-                    name: name.clone(),
-                    expected: rows,
-                    found: column.len(),
-                });
+                return Err(SignalError::ColumnLength { name: name.clone(), expected: rows, found: column.len() });
             }
         }
         // Header on line 1, one row per line after it.
         let lines = (2..rows + 2).collect();
-        Ok(Table {
-            names,
-            columns,
-            lines,
-        })
+        Ok(Table { names, columns, lines })
     }
 
     /// Reads a CSV file; if it has a `time` column, checks that time strictly increases.
     pub fn read_csv(path: &Path) -> Result<Table, SignalError> {
-        let io_error = |e: std::io::Error| SignalError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
+        let io_error = |e: std::io::Error| SignalError::Io { path: path.to_path_buf(), message: e.to_string() };
         let reader = BufReader::new(File::open(path).map_err(io_error)?);
         let mut lines = reader.lines().enumerate();
         let names = loop {
             match lines.next() {
-                None => {
-                    return Err(SignalError::EmptyFile {
-                        path: path.to_path_buf(),
-                    })
-                }
+                None => return Err(SignalError::EmptyFile { path: path.to_path_buf() }),
                 Some((_, text)) => {
                     let text = text.map_err(io_error)?;
                     if !text.trim().is_empty() {
@@ -143,11 +109,7 @@ impl Table {
             }
             row_lines.push(line);
         }
-        let table = Table {
-            names,
-            columns,
-            lines: row_lines,
-        };
+        let table = Table { names, columns, lines: row_lines };
         table.check_time_increasing(path)?;
         Ok(table)
     }
@@ -175,10 +137,7 @@ impl Table {
             .iter()
             .position(|n| n == name)
             .map(|i| self.columns[i].as_slice())
-            .ok_or_else(|| SignalError::MissingColumn {
-                name: name.to_string(),
-                available: self.names.clone(),
-            })
+            .ok_or_else(|| SignalError::MissingColumn { name: name.to_string(), available: self.names.clone() })
     }
 
     pub fn names(&self) -> &[String] {
@@ -209,22 +168,14 @@ impl Table {
 
 fn parse_header(path: &Path, text: &str) -> Result<Vec<String>, SignalError> {
     let text = text.trim().trim_start_matches('#');
-    let names: Vec<String> = text
-        .split(',')
-        .map(|field| field.trim().trim_matches('"').to_string())
-        .collect();
-    let bad = |message: String| SignalError::BadHeader {
-        path: path.to_path_buf(),
-        message,
-    };
+    let names: Vec<String> = text.split(',').map(|field| field.trim().trim_matches('"').to_string()).collect();
+    let bad = |message: String| SignalError::BadHeader { path: path.to_path_buf(), message };
     for (i, name) in names.iter().enumerate() {
         if name.is_empty() {
             return Err(bad(format!("column {} has no name", i + 1)));
         }
         if name.parse::<f64>().is_ok() {
-            return Err(bad(format!(
-                "`{name}` is a number, not a column name (is the header missing?)"
-            )));
+            return Err(bad(format!("`{name}` is a number, not a column name (is the header missing?)")));
         }
         if names[..i].contains(name) {
             return Err(bad(format!("column `{name}` appears twice")));
@@ -237,16 +188,9 @@ fn parse_header(path: &Path, text: &str) -> Result<Vec<String>, SignalError> {
 pub fn write_csv(path: &Path, names: &[&str], columns: &[&[f64]]) -> Result<(), SignalError> {
     let rows = columns.first().map_or(0, |c| c.len());
     if let Some((name, column)) = names.iter().zip(columns).find(|(_, c)| c.len() != rows) {
-        return Err(SignalError::ColumnLength {
-            name: name.to_string(),
-            expected: rows,
-            found: column.len(),
-        });
+        return Err(SignalError::ColumnLength { name: name.to_string(), expected: rows, found: column.len() });
     }
-    let io_error = |e: std::io::Error| SignalError::Io {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
+    let io_error = |e: std::io::Error| SignalError::Io { path: path.to_path_buf(), message: e.to_string() };
     let mut out = CsvWriter::create(path, names).map_err(io_error)?;
     let mut row = vec![0.0; columns.len()];
     for r in 0..rows {
@@ -373,12 +317,7 @@ impl RunDown {
                 .map(|(k, (a, phi))| a * ((k + 1) as f64 * angle + phi).sin())
                 .sum();
             let signal = self.offset + orders + self.noise_sigma * noise.next_value();
-            Sample {
-                time,
-                signal,
-                speed: self.speed_at(time),
-                angle,
-            }
+            Sample { time, signal, speed: self.speed_at(time), angle }
         })
     }
 
@@ -403,10 +342,7 @@ struct GaussianNoise {
 
 impl GaussianNoise {
     fn new(seed: u64) -> Self {
-        GaussianNoise {
-            state: seed,
-            spare: None,
-        }
+        GaussianNoise { state: seed, spare: None }
     }
 
     fn next_uniform(&mut self) -> f64 {
@@ -436,20 +372,14 @@ mod tests {
 
     /// A scratch file whose name ends in `name`, removed when dropped.
     fn temp_file(name: &str, text: &str) -> tempfile::NamedTempFile {
-        let file = tempfile::Builder::new()
-            .suffix(&format!("-{name}"))
-            .tempfile()
-            .unwrap();
+        let file = tempfile::Builder::new().suffix(&format!("-{name}")).tempfile().unwrap();
         std::fs::write(file.path(), text).unwrap();
         file
     }
 
     #[test]
     fn reads_columns_and_round_trips() {
-        let path = temp_file(
-            "ok.csv",
-            "# time, T_norm ,\"omega1\"\n0,2.5,110\n\n0.5,1e-3,109.5\n",
-        );
+        let path = temp_file("ok.csv", "# time, T_norm ,\"omega1\"\n0,2.5,110\n\n0.5,1e-3,109.5\n");
         let table = Table::read_csv(path.path()).unwrap();
         assert_eq!(table.names(), ["time", "T_norm", "omega1"]);
         assert_eq!(table.column("T_norm").unwrap(), [2.5, 1e-3]);
@@ -457,41 +387,24 @@ mod tests {
         let copy = temp_file("copy.csv", "");
         table.write_csv(copy.path()).unwrap();
         let again = Table::read_csv(copy.path()).unwrap();
-        assert_eq!(
-            again.column("omega1").unwrap(),
-            table.column("omega1").unwrap()
-        );
-        assert_eq!(
-            again.column("T_norm").unwrap(),
-            table.column("T_norm").unwrap()
-        );
+        assert_eq!(again.column("omega1").unwrap(), table.column("omega1").unwrap());
+        assert_eq!(again.column("T_norm").unwrap(), table.column("T_norm").unwrap());
     }
 
     fn error_of(name: &str, text: &str) -> String {
-        Table::read_csv(temp_file(name, text).path())
-            .unwrap_err()
-            .to_string()
+        Table::read_csv(temp_file(name, text).path()).unwrap_err().to_string()
     }
 
     #[test]
     fn errors_name_file_line_and_column() {
         let e = error_of("num.csv", "time,T_norm\n0,1\n1,x1\n");
-        assert!(
-            e.contains("num.csv:3:") && e.contains("`T_norm`") && e.contains("`x1`"),
-            "{e}"
-        );
+        assert!(e.contains("num.csv:3:") && e.contains("`T_norm`") && e.contains("`x1`"), "{e}");
         let e = error_of("nan.csv", "time,T_norm\n0,NaN\n");
         assert!(e.contains("nan.csv:2:") && e.contains("`NaN`"), "{e}");
         let e = error_of("count.csv", "time,T_norm\n0,1\n1,2,3\n");
-        assert!(
-            e.contains("count.csv:3:") && e.contains("3 fields") && e.contains("has 2"),
-            "{e}"
-        );
+        assert!(e.contains("count.csv:3:") && e.contains("3 fields") && e.contains("has 2"), "{e}");
         let e = error_of("time.csv", "time,T_norm\n0,1\n1,2\n1,3\n");
-        assert!(
-            e.contains("time.csv:4:") && e.contains("does not increase"),
-            "{e}"
-        );
+        assert!(e.contains("time.csv:4:") && e.contains("does not increase"), "{e}");
         let e = error_of("empty.csv", "\n");
         assert!(e.contains("empty.csv") && e.contains("empty"), "{e}");
         let e = error_of("dup.csv", "time,a,a\n");
@@ -506,11 +419,7 @@ mod tests {
 
     #[test]
     fn missing_column_lists_the_available_ones() {
-        let table = Table::new(
-            vec!["time".into(), "T_norm".into()],
-            vec![vec![0.0], vec![1.0]],
-        )
-        .unwrap();
+        let table = Table::new(vec!["time".into(), "T_norm".into()], vec![vec![0.0], vec![1.0]]).unwrap();
         let e = table.column("omega1").unwrap_err().to_string();
         assert_eq!(e, "no column `omega1`; available: time, T_norm");
     }
@@ -531,9 +440,6 @@ mod tests {
         let values: Vec<f64> = (0..200_000).map(|_| noise.next_value()).collect();
         let mean = values.iter().sum::<f64>() / values.len() as f64;
         let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64;
-        assert!(
-            mean.abs() < 0.01 && (var - 1.0).abs() < 0.01,
-            "{mean} {var}"
-        );
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
     }
 }

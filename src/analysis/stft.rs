@@ -35,9 +35,7 @@ impl Window {
             Window::Rectangular => (1.0, 0.0),
         };
         let step = 2.0 * std::f64::consts::PI / len as f64;
-        (0..len)
-            .map(|m| a0 - a1 * (step * m as f64).cos())
-            .collect()
+        (0..len).map(|m| a0 - a1 * (step * m as f64).cos()).collect()
     }
 
     /// Full width of the main lobe in bins: an order band narrower than this (plus the
@@ -69,11 +67,7 @@ pub struct StftConfig {
 
 impl Default for StftConfig {
     fn default() -> Self {
-        StftConfig {
-            window: Window::Hamming,
-            window_len: 4096,
-            hop: 98,
-        }
+        StftConfig { window: Window::Hamming, window_len: 4096, hop: 98 }
     }
 }
 
@@ -86,9 +80,7 @@ impl StftConfig {
             )));
         }
         if self.hop == 0 {
-            return Err(AnalysisError::BadConfig(
-                "hop 0 (needs at least 1 sample)".into(),
-            ));
+            return Err(AnalysisError::BadConfig("hop 0 (needs at least 1 sample)".into()));
         }
         Ok(())
     }
@@ -160,24 +152,12 @@ impl FrameTransform {
 
     /// The N/2 + 1 raw DFT bins of `frame` (exactly one window long) times the window,
     /// after removing the frame's mean if `remove_mean`; phase referenced to the centre.
-    pub fn transform(
-        &mut self,
-        frame: &[f64],
-        remove_mean: bool,
-    ) -> Result<&[Complex<f64>], AnalysisError> {
+    pub fn transform(&mut self, frame: &[f64], remove_mean: bool) -> Result<&[Complex<f64>], AnalysisError> {
         let n = self.window.len();
         if frame.len() != n {
-            return Err(AnalysisError::LengthMismatch {
-                what: "frame",
-                expected: n,
-                found: frame.len(),
-            });
+            return Err(AnalysisError::LengthMismatch { what: "frame", expected: n, found: frame.len() });
         }
-        let mean = if remove_mean {
-            sum(frame) / n as f64
-        } else {
-            0.0
-        };
+        let mean = if remove_mean { sum(frame) / n as f64 } else { 0.0 };
         // Rolling by N/2 (sample `mid` goes to index 0) puts the phase reference at the centre.
         let mid = n / 2;
         let (early, late) = frame.split_at(mid);
@@ -196,10 +176,7 @@ impl FrameTransform {
     }
 
     pub fn scale(&self) -> SpectrumScale {
-        SpectrumScale {
-            window_len: self.window.len(),
-            window_sum: self.window_sum,
-        }
+        SpectrumScale { window_len: self.window.len(), window_sum: self.window_sum }
     }
 }
 
@@ -244,10 +221,7 @@ pub struct FrameRing {
 
 impl FrameRing {
     pub fn new(len: usize) -> FrameRing {
-        FrameRing {
-            data: vec![0.0; 2 * len],
-            next: 0,
-        }
+        FrameRing { data: vec![0.0; 2 * len], next: 0 }
     }
 
     pub fn push(&mut self, value: f64) {
@@ -276,11 +250,7 @@ pub struct FrameClock {
 
 impl FrameClock {
     pub fn new(config: &StftConfig) -> FrameClock {
-        FrameClock {
-            pushed: 0,
-            next_frame_end: config.window_len,
-            hop: config.hop,
-        }
+        FrameClock { pushed: 0, next_frame_end: config.window_len, hop: config.hop }
     }
 
     /// Call once per pushed sample; true when that sample completes a frame.
@@ -321,9 +291,7 @@ impl StreamingStft {
         if !self.clock.tick() {
             return Ok(None);
         }
-        self.transform
-            .transform(self.ring.window(), false)
-            .map(Some)
+        self.transform.transform(self.ring.window(), false).map(Some)
     }
 
     pub fn transform(&self) -> &FrameTransform {
@@ -341,11 +309,7 @@ pub fn for_each_frame(
     let scale = transform.scale();
     for k in 0..config.frame_count(signal.len()) {
         let start = k * config.hop;
-        visit(
-            k,
-            scale,
-            transform.transform(&signal[start..start + config.window_len], false)?,
-        );
+        visit(k, scale, transform.transform(&signal[start..start + config.window_len], false)?);
     }
     Ok(())
 }
@@ -379,16 +343,8 @@ pub fn spectrogram(
         amplitude: Vec::new(),
     };
     for_each_frame(signal, config, |k, scale, spectrum| {
-        result
-            .time
-            .push(time[k * config.hop + config.centre_offset()]);
-        result.amplitude.push(
-            spectrum[..kept]
-                .iter()
-                .enumerate()
-                .map(|(bin, x)| scale.amplitude(bin, *x))
-                .collect(),
-        );
+        result.time.push(time[k * config.hop + config.centre_offset()]);
+        result.amplitude.push(spectrum[..kept].iter().enumerate().map(|(bin, x)| scale.amplitude(bin, *x)).collect());
     })?;
     Ok(result)
 }
@@ -409,30 +365,16 @@ pub fn to_db(amplitude: f64) -> f64 {
 
 /// Checks that `time` and `signal` match, hold at least one window, are finite, and that time
 /// is uniformly sampled; returns the sample rate.
-pub fn check_signal(
-    time: &[f64],
-    signal: &[f64],
-    config: &StftConfig,
-) -> Result<f64, AnalysisError> {
+pub fn check_signal(time: &[f64], signal: &[f64], config: &StftConfig) -> Result<f64, AnalysisError> {
     config.validate()?;
     if signal.len() != time.len() {
-        return Err(AnalysisError::LengthMismatch {
-            what: "signal",
-            expected: time.len(),
-            found: signal.len(),
-        });
+        return Err(AnalysisError::LengthMismatch { what: "signal", expected: time.len(), found: signal.len() });
     }
     if time.len() < config.window_len {
-        return Err(AnalysisError::TooShort {
-            samples: time.len(),
-            window: config.window_len,
-        });
+        return Err(AnalysisError::TooShort { samples: time.len(), window: config.window_len });
     }
     if let Some(index) = signal.iter().position(|x| !x.is_finite()) {
-        return Err(AnalysisError::NonFinite {
-            what: "signal",
-            index,
-        });
+        return Err(AnalysisError::NonFinite { what: "signal", index });
     }
     sample_rate_of(time)
 }
@@ -440,16 +382,10 @@ pub fn check_signal(
 /// The sample rate of a uniformly sampled time axis; errors name the first bad sample.
 pub fn sample_rate_of(time: &[f64]) -> Result<f64, AnalysisError> {
     if time.len() < 2 {
-        return Err(AnalysisError::TooShort {
-            samples: time.len(),
-            window: 2,
-        });
+        return Err(AnalysisError::TooShort { samples: time.len(), window: 2 });
     }
     if let Some(index) = time.iter().position(|t| !t.is_finite()) {
-        return Err(AnalysisError::NonFinite {
-            what: "time",
-            index,
-        });
+        return Err(AnalysisError::NonFinite { what: "time", index });
     }
     let step = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
     let mut sampling = UniformSampling::new(1.0 / step);
@@ -469,34 +405,20 @@ pub struct UniformSampling {
 
 impl UniformSampling {
     pub fn new(sample_rate: f64) -> UniformSampling {
-        UniformSampling {
-            step: 1.0 / sample_rate,
-            previous: None,
-        }
+        UniformSampling { step: 1.0 / sample_rate, previous: None }
     }
 
     pub fn check(&mut self, index: usize, time: f64) -> Result<(), AnalysisError> {
         if !time.is_finite() {
-            return Err(AnalysisError::NonFinite {
-                what: "time",
-                index,
-            });
+            return Err(AnalysisError::NonFinite { what: "time", index });
         }
         if let Some(previous) = self.previous {
             if time <= previous {
-                return Err(AnalysisError::NotIncreasing {
-                    index,
-                    previous,
-                    value: time,
-                });
+                return Err(AnalysisError::NotIncreasing { index, previous, value: time });
             }
             let step = time - previous;
             if (step - self.step).abs() > 0.01 * self.step {
-                return Err(AnalysisError::NonUniform {
-                    index,
-                    step,
-                    expected: self.step,
-                });
+                return Err(AnalysisError::NonUniform { index, step, expected: self.step });
             }
         }
         self.previous = Some(time);
@@ -517,16 +439,11 @@ mod tests {
 
     #[test]
     fn sinusoid_on_a_bin_reads_its_amplitude_and_centre_phase() {
-        let config = StftConfig {
-            window_len: 64,
-            hop: 7,
-            window: Window::Hamming,
-        };
+        let config = StftConfig { window_len: 64, hop: 7, window: Window::Hamming };
         let mut transform = FrameTransform::new(&config).unwrap();
         // cos peaking at the centre sample (32): phase 0 at bin 5.
-        let frame: Vec<f64> = (0..64)
-            .map(|m| 0.7 * (2.0 * std::f64::consts::PI * 5.0 * (m as f64 - 32.0) / 64.0).cos())
-            .collect();
+        let frame: Vec<f64> =
+            (0..64).map(|m| 0.7 * (2.0 * std::f64::consts::PI * 5.0 * (m as f64 - 32.0) / 64.0).cos()).collect();
         let x = transform.transform(&frame, false).unwrap()[5];
         assert!((transform.scale().amplitude(5, x) - 0.7).abs() < 1e-12);
         assert!(x.arg().abs() < 1e-12);
@@ -534,11 +451,7 @@ mod tests {
 
     #[test]
     fn streaming_frames_equal_batch_frames() {
-        let config = StftConfig {
-            window_len: 32,
-            hop: 5,
-            window: Window::Hann,
-        };
+        let config = StftConfig { window_len: 32, hop: 5, window: Window::Hann };
         let signal: Vec<f64> = (0..200).map(|i| ((i * i) as f64 * 0.01).sin()).collect();
         let mut batch = Vec::new();
         for_each_frame(&signal, &config, |_, _, s| batch.push(s.to_vec())).unwrap();
@@ -561,14 +474,8 @@ mod tests {
         let mut time: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
         time[50] += 0.05;
         let e = sample_rate_of(&time).unwrap_err();
-        assert!(
-            matches!(e, AnalysisError::NonUniform { index: 50, .. }),
-            "{e}"
-        );
-        let bad = StftConfig {
-            hop: 0,
-            ..StftConfig::default()
-        };
+        assert!(matches!(e, AnalysisError::NonUniform { index: 50, .. }), "{e}");
+        let bad = StftConfig { hop: 0, ..StftConfig::default() };
         assert!(FrameTransform::new(&bad).is_err());
     }
 }

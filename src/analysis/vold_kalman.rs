@@ -68,12 +68,7 @@ pub struct TrackedOrder {
 impl TrackedOrder {
     /// Orders 1..=count of shaft 0.
     pub fn first_orders(count: usize) -> Vec<TrackedOrder> {
-        (1..=count)
-            .map(|n| TrackedOrder {
-                shaft: 0,
-                order: n as f64,
-            })
-            .collect()
+        (1..=count).map(|n| TrackedOrder { shaft: 0, order: n as f64 }).collect()
     }
 }
 
@@ -113,10 +108,7 @@ impl VkfConfig {
     pub fn validate(&self) -> Result<(), AnalysisError> {
         let bad = |what: String| Err(AnalysisError::BadConfig(what));
         if !(1..=3).contains(&self.filter_order) {
-            return bad(format!(
-                "Vold–Kalman filter order {} (1, 2 or 3)",
-                self.filter_order
-            ));
+            return bad(format!("Vold–Kalman filter order {} (1, 2 or 3)", self.filter_order));
         }
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let ok = match self.bandwidth {
@@ -150,11 +142,7 @@ impl VkfConfig {
         let f1 = match self.bandwidth {
             Bandwidth::Constant(width) => width,
             // The top order's band is percent/100 · N · f1: below f1 while that is below 1.
-            Bandwidth::PercentOfOrder { percent, min_hz }
-                if percent / 100.0 * (orders as f64) < 1.0 =>
-            {
-                min_hz
-            }
+            Bandwidth::PercentOfOrder { percent, min_hz } if percent / 100.0 * (orders as f64) < 1.0 => min_hz,
             Bandwidth::PercentOfOrder { .. } => return f64::INFINITY,
         };
         60.0 * f1
@@ -191,12 +179,7 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(
-        config: &VkfConfig,
-        sample_rate: f64,
-        orders: &[TrackedOrder],
-        spacing: usize,
-    ) -> Layout {
+    fn new(config: &VkfConfig, sample_rate: f64, orders: &[TrackedOrder], spacing: usize) -> Layout {
         let offset = config.track_offset;
         let (mut hat_diagonal, mut hat_coupling) = (0.0, 0.0);
         for r in 0..spacing {
@@ -204,9 +187,8 @@ impl Layout {
             hat_diagonal += (1.0 - s).powi(2) + s * s;
             hat_coupling += s * (1.0 - s);
         }
-        let earlier = |k: usize, order: f64| {
-            (0..k).find(|&j| orders[j].shaft == orders[k].shaft && orders[j].order == order)
-        };
+        let earlier =
+            |k: usize, order: f64| (0..k).find(|&j| orders[j].shaft == orders[k].shaft && orders[j].order == order);
         let phasor_from = (0..orders.len())
             .map(|k| {
                 let n = orders[k].order;
@@ -258,9 +240,7 @@ impl Layout {
 
     /// The order (index into `orders`) a coefficient belongs to; `None` for the offset.
     fn order_of(&self, component: usize) -> Option<usize> {
-        component
-            .checked_sub(self.first_order_component())
-            .map(|c| c / 2)
+        component.checked_sub(self.first_order_component()).map(|c| c / 2)
     }
 
     /// λ of a coefficient whose order runs at `frequency` [Hz] (0 for the offset).
@@ -308,11 +288,7 @@ impl Interval {
         for (p, &rp) in regressors.iter().enumerate() {
             let row = &regressors[p..];
             let end = start + row.len();
-            let (a, b, c) = (
-                &mut self.s00[start..end],
-                &mut self.s01[start..end],
-                &mut self.s11[start..end],
-            );
+            let (a, b, c) = (&mut self.s00[start..end], &mut self.s01[start..end], &mut self.s11[start..end]);
             for (((rq, a), b), c) in row.iter().zip(a).zip(b).zip(c) {
                 let e = rp * rq;
                 *a += w00 * e;
@@ -382,32 +358,20 @@ impl BlockVoldKalman {
     ) -> Result<BlockVoldKalman, AnalysisError> {
         config.validate()?;
         if !(sample_rate.is_finite() && sample_rate > 0.0) {
-            return Err(AnalysisError::BadConfig(format!(
-                "sample rate {sample_rate} Hz"
-            )));
+            return Err(AnalysisError::BadConfig(format!("sample rate {sample_rate} Hz")));
         }
         if orders.is_empty() && !config.track_offset {
             return Err(AnalysisError::BadConfig("no orders to track".into()));
         }
-        if let Some(bad) = orders
-            .iter()
-            .find(|o| !(o.order.is_finite() && o.order > 0.0))
-        {
-            return Err(AnalysisError::BadConfig(format!(
-                "order {} (must be positive)",
-                bad.order
-            )));
+        if let Some(bad) = orders.iter().find(|o| !(o.order.is_finite() && o.order > 0.0)) {
+            return Err(AnalysisError::BadConfig(format!("order {} (must be positive)", bad.order)));
         }
-        let widest = config
-            .bandwidth
-            .width_hz(max_order_frequency.max(0.0))
-            .max(config.narrowest_hz());
-        let spacing = config.knot_spacing.unwrap_or_else(|| {
-            ((sample_rate / (KNOTS_PER_CUTOFF * 0.5 * widest)).floor() as usize).max(1)
-        });
+        let widest = config.bandwidth.width_hz(max_order_frequency.max(0.0)).max(config.narrowest_hz());
+        let spacing = config
+            .knot_spacing
+            .unwrap_or_else(|| ((sample_rate / (KNOTS_PER_CUTOFF * 0.5 * widest)).floor() as usize).max(1));
         let knot_rate = sample_rate / spacing as f64;
-        let overlap = ((OVERLAP_CUTOFFS / (0.5 * config.narrowest_hz()) * knot_rate).ceil()
-            as usize)
+        let overlap = ((OVERLAP_CUTOFFS / (0.5 * config.narrowest_hz()) * knot_rate).ceil() as usize)
             .max(config.filter_order + 1);
         let layout = Layout::new(config, sample_rate, orders, spacing);
         Ok(BlockVoldKalman {
@@ -442,9 +406,7 @@ impl BlockVoldKalman {
     pub fn push(&mut self, signal: f64, angles: &[f64]) -> Result<(), AnalysisError> {
         let index = self.samples;
         if self.finished {
-            return Err(AnalysisError::BadConfig(
-                "sample pushed after finish".into(),
-            ));
+            return Err(AnalysisError::BadConfig("sample pushed after finish".into()));
         }
         if angles.len() != self.layout.shafts {
             return Err(AnalysisError::LengthMismatch {
@@ -454,16 +416,10 @@ impl BlockVoldKalman {
             });
         }
         if !signal.is_finite() {
-            return Err(AnalysisError::NonFinite {
-                what: "signal",
-                index,
-            });
+            return Err(AnalysisError::NonFinite { what: "signal", index });
         }
         if angles.iter().any(|a| !a.is_finite()) {
-            return Err(AnalysisError::NonFinite {
-                what: "angle",
-                index,
-            });
+            return Err(AnalysisError::NonFinite { what: "angle", index });
         }
         match &mut self.anchor {
             None => self.anchor = Some((angles.to_vec(), 0)),
@@ -481,12 +437,7 @@ impl BlockVoldKalman {
             if available - self.block_start >= self.block {
                 let start = self.block_start;
                 let keep_from = if start == 0 { 0 } else { start + self.overlap };
-                self.solve(
-                    start,
-                    start + self.block,
-                    keep_from,
-                    start + self.block - self.overlap,
-                )?;
+                self.solve(start, start + self.block, keep_from, start + self.block - self.overlap)?;
                 self.block_start = start + self.block - 2 * self.overlap;
                 while self.first_closed < self.block_start {
                     self.closed.pop_front();
@@ -510,10 +461,7 @@ impl BlockVoldKalman {
         }
         self.finished = true;
         if self.samples < 2 {
-            return Err(AnalysisError::TooShort {
-                samples: self.samples,
-                window: 2,
-            });
+            return Err(AnalysisError::TooShort { samples: self.samples, window: 2 });
         }
         if self.open_samples > 0 {
             self.close_interval();
@@ -528,18 +476,11 @@ impl BlockVoldKalman {
 
     fn close_interval(&mut self) {
         let shafts = self.layout.shafts;
-        let mut interval = std::mem::replace(
-            &mut self.open,
-            Interval::new(self.layout.components, shafts),
-        );
+        let mut interval = std::mem::replace(&mut self.open, Interval::new(self.layout.components, shafts));
         if let Some((anchor, steps)) = &mut self.anchor {
             if *steps > 0 {
                 let seconds = *steps as f64 / self.layout.sample_rate;
-                for (rate, (now, then)) in interval
-                    .rates
-                    .iter_mut()
-                    .zip(self.last_angles.iter().zip(anchor.iter()))
-                {
+                for (rate, (now, then)) in interval.rates.iter_mut().zip(self.last_angles.iter().zip(anchor.iter())) {
                     *rate = (now - then) / seconds;
                 }
             }
@@ -556,22 +497,13 @@ impl BlockVoldKalman {
 
     /// The frequency [Hz] of `order` over the intervals `first..first + count`.
     fn order_frequency(&self, order: &TrackedOrder, first: usize, count: usize) -> f64 {
-        let rate: f64 = (first..first + count)
-            .map(|j| self.interval(j).rates[order.shaft])
-            .sum::<f64>()
-            / count as f64;
+        let rate: f64 = (first..first + count).map(|j| self.interval(j).rates[order.shaft]).sum::<f64>() / count as f64;
         (order.order * rate).abs() / (2.0 * std::f64::consts::PI)
     }
 
     /// Solves the knots `first..=last` from the intervals between them; queues the knots
     /// `keep_from..keep_to`.
-    fn solve(
-        &mut self,
-        first: usize,
-        last: usize,
-        keep_from: usize,
-        keep_to: usize,
-    ) -> Result<(), AnalysisError> {
+    fn solve(&mut self, first: usize, last: usize, keep_from: usize, keep_to: usize) -> Result<(), AnalysisError> {
         let layout = &self.layout;
         let m = layout.components;
         let p = layout.filter_order;
@@ -622,10 +554,7 @@ impl BlockVoldKalman {
             self.ready.push_back(Knot {
                 sample: knot * layout.spacing,
                 offset: if layout.offset { values[0] } else { 0.0 },
-                envelopes: values[first_order..]
-                    .chunks_exact(2)
-                    .map(|ab| Complex::new(ab[1], ab[0]))
-                    .collect(),
+                envelopes: values[first_order..].chunks_exact(2).map(|ab| Complex::new(ab[1], ab[0])).collect(),
             });
         }
         Ok(())
@@ -726,21 +655,14 @@ pub fn vold_kalman(
 ) -> Result<OrderEnvelopes, AnalysisError> {
     for angle in angles {
         if angle.len() != signal.len() {
-            return Err(AnalysisError::LengthMismatch {
-                what: "angle",
-                expected: signal.len(),
-                found: angle.len(),
-            });
+            return Err(AnalysisError::LengthMismatch { what: "angle", expected: signal.len(), found: angle.len() });
         }
     }
     let max_order_frequency = orders
         .iter()
         .filter_map(|o| angles.get(o.shaft).map(|a| (o.order, a)))
         .map(|(order, angle)| {
-            let step = angle
-                .windows(2)
-                .map(|w| (w[1] - w[0]).abs())
-                .fold(0.0, f64::max);
+            let step = angle.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
             order * step * sample_rate / (2.0 * std::f64::consts::PI)
         })
         .fold(0.0, f64::max);
@@ -762,12 +684,7 @@ pub fn vold_kalman(
         knots.extend(solver.drain());
     }
     knots.extend(solver.finish()?);
-    Ok(OrderEnvelopes {
-        samples: signal.len(),
-        spacing: solver.knot_spacing(),
-        orders: orders.to_vec(),
-        knots,
-    })
+    Ok(OrderEnvelopes { samples: signal.len(), spacing: solver.knot_spacing(), orders: orders.to_vec(), knots })
 }
 
 /// Vold–Kalman order tracks of orders 1..=`orders` of a recorded signal, in the shape of the
@@ -784,30 +701,19 @@ pub fn vkf_order_tracks(
     config: &VkfConfig,
 ) -> Result<OrderTracks, AnalysisError> {
     if hop == 0 {
-        return Err(AnalysisError::BadConfig(
-            "hop 0 (needs at least 1 sample)".into(),
-        ));
+        return Err(AnalysisError::BadConfig("hop 0 (needs at least 1 sample)".into()));
     }
     if orders == 0 {
-        return Err(AnalysisError::BadConfig(
-            "no orders to track (orders = 0)".into(),
-        ));
+        return Err(AnalysisError::BadConfig("no orders to track (orders = 0)".into()));
     }
     for (what, column) in [("signal", signal), ("speed", speed)] {
         if column.len() != time.len() {
-            return Err(AnalysisError::LengthMismatch {
-                what,
-                expected: time.len(),
-                found: column.len(),
-            });
+            return Err(AnalysisError::LengthMismatch { what, expected: time.len(), found: column.len() });
         }
     }
     let sample_rate = sample_rate_of(time)?;
     if let Some(index) = speed.iter().position(|v| !v.is_finite()) {
-        return Err(AnalysisError::NonFinite {
-            what: "speed",
-            index,
-        });
+        return Err(AnalysisError::NonFinite { what: "speed", index });
     }
     let integrated;
     let angle = match angle {
@@ -817,13 +723,7 @@ pub fn vkf_order_tracks(
             &integrated
         }
     };
-    let envelopes = vold_kalman(
-        signal,
-        sample_rate,
-        &[angle],
-        &TrackedOrder::first_orders(orders),
-        config,
-    )?;
+    let envelopes = vold_kalman(signal, sample_rate, &[angle], &TrackedOrder::first_orders(orders), config)?;
     let rpm = centred_average(time, speed, 0.125);
     let rows: Vec<usize> = (0..time.len()).step_by(hop).collect();
     let mut tracks = OrderTracks {
@@ -833,12 +733,8 @@ pub fn vkf_order_tracks(
         phase: Vec::with_capacity(orders),
     };
     for k in 0..orders {
-        tracks
-            .amp
-            .push(rows.iter().map(|&i| envelopes.amplitude(k, i)).collect());
-        tracks
-            .phase
-            .push(rows.iter().map(|&i| envelopes.phase(k, i)).collect());
+        tracks.amp.push(rows.iter().map(|&i| envelopes.amplitude(k, i)).collect());
+        tracks.phase.push(rows.iter().map(|&i| envelopes.phase(k, i)).collect());
     }
     Ok(tracks)
 }
@@ -854,18 +750,10 @@ mod tests {
         let fs = 512.0;
         let omega = 2.0 * std::f64::consts::PI * 7.3;
         let angle: Vec<f64> = (0..4096).map(|i| omega * i as f64 / fs).collect();
-        let signal: Vec<f64> = angle
-            .iter()
-            .map(|t| 2.0 + 0.8 * (t + 0.4).sin() + 0.3 * (2.0 * t - 1.1).sin())
-            .collect();
-        let envelopes = vold_kalman(
-            &signal,
-            fs,
-            &[&angle],
-            &TrackedOrder::first_orders(2),
-            &VkfConfig::default(),
-        )
-        .unwrap();
+        let signal: Vec<f64> =
+            angle.iter().map(|t| 2.0 + 0.8 * (t + 0.4).sin() + 0.3 * (2.0 * t - 1.1).sin()).collect();
+        let envelopes =
+            vold_kalman(&signal, fs, &[&angle], &TrackedOrder::first_orders(2), &VkfConfig::default()).unwrap();
         for i in (0..signal.len()).step_by(97) {
             assert!((envelopes.amplitude(0, i) - 0.8).abs() < 1e-6, "{i}");
             assert!((envelopes.phase(0, i) - 0.4).abs() < 1e-6, "{i}");
@@ -895,25 +783,13 @@ mod tests {
             .enumerate()
             .map(|(i, a)| {
                 let t = i as f64 / fs;
-                (1.0 + 0.3 * (0.4 * t).sin()) * (a + 0.2).sin()
-                    + 0.5 * (3.0 * a).cos()
-                    + 0.05 * (97.0 * t).sin()
+                (1.0 + 0.3 * (0.4 * t).sin()) * (a + 0.2).sin() + 0.5 * (3.0 * a).cos() + 0.05 * (97.0 * t).sin()
             })
             .collect();
         let solve = |spacing| {
-            let config = VkfConfig {
-                bandwidth: Bandwidth::Constant(2.0),
-                knot_spacing: Some(spacing),
-                ..VkfConfig::default()
-            };
-            vold_kalman(
-                &signal,
-                fs,
-                &[&angle],
-                &TrackedOrder::first_orders(3),
-                &config,
-            )
-            .unwrap()
+            let config =
+                VkfConfig { bandwidth: Bandwidth::Constant(2.0), knot_spacing: Some(spacing), ..VkfConfig::default() };
+            vold_kalman(&signal, fs, &[&angle], &TrackedOrder::first_orders(3), &config).unwrap()
         };
         let (exact, knotted) = (solve(1), solve(2));
         let automatic = vold_kalman(
@@ -921,10 +797,7 @@ mod tests {
             fs,
             &[&angle],
             &TrackedOrder::first_orders(3),
-            &VkfConfig {
-                bandwidth: Bandwidth::Constant(2.0),
-                ..VkfConfig::default()
-            },
+            &VkfConfig { bandwidth: Bandwidth::Constant(2.0), ..VkfConfig::default() },
         )
         .unwrap();
         assert!(automatic.knot_spacing() > 1);
@@ -945,21 +818,13 @@ mod tests {
     fn blocks_agree_with_one_solve() {
         let fs = 128.0;
         let n = 20_000;
-        let angle: Vec<f64> = (0..n)
-            .map(|i| 2.0 * std::f64::consts::PI * 3.1 * i as f64 / fs)
-            .collect();
+        let angle: Vec<f64> = (0..n).map(|i| 2.0 * std::f64::consts::PI * 3.1 * i as f64 / fs).collect();
         let signal: Vec<f64> = angle
             .iter()
             .enumerate()
-            .map(|(i, a)| {
-                (1.0 + 0.5 * (i as f64 * 0.002).sin()) * a.sin()
-                    + 0.1 * ((i * i) as f64 * 1e-5).sin()
-            })
+            .map(|(i, a)| (1.0 + 0.5 * (i as f64 * 0.002).sin()) * a.sin() + 0.1 * ((i * i) as f64 * 1e-5).sin())
             .collect();
-        let config = VkfConfig {
-            knot_spacing: Some(4),
-            ..VkfConfig::default()
-        };
+        let config = VkfConfig { knot_spacing: Some(4), ..VkfConfig::default() };
         let orders = TrackedOrder::first_orders(2);
         let blocks = vold_kalman(&signal, fs, &[&angle], &orders, &config).unwrap();
         let mut solver = BlockVoldKalman::new(&config, fs, &orders, 0.0).unwrap();
@@ -976,12 +841,7 @@ mod tests {
         let worst = whole
             .iter()
             .zip(blocks.knots())
-            .flat_map(|(a, b)| {
-                a.envelopes
-                    .iter()
-                    .zip(&b.envelopes)
-                    .map(|(x, y)| (x - y).norm())
-            })
+            .flat_map(|(a, b)| a.envelopes.iter().zip(&b.envelopes).map(|(x, y)| (x - y).norm()))
             .fold(0.0, f64::max);
         assert!(worst < 1e-6, "{worst}");
     }
@@ -990,46 +850,18 @@ mod tests {
     fn bad_settings_are_errors() {
         let orders = TrackedOrder::first_orders(1);
         for config in [
-            VkfConfig {
-                filter_order: 0,
-                ..VkfConfig::default()
-            },
-            VkfConfig {
-                filter_order: 4,
-                ..VkfConfig::default()
-            },
-            VkfConfig {
-                bandwidth: Bandwidth::Constant(0.0),
-                ..VkfConfig::default()
-            },
-            VkfConfig {
-                bandwidth: Bandwidth::PercentOfOrder {
-                    percent: 5.0,
-                    min_hz: 0.0,
-                },
-                ..VkfConfig::default()
-            },
-            VkfConfig {
-                knot_spacing: Some(0),
-                ..VkfConfig::default()
-            },
+            VkfConfig { filter_order: 0, ..VkfConfig::default() },
+            VkfConfig { filter_order: 4, ..VkfConfig::default() },
+            VkfConfig { bandwidth: Bandwidth::Constant(0.0), ..VkfConfig::default() },
+            VkfConfig { bandwidth: Bandwidth::PercentOfOrder { percent: 5.0, min_hz: 0.0 }, ..VkfConfig::default() },
+            VkfConfig { knot_spacing: Some(0), ..VkfConfig::default() },
         ] {
-            assert!(
-                BlockVoldKalman::new(&config, 100.0, &orders, 10.0).is_err(),
-                "{config:?}"
-            );
+            assert!(BlockVoldKalman::new(&config, 100.0, &orders, 10.0).is_err(), "{config:?}");
         }
         let mut solver = BlockVoldKalman::new(&VkfConfig::default(), 100.0, &orders, 10.0).unwrap();
         assert!(solver.push(f64::NAN, &[0.0]).is_err());
         assert!(solver.push(1.0, &[0.0, 1.0]).is_err());
         assert!(solver.finish().is_err(), "no samples");
-        assert!(vold_kalman(
-            &[1.0; 10],
-            100.0,
-            &[&[0.0; 9]],
-            &orders,
-            &VkfConfig::default()
-        )
-        .is_err());
+        assert!(vold_kalman(&[1.0; 10], 100.0, &[&[0.0; 9]], &orders, &VkfConfig::default()).is_err());
     }
 }

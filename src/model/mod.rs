@@ -336,11 +336,19 @@ impl Model {
         match f.kind {
             EventKind::RotorBreaksAway(forward) => {
                 let hold = self.holding_torque(inputs, y[THETA1]);
-                if forward { hold + shaft } else { hold - shaft }
+                if forward {
+                    hold + shaft
+                } else {
+                    hold - shaft
+                }
             }
             EventKind::FlywheelBreaksAway(forward) => {
                 let drive = shaft + inputs.t_ext;
-                if forward { self.params.td - drive } else { self.params.td + drive }
+                if forward {
+                    self.params.td - drive
+                } else {
+                    self.params.td + drive
+                }
             }
             _ => unreachable!("contact and stop events are affine"),
         }
@@ -396,8 +404,7 @@ impl Model {
     }
 
     fn flywheel_motion_at_rest(&self, mode: &Mode, inputs: &Inputs, y: &State) -> Motion {
-        let drive =
-            self.shaft_torque_on_flywheel(mode.contact, y[DELTA], y[OMEGA1] - y[OMEGA2]) + inputs.t_ext;
+        let drive = self.shaft_torque_on_flywheel(mode.contact, y[DELTA], y[OMEGA1] - y[OMEGA2]) + inputs.t_ext;
         if drive.abs() <= self.params.td {
             Motion::Stuck
         } else if drive > 0.0 {
@@ -420,8 +427,7 @@ impl Model {
     /// The mode a state starts in: contact side from δ, motion from the speeds (and the
     /// holding test for a body at rest).
     pub fn initial_mode(&self, inputs: &Inputs, y: &State) -> Mode {
-        let mut mode =
-            Mode { contact: self.contact_of(y[DELTA]), rotor: Motion::Forward, flywheel: Motion::Forward };
+        let mut mode = Mode { contact: self.contact_of(y[DELTA]), rotor: Motion::Forward, flywheel: Motion::Forward };
         mode.rotor = Self::motion_of_speed(y[OMEGA1]).unwrap_or_else(|| self.rotor_motion_at_rest(&mode, inputs, y));
         mode.flywheel =
             Self::motion_of_speed(y[OMEGA2]).unwrap_or_else(|| self.flywheel_motion_at_rest(&mode, inputs, y));

@@ -370,8 +370,18 @@ impl Params {
             return Err(ParamError::new(name, ParamProblem::NotFinite(v)));
         }
         let positive = [
-            "shaft_length", "shaft_radius", "G_shaft", "rotor_radius", "rotor_thickness", "rho_rotor",
-            "inertia_ratio", "f_pad", "R", "piston_radius", "s", "p_nom",
+            "shaft_length",
+            "shaft_radius",
+            "G_shaft",
+            "rotor_radius",
+            "rotor_thickness",
+            "rho_rotor",
+            "inertia_ratio",
+            "f_pad",
+            "R",
+            "piston_radius",
+            "s",
+            "p_nom",
         ];
         let non_negative = ["zeta1", "zeta_pad", "mu", "b", "Td", "Omega0"];
         if positive.contains(&name) && v <= 0.0 {
@@ -396,9 +406,25 @@ impl Params {
 }
 
 const SCALAR_NAMES: [&str; 19] = [
-    "shaft_length", "shaft_radius", "G_shaft", "rotor_radius", "rotor_thickness", "rho_rotor",
-    "inertia_ratio", "zeta1", "f_pad", "zeta_pad", "mu", "R", "piston_radius", "b", "Omega0",
-    "clearance_model", "s", "p_nom", "Td",
+    "shaft_length",
+    "shaft_radius",
+    "G_shaft",
+    "rotor_radius",
+    "rotor_thickness",
+    "rho_rotor",
+    "inertia_ratio",
+    "zeta1",
+    "f_pad",
+    "zeta_pad",
+    "mu",
+    "R",
+    "piston_radius",
+    "b",
+    "Omega0",
+    "clearance_model",
+    "s",
+    "p_nom",
+    "Td",
 ];
 
 #[cfg(test)]

@@ -7,10 +7,14 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{draw_axes, draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE};
+use super::plot::{
+    draw_axes, draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE,
+};
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
-use crate::analysis::angle_domain::{order_spectrum_between, resample_to_angle, rpm_order_map, AngleResampling, AngleSignal, SpectrumWindow};
+use crate::analysis::angle_domain::{
+    order_spectrum_between, resample_to_angle, rpm_order_map, AngleResampling, AngleSignal, SpectrumWindow,
+};
 use crate::analysis::regimes::{ContactKind, RegimeRow};
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
 use crate::analytic::QuasiLinear;
@@ -35,8 +39,13 @@ const CLOSED_FORM_RATE: f64 = 2048.0;
 
 const AVERAGED_SPEED: &str = "rotor speed Ω1 [rev/min] (0.25 s average)";
 
-const CURVE_COLOURS: [RGBColor; 5] =
-    [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(140, 86, 75)];
+const CURVE_COLOURS: [RGBColor; 5] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
@@ -74,11 +83,19 @@ fn speed_chart<'a, 'b>(
 /// span the full swing.
 const CURVE_SLICES: usize = 300;
 
-type SpeedChart<'a, 'b> =
-    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+type SpeedChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
 
 /// A dense oscillating curve over the speed axis, drawn as the band its oscillation fills.
-fn draw_swing(chart: &mut SpeedChart, points: impl IntoIterator<Item = (f64, f64)>, colour: RGBColor, label: &str) -> Result<(), String> {
+fn draw_swing(
+    chart: &mut SpeedChart,
+    points: impl IntoIterator<Item = (f64, f64)>,
+    colour: RGBColor,
+    label: &str,
+) -> Result<(), String> {
     let extremes = slice_extremes(points, RPM_AXIS, CURVE_SLICES);
     let outline: Vec<(f64, f64)> =
         extremes.iter().map(|&(x, _, hi)| (x, hi)).chain(extremes.iter().rev().map(|&(x, lo, _)| (x, lo))).collect();
@@ -107,7 +124,12 @@ fn torque_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), 
         y_range,
         Some(regimes),
     )?;
-    draw_swing(&mut chart, run.rpm.iter().copied().zip(t_norm.iter().copied()), CURVE_COLOURS[0], "T / Tr (its swing)")?;
+    draw_swing(
+        &mut chart,
+        run.rpm.iter().copied().zip(t_norm.iter().copied()),
+        CURVE_COLOURS[0],
+        "T / Tr (its swing)",
+    )?;
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(plot_error)
 }
@@ -143,7 +165,12 @@ fn twist_vs_speed(run: &Run, regimes: &RegimeBands, path: &Path) -> Result<(), S
 }
 
 /// Fig 4/12: order tracks n = 1..3 of T̄ against speed (log scale), regimes shaded.
-fn order_tracks_vs_speed(run: &Run, regimes: &RegimeBands, separated_above_rpm: f64, path: &Path) -> Result<(), String> {
+fn order_tracks_vs_speed(
+    run: &Run,
+    regimes: &RegimeBands,
+    separated_above_rpm: f64,
+    path: &Path,
+) -> Result<(), String> {
     let tracks = tracks_of(run, &run.column("T_norm"))?;
     let root = new_figure(path, SIZE_WIDE)?;
     let (y0, y1) = (1e-3, 20.0);
@@ -157,7 +184,10 @@ fn order_tracks_vs_speed(run: &Run, regimes: &RegimeBands, separated_above_rpm: 
     draw_axes(&mut chart, "rotor speed Ω1 [rev/min] (frame average)", "order amplitude of T / Tr [–]", true)?;
     regimes.draw(&mut chart, (y0, y1), y1 * 0.9)?;
     chart
-        .draw_series(std::iter::once(Rectangle::new([(RPM_AXIS.0, y0), (separated_above_rpm, y1)], BLACK.mix(0.12).filled())))
+        .draw_series(std::iter::once(Rectangle::new(
+            [(RPM_AXIS.0, y0), (separated_above_rpm, y1)],
+            BLACK.mix(0.12).filled(),
+        )))
         .map_err(plot_error)?
         .label(format!("below {separated_above_rpm:.0} rev/min: orders share a band"))
         .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], BLACK.mix(0.12).filled()));
@@ -218,12 +248,14 @@ fn stft_map(run: &Run, resonance_hz: f64, path: &Path) -> Result<(), String> {
         .collect();
     for n in 1..=MARKED_ORDERS {
         let line = frame_speed.iter().map(|&(t, f1)| (t, n as f64 * f1)).filter(|&(_, f)| f <= STFT_MAX_HZ);
-        chart
-            .draw_series(DashedLineSeries::new(line, 6, 6, WHITE.mix(0.7).stroke_width(1)))
-            .map_err(plot_error)?;
+        chart.draw_series(DashedLineSeries::new(line, 6, 6, WHITE.mix(0.7).stroke_width(1))).map_err(plot_error)?;
         if let Some(&(t, f1)) = frame_speed.iter().find(|&&(_, f1)| n as f64 * f1 <= 0.95 * STFT_MAX_HZ) {
             chart
-                .draw_series(std::iter::once(Text::new(format!("n = {n}"), (t + 0.1, n as f64 * f1 + 1.5), text(15).color(&WHITE))))
+                .draw_series(std::iter::once(Text::new(
+                    format!("n = {n}"),
+                    (t + 0.1, n as f64 * f1 + 1.5),
+                    text(15).color(&WHITE),
+                )))
                 .map_err(plot_error)?;
         }
     }
@@ -290,19 +322,36 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
     // θa1 twists the shaft against the flywheel: T = mean − K12·θa1 (θa2 ≈ 0).
     let to_torque = d.k12 / d.tr;
     let panels: [(&Area, &str, &str, f64, f64, &str); 2] = [
-        (&upper, "Fig 9a — quasi-linear closed form (no clearance, C12 = cp = 0): θa1/b and envelope ±E/b", "θa1 / b [–]", 1.0 / b, 0.0, "θa1 / b (its swing)"),
-        (&lower, "Fig 9b — its shaft torque T/Tr and envelope mean ± K12·E/Tr", "T / Tr [–]", -to_torque, mean_torque, "T / Tr (its swing)"),
+        (
+            &upper,
+            "Fig 9a — quasi-linear closed form (no clearance, C12 = cp = 0): θa1/b and envelope ±E/b",
+            "θa1 / b [–]",
+            1.0 / b,
+            0.0,
+            "θa1 / b (its swing)",
+        ),
+        (
+            &lower,
+            "Fig 9b — its shaft torque T/Tr and envelope mean ± K12·E/Tr",
+            "T / Tr [–]",
+            -to_torque,
+            mean_torque,
+            "T / Tr (its swing)",
+        ),
     ];
     for (area, caption, y_desc, scale, offset, name) in panels {
         let curve: Vec<(f64, f64)> = points.iter().map(|&(rpm, theta, _)| (rpm, offset + scale * theta)).collect();
-        let upper_envelope: Vec<(f64, f64)> = points.iter().map(|&(rpm, _, e)| (rpm, offset + scale.abs() * e)).collect();
-        let lower_envelope: Vec<(f64, f64)> = points.iter().map(|&(rpm, _, e)| (rpm, offset - scale.abs() * e)).collect();
+        let upper_envelope: Vec<(f64, f64)> =
+            points.iter().map(|&(rpm, _, e)| (rpm, offset + scale.abs() * e)).collect();
+        let lower_envelope: Vec<(f64, f64)> =
+            points.iter().map(|&(rpm, _, e)| (rpm, offset - scale.abs() * e)).collect();
         let y_range = padded_range(upper_envelope.iter().chain(&lower_envelope).map(|p| p.1), 0.05);
         let mut chart = speed_chart(area, caption, "mean rotor speed Ω0 − Λt [rev/min]", y_desc, y_range, None)?;
         draw_swing(&mut chart, curve, CURVE_COLOURS[0], name)?;
         let envelope_colour = CURVE_COLOURS[1];
         for (i, line) in [upper_envelope, lower_envelope].into_iter().enumerate() {
-            let series = chart.draw_series(LineSeries::new(line, envelope_colour.stroke_width(2))).map_err(plot_error)?;
+            let series =
+                chart.draw_series(LineSeries::new(line, envelope_colour.stroke_width(2))).map_err(plot_error)?;
             if i == 0 {
                 series.label("envelope (Eqs 27, 28)").legend(legend_line(envelope_colour));
             }
@@ -315,8 +364,14 @@ fn envelope(runs: &Runs, path: &Path) -> Result<(), String> {
 /// T̄ of the run resampled to rotor angle (64 samples per revolution, down to 30 rev/min).
 fn t_norm_by_angle(run: &Run) -> Result<AngleSignal, String> {
     let theta1 = run.column("theta1");
-    resample_to_angle(&run.column("time"), &run.column("T_norm"), &run.column("omega1"), Some(&theta1), &AngleResampling::default())
-        .map_err(|e| e.to_string())
+    resample_to_angle(
+        &run.column("time"),
+        &run.column("T_norm"),
+        &run.column("omega1"),
+        Some(&theta1),
+        &AngleResampling::default(),
+    )
+    .map_err(|e| e.to_string())
 }
 
 /// The order spectra (flat-top window) of T̄ over the first full-contact regime and the
@@ -336,14 +391,24 @@ fn order_spectra(run: &Run, rows: &[RegimeRow], path: &Path) -> Result<(), Strin
         .map_err(plot_error)?;
     draw_axes(&mut chart, "order of the rotor speed", "amplitude of T / Tr [–]", true)?;
     for (i, row) in regimes.iter().flatten().enumerate() {
-        let spectrum = order_spectrum_between(&by_angle, (row.t_start, row.t_end), SpectrumWindow::FlatTop).map_err(|e| e.to_string())?;
+        let spectrum = order_spectrum_between(&by_angle, (row.t_start, row.t_end), SpectrumWindow::FlatTop)
+            .map_err(|e| e.to_string())?;
         let colour = CURVE_COLOURS[i];
-        let points = spectrum.order.iter().zip(&spectrum.amplitude).filter(|(o, _)| **o <= MAX_ORDER).map(|(&o, &a)| (o, a.max(y0)));
-        let label = row.paper.map_or_else(|| row.kind.label().to_string(), |p| format!("{} ({})", p.label, row.kind.label()));
+        let points = spectrum
+            .order
+            .iter()
+            .zip(&spectrum.amplitude)
+            .filter(|(o, _)| **o <= MAX_ORDER)
+            .map(|(&o, &a)| (o, a.max(y0)));
+        let label =
+            row.paper.map_or_else(|| row.kind.label().to_string(), |p| format!("{} ({})", p.label, row.kind.label()));
         chart
             .draw_series(LineSeries::new(points, colour.stroke_width(2)))
             .map_err(plot_error)?
-            .label(format!("{label}, {:.0}-{:.0} rev/min, {} revolutions", row.rpm_start, row.rpm_end, spectrum.revolutions))
+            .label(format!(
+                "{label}, {:.0}-{:.0} rev/min, {} revolutions",
+                row.rpm_start, row.rpm_end, spectrum.revolutions
+            ))
             .legend(legend_line(colour));
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
@@ -371,17 +436,25 @@ fn rpm_order_map_figure(run: &Run, resonance_hz: f64, path: &Path) -> Result<(),
     let edge = |i: usize, j: usize| 0.5 * (map.rpm[i] + map.rpm[j]);
     let last = map.rpm.len().saturating_sub(1);
     let cells = map.amplitude.iter().enumerate().flat_map(|(i, row)| {
-        let (high, low) = (if i == 0 { map.rpm[0] } else { edge(i - 1, i) }, if i == last { map.rpm[last] } else { edge(i, i + 1) });
+        let (high, low) =
+            (if i == 0 { map.rpm[0] } else { edge(i - 1, i) }, if i == last { map.rpm[last] } else { edge(i, i + 1) });
         map.order.iter().zip(row).map(move |(&order, &a)| {
             let colour = ViridisRGB::get_color_normalized(to_db(a).clamp(db_lo, db_hi), db_lo, db_hi);
             Rectangle::new([(low, order - half_bin), (high, order + half_bin)], colour.filled())
         })
     });
     chart.draw_series(cells).map_err(plot_error)?;
-    let resonance = (1..=400).map(|i| RPM_AXIS.1 * i as f64 / 400.0).map(|rpm| (rpm, 60.0 * resonance_hz / rpm)).filter(|&(_, o)| o <= MAX_ORDER);
+    let resonance = (1..=400)
+        .map(|i| RPM_AXIS.1 * i as f64 / 400.0)
+        .map(|rpm| (rpm, 60.0 * resonance_hz / rpm))
+        .filter(|&(_, o)| o <= MAX_ORDER);
     chart.draw_series(DashedLineSeries::new(resonance, 10, 6, RED.stroke_width(2))).map_err(plot_error)?;
     chart
-        .draw_series(std::iter::once(Text::new(format!("order · f1 = ωn/2π = {resonance_hz:.1} Hz"), (270.0, 6.4), text(15).color(&WHITE))))
+        .draw_series(std::iter::once(Text::new(
+            format!("order · f1 = ωn/2π = {resonance_hz:.1} Hz"),
+            (270.0, 6.4),
+            text(15).color(&WHITE),
+        )))
         .map_err(plot_error)?;
     colour_bar(&bar_area, (db_lo, db_hi), "dB re 1.0")?;
     root.present().map_err(plot_error)

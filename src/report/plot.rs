@@ -102,7 +102,12 @@ impl RegimeBands {
         let bands = table
             .rows
             .iter()
-            .map(|r| Band { rpm_low: r.rpm_end.min(r.rpm_start), rpm_high: r.rpm_end.max(r.rpm_start), kind: r.kind, startup: r.startup })
+            .map(|r| Band {
+                rpm_low: r.rpm_end.min(r.rpm_start),
+                rpm_high: r.rpm_end.max(r.rpm_start),
+                kind: r.kind,
+                startup: r.startup,
+            })
             .collect();
         let names = ["ΩA", "ΩB", "ΩC", "ΩD", "ΩE", "ΩF"];
         let boundaries = if table.matches_paper {
@@ -150,7 +155,11 @@ impl RegimeBands {
 /// `x_range`: (slice centre, lowest, highest), in order of x, for the slices it enters. Filled
 /// between, it shows what the full curve would at that resolution, without the moiré that
 /// thousands of oscillations per pixel column give when the samples are joined one by one.
-pub fn slice_extremes(points: impl IntoIterator<Item = (f64, f64)>, x_range: (f64, f64), slices: usize) -> Vec<(f64, f64, f64)> {
+pub fn slice_extremes(
+    points: impl IntoIterator<Item = (f64, f64)>,
+    x_range: (f64, f64),
+    slices: usize,
+) -> Vec<(f64, f64, f64)> {
     let (x0, x1) = x_range;
     let mut extremes = vec![(f64::INFINITY, f64::NEG_INFINITY); slices];
     for (x, y) in points {

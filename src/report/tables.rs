@@ -74,7 +74,12 @@ pub fn table_2(run: &Run, params: &Params) -> Result<Table2, String> {
     Ok(Table2 {
         speeds_rpm: [TABLE_2_RPM[0], TABLE_2_RPM[1]],
         torque: signal("T̄", "T / Tr (Tr = μ·R·p_nom·A)".into(), &torque, PAPER_TABLE_2_TORQUE.as_slice())?,
-        pressure: signal("p̄", format!("p / p_nom (p_nom = {} Pa)", params.p_nom), &pressure, PAPER_TABLE_2_PRESSURE.as_slice())?,
+        pressure: signal(
+            "p̄",
+            format!("p / p_nom (p_nom = {} Pa)", params.p_nom),
+            &pressure,
+            PAPER_TABLE_2_PRESSURE.as_slice(),
+        )?,
         distortion: signal(
             "Δx̄",
             format!("dtv / mean|dtv| (mean|dtv| = {:.3e} m over the stop)", mean_abs_dtv),
@@ -131,8 +136,16 @@ pub fn table_4(runs: &Runs) -> Result<Table4, String> {
         values
     };
     Ok(Table4 {
-        method_a_sharp: method_table(format!("method A, s = {SHARP_TANH:e}"), &runs.method_a_sharp, column(|r| r.method_a_s1e6))?,
-        method_a_smooth: method_table(format!("method A, s = {SMOOTH_TANH}"), &runs.method_a_smooth, column(|r| r.method_a_s100))?,
+        method_a_sharp: method_table(
+            format!("method A, s = {SHARP_TANH:e}"),
+            &runs.method_a_sharp,
+            column(|r| r.method_a_s1e6),
+        )?,
+        method_a_smooth: method_table(
+            format!("method A, s = {SMOOTH_TANH}"),
+            &runs.method_a_smooth,
+            column(|r| r.method_a_s100),
+        )?,
         method_b: method_table("method B (exact events)".into(), &runs.method_b, column(|r| r.method_b))?,
     })
 }
@@ -147,7 +160,6 @@ pub struct SpeedBand {
     pub rpm_high: f64,
     pub rpm_low: f64,
 }
-
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct QuasiLinearRow {
@@ -204,11 +216,17 @@ pub fn table_3_bands(method_b: &Run, six: &[&RegimeRow]) -> [SpeedBand; 4] {
     let window = |row: &RegimeRow| row.reading_window();
     [
         // ΩB<Ω1<ΩA: the core of the first full-contact regime.
-        { let (a, b) = window(six[0]); band_over(a, b) },
+        {
+            let (a, b) = window(six[0]);
+            band_over(a, b)
+        },
         // ΩD<Ω1<ΩB: both impact regimes of the order-2 resonance.
         band_over(six[1].t_start, six[2].t_end),
         // ΩE<Ω1<ΩD: the core of the full contact after the resonance.
-        { let (a, b) = window(six[3]); band_over(a, b) },
+        {
+            let (a, b) = window(six[3]);
+            band_over(a, b)
+        },
         // ΩF<Ω1<ΩE: the order-3 single-sided impacts.
         band_over(six[4].t_start, six[4].t_end),
     ]
@@ -216,7 +234,10 @@ pub fn table_3_bands(method_b: &Run, six: &[&RegimeRow]) -> [SpeedBand; 4] {
 
 pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
     let six = table_4.method_b.paper_rows().ok_or_else(|| {
-        format!("the method-B stop does not show the paper's six regimes, so Table 3 has no bands:\n{}", table_4.method_b.table.to_text())
+        format!(
+            "the method-B stop does not show the paper's six regimes, so Table 3 has no bands:\n{}",
+            table_4.method_b.table.to_text()
+        )
     })?;
     let mut params = runs.params.clone();
     params.clearance = ClearanceModel::None;
@@ -271,7 +292,9 @@ impl Tables {
         let mut md = String::new();
         md.push_str("# BrakeCorner against Sen, Dreyer & Singh (J. Sound Vib. 2012)\n\n");
         md.push_str("All numbers below are computed by `brake-corner report` from the calibrated parameter set ");
-        md.push_str("(`data/paper-params.json`); the paper's values stand beside them. T̄ = T/Tr with Tr = μ·R·p_nom·A.\n\n");
+        md.push_str(
+            "(`data/paper-params.json`); the paper's values stand beside them. T̄ = T/Tr with Tr = μ·R·p_nom·A.\n\n",
+        );
         let _ = writeln!(
             md,
             "Method-B stop (exact events, the default): rotor standstill at **t = {}**, **{}** contact switches \
@@ -318,12 +341,17 @@ impl Tables {
         }
         md.push_str("\nSpeed bands found [rev/min] (Ω1 averaged over 0.25 s), and impacts (contact entries):\n\n");
         md.push_str(&markdown_header(&["regime"], &methods));
-        let startup: Vec<Option<&RegimeRow>> = t4.methods().iter().map(|m| m.table.rows.iter().find(|r| r.startup)).collect();
+        let startup: Vec<Option<&RegimeRow>> =
+            t4.methods().iter().map(|m| m.table.rows.iter().find(|r| r.startup)).collect();
         md.push_str("| start-up bounce | ");
         for s in &startup {
             match s {
                 Some(r) => {
-                    let _ = write!(md, "{:.0} → {:.0} ({} impacts, T̄pp {:.2}) | ", r.rpm_start, r.rpm_end, r.impacts, r.t_norm_pp);
+                    let _ = write!(
+                        md,
+                        "{:.0} → {:.0} ({} impacts, T̄pp {:.2}) | ",
+                        r.rpm_start, r.rpm_end, r.impacts, r.t_norm_pp
+                    );
                 }
                 None => md.push_str("— | "),
             }
@@ -343,7 +371,12 @@ impl Tables {
         }
         for m in t4.methods() {
             if !m.table.matches_paper {
-                let _ = writeln!(md, "\n**{}**: the regime sequence differs from the paper's six:\n\n```\n{}```", m.method, m.table.to_text());
+                let _ = writeln!(
+                    md,
+                    "\n**{}**: the regime sequence differs from the paper's six:\n\n```\n{}```",
+                    m.method,
+                    m.table.to_text()
+                );
             }
         }
         md.push_str(&self.table_4_notes());
@@ -356,7 +389,9 @@ impl Tables {
         let (Some(b), Some(sharp), Some(smooth)) =
             (t4.method_b.paper_rows(), t4.method_a_sharp.paper_rows(), t4.method_a_smooth.paper_rows())
         else {
-            md.push_str("A method's regime sequence differs from the paper's (see above), so its rows are not compared.\n\n");
+            md.push_str(
+                "A method's regime sequence differs from the paper's (see above), so its rows are not compared.\n\n",
+            );
             return md;
         };
         let deviation = |rows: &[&RegimeRow], paper: &[f64; 6]| {
@@ -480,7 +515,10 @@ impl Tables {
             );
         }
         let ratios = |pick: fn(&QuasiLinearRow) -> (f64, f64)| {
-            t3.rows.iter().map(|r| pick(r).0 / pick(r).1).fold((f64::INFINITY, 0.0_f64), |(lo, hi), q| (lo.min(q), hi.max(q)))
+            t3.rows
+                .iter()
+                .map(|r| pick(r).0 / pick(r).1)
+                .fold((f64::INFINITY, 0.0_f64), |(lo, hi), q| (lo.min(q), hi.max(q)))
         };
         let analytical = ratios(|r| (r.analytical, r.paper.analytical));
         let undamped = ratios(|r| (r.numerical_undamped, r.paper.numerical_undamped));

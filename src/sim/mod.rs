@@ -479,21 +479,36 @@ mod tests {
     #[test]
     fn error_messages_read_as_before() {
         let cases: Vec<(SimError, String)> = vec![
-            (InputError::NotFinite { name: "T_ext", value: f64::NAN }.into(), "input T_ext = NaN is not a finite number".into()),
+            (
+                InputError::NotFinite { name: "T_ext", value: f64::NAN }.into(),
+                "input T_ext = NaN is not a finite number".into(),
+            ),
             (InputError::NegativePressure(-1.5).into(), "input p_r = -1.5 Pa is negative".into()),
-            (ParamError::new("b", ParamProblem::Negative(-0.001)).into(), "parameter `b`: must be >= 0 (got -0.001)".into()),
+            (
+                ParamError::new("b", ParamProblem::Negative(-0.001)).into(),
+                "parameter `b`: must be >= 0 (got -0.001)".into(),
+            ),
             (
                 SolverError::StepTooSmall { t: 1.5, h: 2.5e-20 }.into(),
                 "integrator: step size 2.5e-20 s too small at t = 1.5 s".into(),
             ),
-            (SimError::NonFiniteStart([0.0, f64::NAN, 1.0, 2.0]), "input start state [0.0, NaN, 1.0, 2.0] is not finite".into()),
-            (SimError::Chattering { t: 2.0 }, format!("more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = 2 s (chattering)")),
+            (
+                SimError::NonFiniteStart([0.0, f64::NAN, 1.0, 2.0]),
+                "input start state [0.0, NaN, 1.0, 2.0] is not finite".into(),
+            ),
+            (
+                SimError::Chattering { t: 2.0 },
+                format!("more than {MAX_SWITCHES_AT_ONE_INSTANT} mode switches at t = 2 s (chattering)"),
+            ),
             (
                 StateError::Version { found: 99 }.into(),
                 format!("state: version 99, this build reads version {STATE_VERSION}"),
             ),
             (StateError::Corrupt("event kind").into(), "state: corrupt event kind".into()),
-            (StateError::Input(InputError::NegativePressure(-2.0)).into(), "state: input p_r = -2 Pa is negative".into()),
+            (
+                StateError::Input(InputError::NegativePressure(-2.0)).into(),
+                "state: input p_r = -2 Pa is negative".into(),
+            ),
         ];
         for (error, text) in cases {
             assert_eq!(error.to_string(), text);

@@ -6,8 +6,8 @@
 
 use std::collections::VecDeque;
 
-use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
 use super::{EventRecord, Segment, SimError, Simulation, SolverOptions, EVENT_LOG_CAPACITY};
+use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
 use crate::solver::{Checkpoint, Dense, Integrator, Method, Stats, MAX_DEGREE};
 
 const MAGIC: &[u8; 8] = b"BRKCORN\0";
@@ -231,8 +231,7 @@ impl<M: Method<4>> Simulation<M> {
         for name in &names {
             params.set(name, r.f64()?)?;
         }
-        let options =
-            SolverOptions { rtol: r.f64()?, max_step: r.f64()?, max_steps_per_advance: r.u64()? };
+        let options = SolverOptions { rtol: r.f64()?, max_step: r.f64()?, max_steps_per_advance: r.u64()? };
         let inputs = Inputs { p_r: r.f64()?, t_ext: r.f64()? };
         inputs.validate().map_err(StateError::Input)?;
         let mode = r.mode()?;

@@ -249,7 +249,17 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                 initial_step::<M, F, N>(f, t, &y, &f0, &tol)
             }
         };
-        Integrator { method: M::default(), tol, control, t, y, f: f0, h: h.min(control.max_step), stats, last_error: 1e-4 }
+        Integrator {
+            method: M::default(),
+            tol,
+            control,
+            t,
+            y,
+            f: f0,
+            h: h.min(control.max_step),
+            stats,
+            last_error: 1e-4,
+        }
     }
 
     /// Goes on from a [`Checkpoint`] of an integrator with the same method and settings.

@@ -108,7 +108,9 @@ impl Design {
             match name.as_str() {
                 "p_r" => p_r = Some(value),
                 "T_ext" => t_ext = value,
-                _ => params.set(name, value).map_err(|e| self.row_error(row, &format!("column `{name}`: {}", e.problem)))?,
+                _ => params
+                    .set(name, value)
+                    .map_err(|e| self.row_error(row, &format!("column `{name}`: {}", e.problem)))?,
             }
         }
         let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
@@ -138,7 +140,10 @@ fn csv_error(path: &Path, error: SignalError) -> String {
         if let Ok(file) = std::fs::read_to_string(path) {
             let non_blank_before = file.lines().take(line - 1).filter(|l| !l.trim().is_empty()).count();
             let row = non_blank_before.saturating_sub(1);
-            return format!("{} row {row} (line {line}), column `{column}`: `{text}` is not a finite number", path.display());
+            return format!(
+                "{} row {row} (line {line}), column `{column}`: `{text}` is not a finite number",
+                path.display()
+            );
         }
     }
     error.to_string()

@@ -56,7 +56,9 @@ pub fn from_toml(text: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
         Some((_, Some("grid"))) => Kind::Grid,
         Some((_, Some("latin-hypercube"))) => Kind::LatinHypercube,
         Some((_, Some("monte-carlo"))) => Kind::MonteCarlo,
-        Some((value, _)) => return Err(format!("design = {value}: expected \"grid\", \"latin-hypercube\" or \"monte-carlo\"")),
+        Some((value, _)) => {
+            return Err(format!("design = {value}: expected \"grid\", \"latin-hypercube\" or \"monte-carlo\""))
+        }
         None => return Err("no `design` key (\"grid\", \"latin-hypercube\" or \"monte-carlo\")".into()),
     };
     let parameters = match table.get("parameters") {
@@ -89,7 +91,8 @@ pub fn from_toml(text: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
             if kind == Kind::LatinHypercube {
                 latin_hypercube(&specs, stops as usize, &mut draws)
             } else {
-                monte_carlo(&specs, stops as usize, &mut draws).map_err(|(column, e)| format!("parameters.{}: {e}", columns[column]))?
+                monte_carlo(&specs, stops as usize, &mut draws)
+                    .map_err(|(column, e)| format!("parameters.{}: {e}", columns[column]))?
             }
         }
     };
@@ -129,7 +132,10 @@ fn spec(value: &Value) -> Result<Spec, String> {
             let mut keys: Vec<&str> = fields.keys().map(String::as_str).collect();
             keys.sort_unstable();
             let field = |key: &str| {
-                fields.get(key).map(|v| number(v).ok_or_else(|| format!("{key} = {v}: not a finite number"))).transpose()
+                fields
+                    .get(key)
+                    .map(|v| number(v).ok_or_else(|| format!("{key} = {v}: not a finite number")))
+                    .transpose()
             };
             match keys.as_slice() {
                 ["from", "steps", "to"] => {
@@ -149,11 +155,13 @@ fn spec(value: &Value) -> Result<Spec, String> {
                     }
                     Ok(Spec::Uniform { min, max })
                 }
-                keys if keys.contains(&"mean") && keys.contains(&"sd")
+                keys if keys.contains(&"mean")
+                    && keys.contains(&"sd")
                     && keys.iter().all(|k| ["mean", "sd", "min", "max"].contains(k)) =>
                 {
                     let (mean, sd) = (field("mean")?.unwrap_or_default(), field("sd")?.unwrap_or_default());
-                    let (min, max) = (field("min")?.unwrap_or(f64::NEG_INFINITY), field("max")?.unwrap_or(f64::INFINITY));
+                    let (min, max) =
+                        (field("min")?.unwrap_or(f64::NEG_INFINITY), field("max")?.unwrap_or(f64::INFINITY));
                     if sd <= 0.0 {
                         return Err(format!("sd = {sd}: must be > 0 (a fixed value is written as a number)"));
                     }
@@ -245,7 +253,9 @@ fn monte_carlo(specs: &[Spec], stops: usize, draws: &mut Draws) -> Result<Vec<Ve
                     Spec::Normal { mean, sd, min, max } => (0..MAX_REDRAWS)
                         .map(|_| mean + sd * draws.normal())
                         .find(|x| (min..=max).contains(x))
-                        .ok_or_else(|| (j, format!("{MAX_REDRAWS} draws of the normal distribution missed [{min}, {max}]"))),
+                        .ok_or_else(|| {
+                            (j, format!("{MAX_REDRAWS} draws of the normal distribution missed [{min}, {max}]"))
+                        }),
                     Spec::Values(_) => unreachable!("checked by check_allowed"),
                 })
                 .collect()
@@ -285,9 +295,10 @@ mod tests {
 
     #[test]
     fn a_grid_varies_the_last_parameter_fastest() {
-        let (columns, rows) =
-            from_toml("design = \"grid\"\n[parameters]\nb = [1, 2]\nOmega0 = 50\np_r = { from = 0, to = 1, steps = 3 }\n")
-                .unwrap();
+        let (columns, rows) = from_toml(
+            "design = \"grid\"\n[parameters]\nb = [1, 2]\nOmega0 = 50\np_r = { from = 0, to = 1, steps = 3 }\n",
+        )
+        .unwrap();
         assert_eq!(columns, ["b", "Omega0", "p_r"]);
         assert_eq!(rows.len(), 6);
         assert_eq!(rows[0], [1.0, 50.0, 0.0]);

@@ -51,7 +51,9 @@ pub enum SweepError {
 impl fmt::Display for SweepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            SweepError::Design(message) | SweepError::Results(message) | SweepError::Options(message) => f.write_str(message),
+            SweepError::Design(message) | SweepError::Results(message) | SweepError::Options(message) => {
+                f.write_str(message)
+            }
         }
     }
 }

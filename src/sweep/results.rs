@@ -15,9 +15,9 @@
 
 use std::collections::BTreeSet;
 
-use crate::analysis::signals::CsvNumber;
 use super::stop::{kind_label, StopSummary};
 use super::Design;
+use crate::analysis::signals::CsvNumber;
 
 /// Regimes with columns of their own (`regime_count` counts them all).
 pub const REGIME_COLUMNS: usize = 10;
@@ -112,7 +112,9 @@ pub fn written(design: &Design, contents: &[u8], source: &str) -> Result<Written
     match lines.next() {
         None => return Ok(Written { keep_bytes: 0, rows: BTreeSet::new() }),
         Some(found) if found != expected => {
-            return Err(format!("{source}: its header is not that of this design's results; resume only with the design that made it"))
+            return Err(format!(
+                "{source}: its header is not that of this design's results; resume only with the design that made it"
+            ))
         }
         Some(_) => {}
     }
@@ -120,11 +122,9 @@ pub fn written(design: &Design, contents: &[u8], source: &str) -> Result<Written
     for (index, text) in lines.enumerate() {
         let line = index + 2;
         let fields: Vec<&str> = text.splitn(design.columns().len() + 2, ',').collect();
-        let row: usize = fields[0]
-            .parse()
-            .ok()
-            .filter(|&r| r < design.rows().len())
-            .ok_or_else(|| format!("{source}:{line}: `{}` is not a row of the design (0 to {})", fields[0], design.rows().len() - 1))?;
+        let row: usize = fields[0].parse().ok().filter(|&r| r < design.rows().len()).ok_or_else(|| {
+            format!("{source}:{line}: `{}` is not a row of the design (0 to {})", fields[0], design.rows().len() - 1)
+        })?;
         let own = design_fields(design, row);
         if fields.len() < own.len() + 1 || fields[..own.len()] != own {
             return Err(format!("{source}:{line}: row {row} was run with other values than the design's row {row}"));

@@ -118,7 +118,11 @@ fn run_guarded(design: &Design, row: usize, stop_time: f64) -> StopSummary {
 }
 
 /// The results file ready for appending, with the rows it already has.
-fn open_results(design: &Design, out: &Path, resume: bool) -> Result<(File, std::collections::BTreeSet<usize>), SweepError> {
+fn open_results(
+    design: &Design,
+    out: &Path,
+    resume: bool,
+) -> Result<(File, std::collections::BTreeSet<usize>), SweepError> {
     let source = out.display().to_string();
     let io = |e: std::io::Error| SweepError::Results(format!("{source}: {e}"));
     let existing = match resume {

@@ -3,8 +3,8 @@
 //! checksum. Restoring gives a vehicle that continues bit-identically: parameters, options,
 //! input, integrator and the current step's dense output are all inside.
 
-use crate::sim::{SimError, SolverOptions};
 use crate::sim::StateError;
+use crate::sim::{SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
 use crate::solver::{Checkpoint, Control, Dense, Integrator, Stats, MAX_DEGREE};
 

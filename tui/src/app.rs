@@ -54,10 +54,7 @@ struct Columns {
 impl Columns {
     fn find(names: &[String]) -> Result<Columns, PlantError> {
         let at = |name: &str| {
-            names
-                .iter()
-                .position(|n| n == name)
-                .ok_or_else(|| PlantError(format!("the plant has no output `{name}`")))
+            names.iter().position(|n| n == name).ok_or_else(|| PlantError(format!("the plant has no output `{name}`")))
         };
         Ok(Columns {
             t_norm: at("T_norm")?,
@@ -436,10 +433,8 @@ impl App {
 
     /// A file name that tells the run's settings and does not overwrite an earlier save.
     pub fn csv_name(&self) -> String {
-        let stamp = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_secs())
-            .unwrap_or(0);
+        let stamp =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
         format!(
             "brakecorner-p{:.0}kPa-b{:.3}deg-m{}-{stamp}.csv",
             self.setup.p_r / 1e3,

@@ -44,11 +44,27 @@ impl std::fmt::Display for BenchReport {
         writeln!(
             f,
             "bench: {} frames of {}x{} cells, each stepping {:.4} s of simulated time ({}x real time at {} fps)",
-            self.frames, self.size.0, self.size.1, self.rtf / TARGET_FPS, self.rtf, TARGET_FPS
+            self.frames,
+            self.size.0,
+            self.size.1,
+            self.rtf / TARGET_FPS,
+            self.rtf,
+            TARGET_FPS
         )?;
         writeln!(f, "frames per second: {:.1}", self.fps())?;
-        writeln!(f, "wall time: {:.3} s, CPU time: {:.3} s ({:.0} % of one core flat out)", self.wall_seconds, self.cpu_seconds, 100.0 * self.cpu_share())?;
-        writeln!(f, "simulated: {:.3} s = {:.1}x real time flat out", self.sim_seconds, self.sim_seconds / self.wall_seconds)?;
+        writeln!(
+            f,
+            "wall time: {:.3} s, CPU time: {:.3} s ({:.0} % of one core flat out)",
+            self.wall_seconds,
+            self.cpu_seconds,
+            100.0 * self.cpu_share()
+        )?;
+        writeln!(
+            f,
+            "simulated: {:.3} s = {:.1}x real time flat out",
+            self.sim_seconds,
+            self.sim_seconds / self.wall_seconds
+        )?;
         write!(
             f,
             "at {} fps and {}x real time the dashboard needs {:.0} % of one core",

@@ -84,8 +84,23 @@ mod tests {
     #[test]
     fn every_option_is_read_and_the_last_of_a_repeated_one_wins() {
         let options = parse(&[
-            "--fmu", "x.fmu", "--engine", "--rtf", "2", "--rtf", "5", "--window", "1024", "--hop", "32", "--band",
-            "2.5", "--bench", "60", "--bench-size", "80x24",
+            "--fmu",
+            "x.fmu",
+            "--engine",
+            "--rtf",
+            "2",
+            "--rtf",
+            "5",
+            "--window",
+            "1024",
+            "--hop",
+            "32",
+            "--band",
+            "2.5",
+            "--bench",
+            "60",
+            "--bench-size",
+            "80x24",
         ])
         .unwrap();
         assert_eq!(options.fmu, PathBuf::from("x.fmu"));

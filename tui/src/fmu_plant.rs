@@ -150,8 +150,7 @@ impl FmuPlant {
             }
             output_names.push(v.name.clone());
         }
-        let step_size =
-            description.default_experiment.as_ref().and_then(|e| e.step_size()).unwrap_or(DEFAULT_STEP);
+        let step_size = description.default_experiment.as_ref().and_then(|e| e.step_size()).unwrap_or(DEFAULT_STEP);
 
         let instance = import
             .instantiate_cs("brake-tui", false, false)
@@ -192,7 +191,9 @@ impl Plant for FmuPlant {
             self.initialized = false;
         }
         let s = &self.settings;
-        self.instance.set_real(&[s.b, s.p_r], &[setup.b, setup.p_r]).map_err(|e| fmi_error("fmi2SetReal(b, p_r)", e))?;
+        self.instance
+            .set_real(&[s.b, s.p_r], &[setup.b, setup.p_r])
+            .map_err(|e| fmi_error("fmi2SetReal(b, p_r)", e))?;
         self.instance
             .set_integer(&[s.clearance_model], &[setup.clearance_model.code() as i32])
             .map_err(|e| fmi_error("fmi2SetInteger(clearance_model)", e))?;

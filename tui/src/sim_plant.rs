@@ -33,8 +33,7 @@ impl SimPlant {
     /// The paper's stop (docs/model.md §4).
     pub fn paper() -> Result<SimPlant, PlantError> {
         let params = Params::paper();
-        let defaults =
-            RunSetup { p_r: params.p_nom, b: params.b, clearance_model: params.clearance };
+        let defaults = RunSetup { p_r: params.p_nom, b: params.b, clearance_model: params.clearance };
         let info = PlantInfo {
             source: "engine (in-process)".into(),
             output_names: OUTPUT_NAMES.iter().map(|s| s.to_string()).collect(),

@@ -96,7 +96,13 @@ impl Widget for OrderBars<'_> {
             let style = Style::new().fg(color);
             buf.set_string(inner.x, y, format!("order {} ", n + 1), style.add_modifier(Modifier::BOLD));
             let x0 = inner.x + LABEL;
-            let eighths = |v: f64| if v.is_finite() { ((v / scale).clamp(0.0, 1.0) * (bar_width as f64 * 8.0)).round() as usize } else { 0 };
+            let eighths = |v: f64| {
+                if v.is_finite() {
+                    ((v / scale).clamp(0.0, 1.0) * (bar_width as f64 * 8.0)).round() as usize
+                } else {
+                    0
+                }
+            };
             let filled = eighths(self.now[n]);
             for cell in 0..bar_width as usize {
                 let symbol = match filled.saturating_sub(cell * 8) {
@@ -104,7 +110,12 @@ impl Widget for OrderBars<'_> {
                     e if e >= 8 => "█",
                     e => PARTIAL_BLOCKS[e],
                 };
-                buf.set_string(x0 + cell as u16, y, symbol, if symbol == "·" { Style::new().dark_gray() } else { style });
+                buf.set_string(
+                    x0 + cell as u16,
+                    y,
+                    symbol,
+                    if symbol == "·" { Style::new().dark_gray() } else { style },
+                );
             }
             if self.peak[n].is_finite() {
                 let at = (eighths(self.peak[n]) / 8).min(bar_width as usize - 1);
@@ -138,7 +149,8 @@ impl Widget for SpeedPanel<'_> {
         buf.set_string(inner.x + 1, inner.y, format!("{:7.1} rev/min", self.rpm), Style::new().bold().white());
         let at = column_of(self.rpm, w);
         for x in 0..w {
-            let (symbol, style) = if x <= at { ("━", Style::new().light_blue()) } else { ("─", Style::new().dark_gray()) };
+            let (symbol, style) =
+                if x <= at { ("━", Style::new().light_blue()) } else { ("─", Style::new().dark_gray()) };
             buf.set_string(inner.x + x, inner.y + 2, symbol, style);
         }
         let mut by_speed = self.critical.to_vec();
@@ -225,11 +237,7 @@ impl Widget for ContactPanel {
 }
 
 fn speed_axis<'a>() -> Axis<'a> {
-    Axis::default()
-        .title("rev/min")
-        .bounds([0.0, MAX_RPM])
-        .labels(["0", "550", "1100"])
-        .style(Style::new().dark_gray())
+    Axis::default().title("rev/min").bounds([0.0, MAX_RPM]).labels(["0", "550", "1100"]).style(Style::new().dark_gray())
 }
 
 /// Vertical guide lines at the critical speeds, from `low` to `high` on the y axis.
@@ -239,7 +247,11 @@ fn critical_lines(critical: &[(usize, f64)], low: f64, high: f64) -> Vec<[(f64, 
 
 fn guide_datasets<'a>(lines: &'a [[(f64, f64); 2]]) -> impl Iterator<Item = Dataset<'a>> {
     lines.iter().map(|points| {
-        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(Style::new().dark_gray()).data(points)
+        Dataset::default()
+            .marker(Marker::Braille)
+            .graph_type(GraphType::Line)
+            .style(Style::new().dark_gray())
+            .data(points)
     })
 }
 
@@ -288,7 +300,10 @@ fn draw_order_tracks(frame: &mut Frame, app: &App, critical: &[(usize, f64)], ar
         );
     }
     let chart = Chart::new(datasets)
-        .block(Block::bordered().title(format!(" Order tracks vs speed · log T_norm (Fig 4/12), lag {:.2} s ", app.tracker_lag())))
+        .block(
+            Block::bordered()
+                .title(format!(" Order tracks vs speed · log T_norm (Fig 4/12), lag {:.2} s ", app.tracker_lag())),
+        )
         .x_axis(speed_axis())
         .y_axis(
             Axis::default()
@@ -313,10 +328,7 @@ fn status_line(app: &App) -> Paragraph<'static> {
     let mut spans = vec![
         Span::raw(format!(" t {:7.3} s  ", app.readout().time)),
         state,
-        Span::raw(format!(
-            "  RTF {}× (actual {:.2}×)  {:.0} fps  ",
-            app.rtf, app.achieved_rtf, app.fps
-        )),
+        Span::raw(format!("  RTF {}× (actual {:.2}×)  {:.0} fps  ", app.rtf, app.achieved_rtf, app.fps)),
         Span::styled("? help  q quit", Style::new().dark_gray()),
     ];
     if let Some(error) = &app.error {
@@ -345,7 +357,9 @@ fn draw_help(frame: &mut Frame) {
     let area = frame.area().centered(Constraint::Length(64), Constraint::Length(HELP_LINES.len() as u16 + 2));
     let lines: Vec<Line> = HELP_LINES
         .iter()
-        .map(|(key, what)| Line::from(vec![Span::styled(format!("{key:>8}  "), Style::new().bold().yellow()), Span::raw(*what)]))
+        .map(|(key, what)| {
+            Line::from(vec![Span::styled(format!("{key:>8}  "), Style::new().bold().yellow()), Span::raw(*what)])
+        })
         .collect();
     frame.render_widget(Clear, area);
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Keys ")), area);

@@ -77,7 +77,8 @@ fn the_real_fmu_steps_reports_and_takes_the_pressure_live() {
     assert!((seen / expected - 1.0).abs() < 0.05, "Tf rose by {seen}, expected ≈ {expected}");
 
     // A restart with other parameters starts again at t = 0.
-    let setup = brake_tui::plant::RunSetup { b: 2.0 * info.defaults.b, clearance_model: ClearanceModel::Tanh, ..info.defaults };
+    let setup =
+        brake_tui::plant::RunSetup { b: 2.0 * info.defaults.b, clearance_model: ClearanceModel::Tanh, ..info.defaults };
     plant.restart(&setup).unwrap();
     plant.read_outputs(&mut row).unwrap();
     assert_eq!(row[omega1], start_speed);

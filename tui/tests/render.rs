@@ -83,11 +83,22 @@ fn contact_panel_names_the_regime_and_counts_events() {
         (ContactKind::SingleSided, "single-sided impacts"),
         (ContactKind::DoubleSided, "double-sided impacts"),
     ] {
-        let panel = ContactPanel { contact: 1, regime, events: 137, stuck: false, p_r: 0.17e6, b: 6.98e-3, clearance_model: ClearanceModel::Exact };
+        let panel = ContactPanel {
+            contact: 1,
+            regime,
+            events: 137,
+            stuck: false,
+            p_r: 0.17e6,
+            b: 6.98e-3,
+            clearance_model: ClearanceModel::Exact,
+        };
         let text = render(panel, 40, 9).join("\n");
         assert!(text.contains(words), "{text}");
         assert!(text.contains(ClearanceModel::Exact.label()), "the library's name of the model: {text}");
-        assert!(text.contains("137") && text.contains("+1") && text.contains("0.170 MPa") && text.contains("0.400°"), "{text}");
+        assert!(
+            text.contains("137") && text.contains("+1") && text.contains("0.170 MPa") && text.contains("0.400°"),
+            "{text}"
+        );
     }
 }
 
@@ -118,7 +129,16 @@ fn help_overlay_lists_the_keys() {
     assert!(!screen(&app, 120, 40).contains("pause / resume"));
     app.show_help = true;
     let text = screen(&app, 120, 40);
-    for words in ["Keys", "pause / resume", "restart", "pressure p_r", "backlash", "clearance model", "save the run as CSV", "quit"] {
+    for words in [
+        "Keys",
+        "pause / resume",
+        "restart",
+        "pressure p_r",
+        "backlash",
+        "clearance model",
+        "save the run as CSV",
+        "quit",
+    ] {
         assert!(text.contains(words), "help names `{words}`:\n{text}");
     }
 }

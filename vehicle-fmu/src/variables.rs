@@ -96,7 +96,13 @@ mod tests {
         for v in parameters() {
             let value = defaults.get(v.name).unwrap_or_else(|| panic!("`{}` is not a vehicle parameter", v.name));
             // Bit-identical: the XML carries shortest round-trip numbers of the library's values.
-            assert_eq!(v.start.map(f64::to_bits), Some(value.to_bits()), "start of `{}`: XML {:?}, library {value:?}", v.name, v.start);
+            assert_eq!(
+                v.start.map(f64::to_bits),
+                Some(value.to_bits()),
+                "start of `{}`: XML {:?}, library {value:?}",
+                v.name,
+                v.start
+            );
         }
         for name in VehicleParams::names() {
             assert!(parameters().any(|v| v.name == *name), "vehicle parameter `{name}` is not in the XML");

@@ -100,8 +100,12 @@ impl Vehicle {
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
                 (_, Binding::WheelSpeed) => omega_w = value,
-                (_, Binding::Extrapolation) if stage == Stage::Setup => extrapolation = Extrapolation::from_number(value)?,
-                (v, Binding::Parameter) if stage == Stage::Setup => params.set(v.name, value).map_err(|e| e.to_string())?,
+                (_, Binding::Extrapolation) if stage == Stage::Setup => {
+                    extrapolation = Extrapolation::from_number(value)?
+                }
+                (v, Binding::Parameter) if stage == Stage::Setup => {
+                    params.set(v.name, value).map_err(|e| e.to_string())?
+                }
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
         }

@@ -34,7 +34,9 @@ pub enum StatusKind {
 
 impl StatusKind {
     pub fn from_code(code: u32) -> Option<Self> {
-        [Self::DoStepStatus, Self::PendingStatus, Self::LastSuccessfulTime, Self::Terminated].get(code as usize).copied()
+        [Self::DoStepStatus, Self::PendingStatus, Self::LastSuccessfulTime, Self::Terminated]
+            .get(code as usize)
+            .copied()
     }
 }
 
@@ -179,7 +181,12 @@ impl<M: Model> Instance<M> {
     pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome {
         Self::check_readable(vrs, Kind::Boolean)?;
         let model = &mut self.model;
-        read_chunked(vrs, out, |vrs, values| model.get_booleans(vrs, values), |v| if v { FMI2_TRUE } else { FMI2_FALSE })?;
+        read_chunked(
+            vrs,
+            out,
+            |vrs, values| model.get_booleans(vrs, values),
+            |v| if v { FMI2_TRUE } else { FMI2_FALSE },
+        )?;
         Ok(Status::Ok)
     }
 

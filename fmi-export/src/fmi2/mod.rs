@@ -269,35 +269,75 @@ unsafe fn set<M: Model, T>(
     })
 }
 
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     get(c, Function::Fmi2GetReal, vr, nvr, value, Instance::<M>::get_reals)
 }
 
-pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     get(c, Function::Fmi2GetInteger, vr, nvr, value, Instance::<M>::get_integers)
 }
 
-pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     get(c, Function::Fmi2GetBoolean, vr, nvr, value, Instance::<M>::get_booleans)
 }
 
-pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     get(c, Function::Fmi2GetString, vr, nvr, value, |inst: &mut Instance<M>, vrs, _| inst.get_strings(vrs))
 }
 
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     set(c, Function::Fmi2SetReal, vr, nvr, value, Instance::<M>::set_reals)
 }
 
-pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     set(c, Function::Fmi2SetInteger, vr, nvr, value, Instance::<M>::set_integers)
 }
 
-pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     set(c, Function::Fmi2SetBoolean, vr, nvr, value, Instance::<M>::set_booleans)
 }
 
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     set(c, Function::Fmi2SetString, vr, nvr, value, |inst: &mut Instance<M>, vrs, _| inst.set_strings(vrs))
 }
 
@@ -325,7 +365,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, FMUstate: *mut fmi2FMUs
     })
 }
 
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SerializedFMUstateSize, |inst| {
         let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
         write_out(size, "size", bytes.len())?;
@@ -387,7 +431,9 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2SetRealInputDerivatives, |_| Err("not supported (canInterpolateInputs=\"false\")".into()))
+    with_instance::<M>(c, Function::Fmi2SetRealInputDerivatives, |_| {
+        Err("not supported (canInterpolateInputs=\"false\")".into())
+    })
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(
@@ -397,7 +443,9 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2GetRealOutputDerivatives, |_| Err("not provided (maxOutputDerivativeOrder is 0)".into()))
+    with_instance::<M>(c, Function::Fmi2GetRealOutputDerivatives, |_| {
+        Err("not provided (maxOutputDerivativeOrder is 0)".into())
+    })
 }
 
 // ---- co-simulation --------------------------------------------------------------------------
@@ -429,7 +477,11 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, s: fmi2StatusKind, val
     })
 }
 
-pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2GetIntegerStatus, |_| {
         Err(format!("{:?} is not an Integer status (FMI 2.0 defines none)", status_kind(s)?))
     })
@@ -445,6 +497,9 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, s: fmi2StatusKind, 
 
 pub unsafe fn get_string_status<M: Model>(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2GetStringStatus, |_| {
-        Err(format!("{:?}: there is no pending step to describe (fmi2DoStep never returns fmi2Pending)", status_kind(s)?))
+        Err(format!(
+            "{:?}: there is no pending step to describe (fmi2DoStep never returns fmi2Pending)",
+            status_kind(s)?
+        ))
     })
 }

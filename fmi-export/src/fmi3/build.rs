@@ -56,8 +56,18 @@ fn variable(v: &ScalarVariable) -> Result<String, String> {
     let Some((element, Some(t))) = typed.iter().find(|(_, t)| t.is_some()) else {
         return Err(format!("`{}` has a type that the FMI 3.0 generator does not translate", v.name));
     };
-    let TypeAttributes { start, declared_type, quantity, unit, display_unit, relative_quantity, min, max, nominal, unbounded } =
-        t;
+    let TypeAttributes {
+        start,
+        declared_type,
+        quantity,
+        unit,
+        display_unit,
+        relative_quantity,
+        min,
+        max,
+        nominal,
+        unbounded,
+    } = t;
     if declared_type.is_some() {
         return Err(format!("`{}` has a declaredType: TypeDefinitions are not translated to FMI 3.0", v.name));
     }

@@ -69,7 +69,10 @@ pub enum Progress {
     Failed,
     /// Stopped at an event: the C layer calls the importer's callback, then
     /// [`Instance::intermediate_update_returned`].
-    IntermediateUpdate { time: f64, can_return_early: bool },
+    IntermediateUpdate {
+        time: f64,
+        can_return_early: bool,
+    },
 }
 
 /// A step between its pieces.
@@ -190,7 +193,12 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub fn enter_initialization_mode(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Outcome {
+    pub fn enter_initialization_mode(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Outcome {
         let experiment = shared::experiment(tolerance, start_time, stop_time)?;
         self.model.setup_experiment(&experiment)?;
         self.experiment = experiment;
@@ -379,8 +387,8 @@ impl<M: Model> Instance<M> {
                 Stop::Event if self.calls_back() => {
                     self.step = Some(Step { event_time: Some(advance.time), ..step });
                     self.internal_transition(Internal::IntermediateUpdate);
-                    let can_return_early =
-                        self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
+                    let can_return_early = self.importer.early_return_allowed
+                        && Self::capabilities().can_return_early_after_intermediate_update;
                     Ok(Progress::IntermediateUpdate { time: advance.time, can_return_early })
                 }
                 Stop::Event if self.may_return_early() => self.return_at_event(advance.time),
@@ -394,14 +402,22 @@ impl<M: Model> Instance<M> {
 
     /// The importer's callback returned with its request; Ok(None): step on with
     /// [`Instance::continue_step`].
-    pub fn intermediate_update_returned(&mut self, requested: bool, requested_time: f64) -> Result<Option<Progress>, Rejection> {
+    pub fn intermediate_update_returned(
+        &mut self,
+        requested: bool,
+        requested_time: f64,
+    ) -> Result<Option<Progress>, Rejection> {
         if self.phase != Phase::IntermediateUpdateMode {
-            return Err(format!("the instance left Intermediate Update Mode during the callback (now {:?})", self.phase));
+            return Err(format!(
+                "the instance left Intermediate Update Mode during the callback (now {:?})",
+                self.phase
+            ));
         }
         self.internal_transition(Internal::IntermediateUpdateReturned);
         let mut step = self.step.ok_or("no step is in progress")?;
         let event = step.event_time.take().ok_or("no event is being reported")?;
-        let may_return = self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
+        let may_return =
+            self.importer.early_return_allowed && Self::capabilities().can_return_early_after_intermediate_update;
         if requested && may_return {
             // A time at or before the event (or none) is the event: the FMU is there already.
             if requested_time.is_nan() || requested_time <= event {
@@ -446,7 +462,12 @@ impl<M: Model> Instance<M> {
     fn finish(&mut self, time: f64, event_handling_needed: bool) -> StepResult {
         let end = self.step.take().map_or(time, |s| s.end);
         self.last_successful_time = time;
-        StepResult { event_handling_needed, terminate_simulation: false, early_return: time < end, last_successful_time: time }
+        StepResult {
+            event_handling_needed,
+            terminate_simulation: false,
+            early_return: time < end,
+            last_successful_time: time,
+        }
     }
 
     /// fmi3UpdateDiscreteStates in Event Mode: the event the last step ended at (if any) is
@@ -466,7 +487,10 @@ impl<M: Model> Instance<M> {
     fn decode_state(&self, bytes: &[u8]) -> Result<(Meta, M), Rejection> {
         let (meta, model) = shared::decode_state::<M>(phase_table(), bytes)?;
         if meta.phase == SavedPhase::EventMode && !self.importer.event_mode_used {
-            return Err("the FMU state was taken in Event Mode, which this instance does not use (eventModeUsed = false)".into());
+            return Err(
+                "the FMU state was taken in Event Mode, which this instance does not use (eventModeUsed = false)"
+                    .into(),
+            );
         }
         Ok((meta, model))
     }

@@ -178,7 +178,11 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
             Ok(given) => return refuse(format!("instantiationToken {given} is not this FMU's {token}")),
             Err(why) => return refuse(why),
         }
-        match input_slice(requiredIntermediateVariables, nRequiredIntermediateVariables, "requiredIntermediateVariables") {
+        match input_slice(
+            requiredIntermediateVariables,
+            nRequiredIntermediateVariables,
+            "requiredIntermediateVariables",
+        ) {
             Ok([]) => {}
             Ok(vrs) => {
                 return refuse(format!(
@@ -195,8 +199,12 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         let resources = text(resourcePath, "resourcePath").ok();
         match Instance::<M>::new(name, Box::new(sink.clone()), loggingOn, resources, importer) {
             Ok(instance) => {
-                let component =
-                    Component { tag: TAG, instance, intermediate_update: intermediateUpdate, environment: instanceEnvironment };
+                let component = Component {
+                    tag: TAG,
+                    instance,
+                    intermediate_update: intermediateUpdate,
+                    environment: instanceEnvironment,
+                };
                 Some(Box::into_raw(Box::new(component)) as fmi3Instance)
             }
             Err(why) => refuse(why),
@@ -215,7 +223,9 @@ unsafe fn refuse_instantiation(
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     let sink = CallbackSink { logger: logMessage, environment: instanceEnvironment };
-    let why = format!("{function}: this FMU implements FMI 3.0 Co-Simulation only (see <CoSimulation> in modelDescription.xml)");
+    let why = format!(
+        "{function}: this FMU implements FMI 3.0 Co-Simulation only (see <CoSimulation> in modelDescription.xml)"
+    );
     let _ = catch_unwind(AssertUnwindSafe(|| sink.log(Status::Error, "logStatusError", &why)));
     std::ptr::null_mut()
 }
@@ -281,7 +291,11 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     stopTime: fmi3Float64,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3EnterInitializationMode, |inst| {
-        inst.enter_initialization_mode(toleranceDefined.then_some(tolerance), startTime, stopTimeDefined.then_some(stopTime))
+        inst.enter_initialization_mode(
+            toleranceDefined.then_some(tolerance),
+            startTime,
+            stopTimeDefined.then_some(stopTime),
+        )
     })
 }
 
@@ -426,7 +440,9 @@ pub unsafe fn get_string<M: Model>(
     values: *mut fmi3String,
     nValues: usize,
 ) -> fmi3Status {
-    get(instance, Function::Fmi3GetString, vr, nvr, values, nValues, |inst: &mut Instance<M>, vrs, _| inst.get_string(vrs))
+    get(instance, Function::Fmi3GetString, vr, nvr, values, nValues, |inst: &mut Instance<M>, vrs, _| {
+        inst.get_string(vrs)
+    })
 }
 
 pub unsafe fn set_float64<M: Model>(
@@ -457,10 +473,18 @@ pub unsafe fn set_boolean<M: Model>(
     nValues: usize,
 ) -> fmi3Status {
     // Read as bytes: a C bool that is neither 0 nor 1 must not become a Rust bool.
-    set(instance, Function::Fmi3SetBoolean, vr, nvr, values as *const u8, nValues, |inst: &mut Instance<M>, vrs, bytes| {
-        let values: Vec<bool> = bytes.iter().map(|&b| b != 0).collect();
-        inst.set_boolean(vrs, &values)
-    })
+    set(
+        instance,
+        Function::Fmi3SetBoolean,
+        vr,
+        nvr,
+        values as *const u8,
+        nValues,
+        |inst: &mut Instance<M>, vrs, bytes| {
+            let values: Vec<bool> = bytes.iter().map(|&b| b != 0).collect();
+            inst.set_boolean(vrs, &values)
+        },
+    )
 }
 
 pub unsafe fn set_string<M: Model>(
@@ -470,7 +494,9 @@ pub unsafe fn set_string<M: Model>(
     values: *const fmi3String,
     nValues: usize,
 ) -> fmi3Status {
-    set(instance, Function::Fmi3SetString, vr, nvr, values, nValues, |inst: &mut Instance<M>, vrs, _| inst.set_string(vrs))
+    set(instance, Function::Fmi3SetString, vr, nvr, values, nValues, |inst: &mut Instance<M>, vrs, _| {
+        inst.set_string(vrs)
+    })
 }
 
 /// The gets and sets of the types no variable has (Float32, the other integers, Binary): the
@@ -525,7 +551,9 @@ pub unsafe fn get_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fmi
 }
 
 pub unsafe fn set_fmu_state<M: Model>(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3SetFMUState, |inst| inst.set_state(handle(FMUState).ok_or("FMUState is NULL")?))
+    with_instance::<M>(instance, Function::Fmi3SetFMUState, |inst| {
+        inst.set_state(handle(FMUState).ok_or("FMUState is NULL")?)
+    })
 }
 
 pub unsafe fn free_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
@@ -538,7 +566,11 @@ pub unsafe fn free_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fm
     })
 }
 
-pub unsafe fn serialized_fmu_state_size<M: Model>(instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3SerializedFMUStateSize, |inst| {
         let bytes = inst.serialized_state(handle(FMUState).ok_or("FMUState is NULL")?)?;
         write_out(size, "size", bytes.len())?;
@@ -644,7 +676,16 @@ pub unsafe fn do_step<M: Model>(
                 let (mut requested, mut requested_time) = (false, time);
                 if let Some(callback) = callback {
                     // No borrow of the instance is alive here: the importer may call back in.
-                    callback(environment, time, false, false, true, can_return_early, &mut requested, &mut requested_time);
+                    callback(
+                        environment,
+                        time,
+                        false,
+                        false,
+                        true,
+                        can_return_early,
+                        &mut requested,
+                        &mut requested_time,
+                    );
                 }
                 progress = call::<M, Progress>(instance, function, false, |inst| {
                     match inst.intermediate_update_returned(requested, requested_time)? {

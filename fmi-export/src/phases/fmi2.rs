@@ -20,8 +20,8 @@ use super::Condition::{
 };
 use super::Function::*;
 use super::Phase::{
-    ContinuousTimeMode, Error, EventMode, Fatal, InitializationMode, Instantiated, StartEnd, StepCanceled, StepComplete,
-    StepFailed, StepInProgress, Terminated,
+    ContinuousTimeMode, Error, EventMode, Fatal, InitializationMode, Instantiated, StartEnd, StepCanceled,
+    StepComplete, StepFailed, StepInProgress, Terminated,
 };
 use super::Transition::{Restore, Stay, Step, To};
 use super::{Condition, Function, Interface, Phase, PhaseSet, PhaseTable, Row, Rule};
@@ -29,12 +29,8 @@ use super::{Condition, Function, Interface, Phase, PhaseSet, PhaseTable, Row, Ru
 const GET_VALUES: &[Function] = &[Fmi2GetReal, Fmi2GetInteger, Fmi2GetBoolean, Fmi2GetString];
 const SET_VALUES: &[Function] = &[Fmi2SetReal, Fmi2SetInteger, Fmi2SetBoolean, Fmi2SetString];
 /// The FMU state functions other than fmi2GetFMUstate and fmi2SetFMUstate.
-const FMU_STATE_OTHERS: &[Function] = &[
-    Fmi2FreeFMUstate,
-    Fmi2SerializedFMUstateSize,
-    Fmi2SerializeFMUstate,
-    Fmi2DeSerializeFMUstate,
-];
+const FMU_STATE_OTHERS: &[Function] =
+    &[Fmi2FreeFMUstate, Fmi2SerializedFMUstateSize, Fmi2SerializeFMUstate, Fmi2DeSerializeFMUstate];
 const STATUS: &[Function] =
     &[Fmi2GetStatus, Fmi2GetRealStatus, Fmi2GetIntegerStatus, Fmi2GetBooleanStatus, Fmi2GetStringStatus];
 
@@ -104,10 +100,7 @@ pub(super) static CO_SIMULATION: PhaseTable = PhaseTable::new(
                     (StepComplete, InputOrTunableParameter),
                 ]),
             ),
-            (
-                &[Fmi2GetFMUstate],
-                Rule::new(CS_SETTABLE, Stay).when(CS_READ_CONDITIONS),
-            ),
+            (&[Fmi2GetFMUstate], Rule::new(CS_SETTABLE, Stay).when(CS_READ_CONDITIONS)),
             (FMU_STATE_OTHERS, Rule::new(CS_SETTABLE, Stay)),
             (&[Fmi2SetFMUstate], Rule::new(CS_SETTABLE, Restore)),
             (&[Fmi2GetDirectionalDerivative], Rule::new(CS_READABLE, Stay).when(CS_READ_CONDITIONS)),

@@ -379,9 +379,15 @@ enum Transition {
     Stay,
     To(Phase),
     /// fmi2DoStep: `done` on success, `discarded` on fmi2Discard.
-    Step { done: Phase, discarded: Phase },
+    Step {
+        done: Phase,
+        discarded: Phase,
+    },
     /// FMI 3.0 CS fmi3ExitInitializationMode.
-    ByEventModeUsed { used: Phase, unused: Phase },
+    ByEventModeUsed {
+        used: Phase,
+        unused: Phase,
+    },
     /// The target depends on the phase the call was made in: (from, to).
     ByPhase(&'static [(Phase, Phase)]),
     /// fmi2SetFMUstate/fmi3SetFMUState: to [`TransitionContext::restored_phase`].
@@ -523,7 +529,9 @@ impl PhaseTable {
                         unused
                     }
                 }
-                Transition::ByPhase(pairs) => pairs.iter().find(|(from, _)| *from == phase).map_or(phase, |(_, to)| *to),
+                Transition::ByPhase(pairs) => {
+                    pairs.iter().find(|(from, _)| *from == phase).map_or(phase, |(_, to)| *to)
+                }
                 Transition::Restore => context.restored_phase.unwrap_or(phase),
             },
         }
@@ -537,7 +545,9 @@ impl PhaseTable {
             (Interface::Fmi2CoSimulation, Phase::StepInProgress, Internal::StepFinished(status)) => {
                 Some(self.after(Function::Fmi2DoStep, Phase::StepComplete, status, &TransitionContext::default()))
             }
-            (Interface::Fmi3CoSimulation, Phase::StepMode, Internal::IntermediateUpdate) => Some(Phase::IntermediateUpdateMode),
+            (Interface::Fmi3CoSimulation, Phase::StepMode, Internal::IntermediateUpdate) => {
+                Some(Phase::IntermediateUpdateMode)
+            }
             (Interface::Fmi3CoSimulation, Phase::IntermediateUpdateMode, Internal::IntermediateUpdateReturned) => {
                 Some(Phase::StepMode)
             }

@@ -9,15 +9,13 @@ use brake_corner::analysis::orders::{
     order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM,
 };
 use brake_corner::analysis::regimes::centred_average;
-use brake_corner::analysis::AnalysisError;
-use brake_corner::model::rad_s_to_rpm;
-use brake_corner::analysis::signals::{
-    write_csv, CsvWriter, Table,
-};
+use brake_corner::analysis::signals::{write_csv, CsvWriter, Table};
 use brake_corner::analysis::stft::{
     check_signal, for_each_frame, kept_bins, sample_rate_of, to_db, StftConfig, Window,
 };
 use brake_corner::analysis::vold_kalman::{vkf_order_tracks, VkfConfig, DEFAULT_BAND_HZ};
+use brake_corner::analysis::AnalysisError;
+use brake_corner::model::rad_s_to_rpm;
 
 use crate::cli;
 
@@ -137,11 +135,7 @@ fn window_shape(name: &str) -> Result<Window, String> {
 impl Args {
     fn stft(&self) -> StftConfig {
         let default = StftConfig::default();
-        StftConfig {
-            window: self.window_shape.unwrap_or(default.window),
-            window_len: self.window_len,
-            hop: self.hop,
-        }
+        StftConfig { window: self.window_shape.unwrap_or(default.window), window_len: self.window_len, hop: self.hop }
     }
 }
 
@@ -153,11 +147,7 @@ pub fn run(options: &Args) -> Result<(), String> {
     let stft = options.stft();
     stft.validate().map_err(|e| e.to_string())?;
     let table = Table::read_csv(&options.file).map_err(|e| e.to_string())?;
-    let column = |name: &str| {
-        table
-            .column(name)
-            .map_err(|e| format!("{}: {e}", options.file.display()))
-    };
+    let column = |name: &str| table.column(name).map_err(|e| format!("{}: {e}", options.file.display()));
     let time = column("time")?;
     let signal = column(&options.signal)?;
     let speed = column(&options.speed)?;
@@ -179,25 +169,12 @@ pub fn run(options: &Args) -> Result<(), String> {
         write_tracks(out, &tracks, options.phases)?;
     }
     if let Some(out) = &options.stft_out {
-        write_stft(
-            out,
-            time,
-            signal,
-            &stft,
-            sample_rate,
-            options.max_frequency,
-        )
-        .map_err(in_file)?;
+        write_stft(out, time, signal, &stft, sample_rate, options.max_frequency).map_err(in_file)?;
     }
     if let Some(out) = &options.speed_diagram {
         // The regime table's speed axis (docs/model.md §6a): Ω1 averaged over a centred 0.25 s.
         let rpm: Vec<f64> = centred_average(time, speed, 0.125).into_iter().map(rad_s_to_rpm).collect();
-        write_csv(
-            out,
-            &["time", "rpm", &options.signal],
-            &[time, &rpm, signal],
-        )
-        .map_err(|e| e.to_string())?;
+        write_csv(out, &["time", "rpm", &options.signal], &[time, &rpm, signal]).map_err(|e| e.to_string())?;
     }
     crate::cli::emit(&order_table(options, &tracker, &tracks));
     Ok(())
@@ -281,10 +258,9 @@ impl Tracker {
                 "{rows} frames of {} samples, {:?} window, hop {}, band {band}",
                 config.stft.window_len, config.stft.window, config.stft.hop
             ),
-            Settings::Vkf(config) => format!(
-                "Vold-Kalman, band {band}, p = {}, a row every {} samples",
-                config.filter_order, options.hop
-            ),
+            Settings::Vkf(config) => {
+                format!("Vold-Kalman, band {band}, p = {}, a row every {} samples", config.filter_order, options.hop)
+            }
             Settings::Angle(config) => format!(
                 "{rows} frames of {} revolutions at {} samples per revolution, Hann window",
                 config.revolutions, config.resampling.samples_per_revolution
@@ -295,18 +271,11 @@ impl Tracker {
     /// The speed below which the tracks are no single order's, and why.
     fn separated_above(&self, orders: usize) -> (f64, &'static str) {
         match &self.settings {
-            Settings::Stft(config) => (
-                config.separated_above_rpm(self.sample_rate),
-                "below it the bands take in neighbouring orders",
-            ),
-            Settings::Vkf(config) => (
-                config.separated_above_rpm(orders),
-                "below it the orders' pass bands overlap",
-            ),
-            Settings::Angle(config) => (
-                config.resampling.min_rpm,
-                "below it the signal is not resampled",
-            ),
+            Settings::Stft(config) => {
+                (config.separated_above_rpm(self.sample_rate), "below it the bands take in neighbouring orders")
+            }
+            Settings::Vkf(config) => (config.separated_above_rpm(orders), "below it the orders' pass bands overlap"),
+            Settings::Angle(config) => (config.resampling.min_rpm, "below it the signal is not resampled"),
         }
     }
 }
@@ -342,11 +311,8 @@ fn write_stft(
     sample_rate: f64,
     max_frequency: Option<f64>,
 ) -> Result<(), AnalysisError> {
-    let io = |e: std::io::Error| {
-        AnalysisError::BadConfig(format!("cannot write {}: {e}", path.display()))
-    };
-    let mut out =
-        CsvWriter::create(path, &["time", "frequency", "magnitude", "magnitude_db"]).map_err(io)?;
+    let io = |e: std::io::Error| AnalysisError::BadConfig(format!("cannot write {}: {e}", path.display()));
+    let mut out = CsvWriter::create(path, &["time", "frequency", "magnitude", "magnitude_db"]).map_err(io)?;
     let kept = kept_bins(config, sample_rate, max_frequency);
     let bin_hz = sample_rate / config.window_len as f64;
     let mut written = Ok(());
@@ -355,8 +321,7 @@ fn write_stft(
         for (bin, value) in spectrum[..kept].iter().enumerate() {
             let amplitude = scale.amplitude(bin, *value);
             if written.is_ok() {
-                written =
-                    out.write_row(&[frame_time, bin as f64 * bin_hz, amplitude, to_db(amplitude)]);
+                written = out.write_row(&[frame_time, bin as f64 * bin_hz, amplitude, to_db(amplitude)]);
             }
         }
     })?;
@@ -364,12 +329,8 @@ fn write_stft(
 }
 
 fn order_table(options: &Args, tracker: &Tracker, tracks: &OrderTracks) -> String {
-    let (slowest, fastest) = tracks
-        .rpm
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-            (lo.min(*r), hi.max(*r))
-        });
+    let (slowest, fastest) =
+        tracks.rpm.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(*r), hi.max(*r)));
     let mut text = format!(
         "{}: {} order amplitudes ({}; {:.1}-{:.1} rev/min)\n",
         options.file.display(),
@@ -386,28 +347,18 @@ fn order_table(options: &Args, tracker: &Tracker, tracks: &OrderTracks) -> Strin
     for rpm in &options.at {
         text += &format!("{rpm:>10.1}");
         match tracks.amplitudes_at(*rpm) {
-            Some(amplitudes) => amplitudes
-                .iter()
-                .for_each(|a| text += &format!(" {a:>10.4}")),
+            Some(amplitudes) => amplitudes.iter().for_each(|a| text += &format!(" {a:>10.4}")),
             None => text += "  (speed not reached)",
         }
         text += "\n";
     }
     let (separated, why) = tracker.separated_above(tracks.orders());
-    let peaks: Vec<Option<(f64, f64)>> = (1..=tracks.orders())
-        .map(|n| tracks.peak(n, separated))
-        .collect();
-    text += &format!(
-        "peaks above {separated:.0} rev/min ({why}):\n"
-    );
+    let peaks: Vec<Option<(f64, f64)>> = (1..=tracks.orders()).map(|n| tracks.peak(n, separated)).collect();
+    text += &format!("peaks above {separated:.0} rev/min ({why}):\n");
     text += &format!("{:>10}", "peak");
-    peaks
-        .iter()
-        .for_each(|p| text += &format!(" {:>10.4}", p.map_or(f64::NAN, |p| p.1)));
+    peaks.iter().for_each(|p| text += &format!(" {:>10.4}", p.map_or(f64::NAN, |p| p.1)));
     text += &format!("\n{:>10}", "at rev/min");
-    peaks
-        .iter()
-        .for_each(|p| text += &format!(" {:>10.1}", p.map_or(f64::NAN, |p| p.0)));
+    peaks.iter().for_each(|p| text += &format!(" {:>10.1}", p.map_or(f64::NAN, |p| p.0)));
     text += "\n";
     text
 }

@@ -21,7 +21,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     let summary = write_report(dir)?;
     let tables = &summary.tables;
     match tables.standstill_time {
-        Some(t) => println!("method B stop: rotor standstill at t = {t:.4} s after {} contact switches", tables.contact_switches),
+        Some(t) => println!(
+            "method B stop: rotor standstill at t = {t:.4} s after {} contact switches",
+            tables.contact_switches
+        ),
         None => println!("method B stop: no standstill ({} contact switches)", tables.contact_switches),
     }
     println!("\nTable 4 (T̄pp, this model / paper):");
@@ -36,14 +39,23 @@ pub fn run(args: &Args) -> Result<(), String> {
     for r in &tables.table_3.rows {
         println!(
             "  {:<10} {:>4.0}-{:<4.0} rev/min  {:>6.2}/{:<6.2} | {:>6.2}/{:<6.2} | {:>6.2}/{:<6.2}",
-            r.paper.label, r.band.rpm_high, r.band.rpm_low, r.analytical, r.paper.analytical,
-            r.numerical_undamped, r.paper.numerical_undamped, r.numerical_damped, r.paper.numerical_damped
+            r.paper.label,
+            r.band.rpm_high,
+            r.band.rpm_low,
+            r.analytical,
+            r.paper.analytical,
+            r.numerical_undamped,
+            r.paper.numerical_undamped,
+            r.numerical_damped,
+            r.paper.numerical_damped
         );
     }
     println!("\nTable 2 (T̄ order amplitudes n = 1..5, this model / paper):");
     for (speed, rpm) in tables.table_2.speeds_rpm.iter().enumerate() {
         let cells: Vec<String> = (0..5)
-            .map(|n| format!("{:.3}/{:.3}", tables.table_2.torque.model[n][speed], tables.table_2.torque.paper[n][speed]))
+            .map(|n| {
+                format!("{:.3}/{:.3}", tables.table_2.torque.model[n][speed], tables.table_2.torque.paper[n][speed])
+            })
             .collect();
         println!("  {rpm:.0} rev/min: {}", cells.join("  "));
     }

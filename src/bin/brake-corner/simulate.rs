@@ -99,14 +99,29 @@ pub fn run(args: &Args) -> Result<(), String> {
         crate::outln!("{}", serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?);
     } else {
         let p = sim.params();
-        crate::outln!("BrakeCorner stop: {}, Ω0 = {:.0} rev/min, b = {:.3}°, p_r = {} Pa", p.clearance.label(),
-            brake_corner::model::rad_s_to_rpm(p.omega0), p.b.to_degrees(), inputs.p_r);
+        crate::outln!(
+            "BrakeCorner stop: {}, Ω0 = {:.0} rev/min, b = {:.3}°, p_r = {} Pa",
+            p.clearance.label(),
+            brake_corner::model::rad_s_to_rpm(p.omega0),
+            p.b.to_degrees(),
+            inputs.p_r
+        );
         match recording.standstill_time {
-            Some(t) => crate::outln!("rotor standstill at t = {t:.6} s after {} contact switches", recording.contact_switches),
-            None => crate::outln!("no standstill up to t = {:.3} s ({} contact switches)",
-                recording.samples.last().map_or(0.0, |o| o.time), recording.contact_switches),
+            Some(t) => {
+                crate::outln!("rotor standstill at t = {t:.6} s after {} contact switches", recording.contact_switches)
+            }
+            None => crate::outln!(
+                "no standstill up to t = {:.3} s ({} contact switches)",
+                recording.samples.last().map_or(0.0, |o| o.time),
+                recording.contact_switches
+            ),
         }
-        crate::outln!("{} samples at {rate} Hz, {} steps, {:.1} ms\n", recording.samples.len(), recording.steps, wall * 1e3);
+        crate::outln!(
+            "{} samples at {rate} Hz, {} steps, {:.1} ms\n",
+            recording.samples.len(),
+            recording.steps,
+            wall * 1e3
+        );
         crate::cli::emit(&table.to_text_against(PaperColumn::for_model(p.clearance, p.s)));
     }
     Ok(())

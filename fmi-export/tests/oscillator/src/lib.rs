@@ -84,7 +84,8 @@ fn start_value(vr: u32) -> f64 {
 
 impl Oscillator {
     fn at_start() -> Oscillator {
-        let params = Params { omega: start_value(OMEGA), zeta: start_value(ZETA), x0: start_value(X0), v0: start_value(V0) };
+        let params =
+            Params { omega: start_value(OMEGA), zeta: start_value(ZETA), x0: start_value(X0), v0: start_value(V0) };
         Oscillator { params, force: start_value(F), time: 0.0, x: params.x0, v: params.v0 }
     }
 
@@ -215,9 +216,14 @@ impl Model for Oscillator {
     }
 
     fn restore_state(bytes: &[u8], _: &Experiment, inputs: &[f64]) -> Result<Oscillator, Rejection> {
-        let numbers: Vec<f64> = bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+        let numbers: Vec<f64> =
+            bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
         let ([time, x, v, omega, zeta, x0, v0], [force]) = (numbers.as_slice(), inputs) else {
-            return Err(format!("an oscillator state has 56 bytes and one input, not {} and {}", bytes.len(), inputs.len()));
+            return Err(format!(
+                "an oscillator state has 56 bytes and one input, not {} and {}",
+                bytes.len(),
+                inputs.len()
+            ));
         };
         let params = Params { omega: *omega, zeta: *zeta, x0: *x0, v0: *v0 };
         params.validate()?;
@@ -240,7 +246,8 @@ impl Model for Oscillator {
     }
 
     fn set_continuous_states(&mut self, states: &[f64]) -> Result<(), Rejection> {
-        [self.x, self.v] = states.try_into().map_err(|_| format!("{} states given, the oscillator has 2", states.len()))?;
+        [self.x, self.v] =
+            states.try_into().map_err(|_| format!("{} states given, the oscillator has 2", states.len()))?;
         Ok(())
     }
 
@@ -257,7 +264,8 @@ fn crosses_zero(before: f64, after: f64) -> bool {
 /// Writes the two state-sized values into `out`, which must have room for exactly two.
 fn fill(out: &mut [f64], values: [f64; 2]) -> Result<(), Rejection> {
     let asked = out.len();
-    let out: &mut [f64; 2] = out.try_into().map_err(|_| format!("{asked} values asked for, the oscillator has 2 states"))?;
+    let out: &mut [f64; 2] =
+        out.try_into().map_err(|_| format!("{asked} values asked for, the oscillator has 2 states"))?;
     *out = values;
     Ok(())
 }

@@ -18,7 +18,9 @@ const X: u32 = 0;
 fn instantiate() -> fmi2Component {
     let callbacks = fmi2CallbackFunctions::default();
     let guid = CString::new(GUID).unwrap();
-    let c = unsafe { fmi2Instantiate(c"unit".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0) };
+    let c = unsafe {
+        fmi2Instantiate(c"unit".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0)
+    };
     assert!(!c.is_null());
     c
 }
