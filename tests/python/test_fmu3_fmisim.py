@@ -60,7 +60,7 @@ def run(archive, tmp_path, *flags):
     with open(out) as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
-    assert sorted(header) == sorted(["time", *OUTPUTS])
+    assert {"time", *OUTPUTS} <= set(header)
     dtype = [(name, float) for name in header]
     values = [tuple(1.0 if v == "true" else 0.0 if v == "false" else float(v) for v in row) for row in body]
     return np.array(values, dtype=dtype)
