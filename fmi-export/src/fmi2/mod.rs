@@ -17,7 +17,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use instance::{Instance, Outcome, StatusKind};
 use types::*;
 
-use crate::args::{input_slice, output_slice, panic_message, text, write_out};
+use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, write_out, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Status};
@@ -33,10 +33,6 @@ struct CallbackSink {
 
 // The importer's environment pointer is only passed back to its own logger.
 unsafe impl Send for CallbackSink {}
-
-fn c_text(text: &str) -> CString {
-    CString::new(text.replace('\0', " ")).expect("NUL bytes replaced")
-}
 
 impl LogSink for CallbackSink {
     fn log(&self, status: Status, category: &str, message: &str) {
@@ -87,37 +83,17 @@ pub unsafe fn with_instance<M: Model>(
 ) -> fmi2Status {
     // Without an instance there is no logger to tell.
     let Some(component) = component::<M>(c) else { return code(Status::Error) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let instance = &mut component.instance;
-        if instance.logs("logCalls") {
-            instance.log(Status::Ok, "logCalls", function.name());
+    match guarded(&mut component.instance, function, true, body) {
+        Ok(status) => {
+            component.instance.transition(function, status);
+            code(status)
         }
-        instance.check_phase(function)?;
-        body(instance)
-    }));
-    let instance = &mut component.instance;
-    let message = match outcome {
-        Ok(Ok(status)) => {
-            instance.transition(function, status);
-            return code(status);
-        }
-        Ok(Err(reason)) => format!("{function}: {reason}"),
-        Err(payload) => {
-            instance.transition(function, Status::Error);
-            let why = panic_message(&*payload);
-            format!("{function}: internal error ({why}); the instance is in the error phase")
-        }
-    };
-    instance.log(Status::Error, "logStatusError", &message);
-    code(Status::Error)
+        Err(status) => code(status),
+    }
 }
 
 fn status_kind(code: fmi2StatusKind) -> Result<StatusKind, Rejection> {
     StatusKind::from_code(code).ok_or_else(|| format!("unknown fmi2StatusKind {code}"))
-}
-
-fn handle(state: fmi2FMUstate) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
 }
 
 // ---- functions without an instance ---------------------------------------------------------
@@ -198,9 +174,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi2String,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SetDebugLogging, |inst| {
-        let pointers = input_slice(categories, nCategories, "categories[]")?;
-        let names: Vec<&str> = pointers.iter().map(|&p| text(p, "a category")).collect::<Result<_, _>>()?;
-        inst.set_debug_logging(loggingOn != FMI2_FALSE, &names)
+        inst.set_debug_logging(loggingOn != FMI2_FALSE, &args::categories(categories, nCategories)?)
     })
 }
 
@@ -344,25 +318,15 @@ pub unsafe fn set_string<M: Model>(
 // ---- FMU states -----------------------------------------------------------------------------
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2GetFMUstate, |inst| {
-        let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
-        *slot = inst.get_state(handle(*slot))? as fmi2FMUstate;
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(c, Function::Fmi2GetFMUstate, |inst| fmu_state::get(inst, FMUstate, "FMUstate"))
 }
 
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2SetFMUstate, |inst| inst.set_state(handle(FMUstate).ok_or("FMUstate is NULL")?))
+    with_instance::<M>(c, Function::Fmi2SetFMUstate, |inst| fmu_state::set(inst, FMUstate, "FMUstate"))
 }
 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2FreeFMUstate, |inst| {
-        let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
-        let Some(state) = handle(*slot) else { return Ok(Status::Ok) };
-        inst.free_state(state)?;
-        *slot = std::ptr::null_mut();
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(c, Function::Fmi2FreeFMUstate, |inst| fmu_state::free(inst, FMUstate, "FMUstate"))
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -371,9 +335,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SerializedFMUstateSize, |inst| {
-        let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
-        write_out(size, "size", bytes.len())?;
-        Ok(Status::Ok)
+        fmu_state::size(inst, FMUstate, size, "FMUstate")
     })
 }
 
@@ -384,13 +346,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SerializeFMUstate, |inst| {
-        let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
-        if size < bytes.len() {
-            return Err(format!("size {size} is less than the {} bytes of fmi2SerializedFMUstateSize", bytes.len()));
-        }
-        let out = output_slice(serializedState as *mut u8, bytes.len(), "serializedState")?;
-        out.copy_from_slice(bytes);
-        Ok(Status::Ok)
+        fmu_state::serialize(inst, FMUstate, serializedState as *mut u8, size, "FMUstate", "fmi2SerializedFMUstateSize")
     })
 }
 
@@ -401,10 +357,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2DeSerializeFMUstate, |inst| {
-        let bytes = input_slice(serializedState as *const u8, size, "serializedState")?;
-        let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
-        *slot = inst.deserialize_state(bytes, handle(*slot))? as fmi2FMUstate;
-        Ok(Status::Ok)
+        fmu_state::deserialize(inst, serializedState as *const u8, size, FMUstate, "FMUstate")
     })
 }
 

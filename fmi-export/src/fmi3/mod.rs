@@ -16,13 +16,13 @@ pub mod build;
 pub mod instance;
 pub mod types;
 
-use std::ffi::{c_char, CString};
+use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use instance::{Importer, Instance, Outcome, Progress, StepResult};
 use types::*;
 
-use crate::args::{input_slice, output_slice, panic_message, text, write_out};
+use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Status};
@@ -40,10 +40,6 @@ struct CallbackSink {
 
 // The importer's environment pointer is only passed back to its own callbacks.
 unsafe impl Send for CallbackSink {}
-
-fn c_text(text: &str) -> CString {
-    CString::new(text.replace('\0', " ")).expect("NUL bytes replaced")
-}
 
 impl LogSink for CallbackSink {
     fn log(&self, status: Status, category: &str, message: &str) {
@@ -82,9 +78,7 @@ pub unsafe fn instance<'a, M: Model>(instance: fmi3Instance) -> Option<&'a Insta
     component::<M>(instance).map(|c| &c.instance)
 }
 
-/// Runs `body` on the instance (after checking the phase for `function`, where `checked`),
-/// catching panics: a rejection is logged and gives `Err(fmi3Error)` without a transition, a
-/// panic leads to the error phase (Terminated).
+/// Runs `body` on the instance behind `instance` (see [`guarded`]); no instance: fmi3Error.
 unsafe fn call<M: Model, T>(
     instance: fmi3Instance,
     function: Function,
@@ -92,29 +86,8 @@ unsafe fn call<M: Model, T>(
     body: impl FnOnce(&mut Instance<M>) -> Result<T, Rejection>,
 ) -> Result<T, fmi3Status> {
     // Without an instance there is no logger to tell.
-    let Some(component) = component::<M>(instance) else { return Err(code(Status::Error)) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let instance = &mut component.instance;
-        if checked {
-            if instance.logs("logCalls") {
-                instance.log(Status::Ok, "logCalls", function.name());
-            }
-            instance.check_phase(function)?;
-        }
-        body(instance)
-    }));
-    let instance = &mut component.instance;
-    let message = match outcome {
-        Ok(Ok(value)) => return Ok(value),
-        Ok(Err(reason)) => format!("{function}: {reason}"),
-        Err(payload) => {
-            instance.transition(function, Status::Error);
-            let why = panic_message(&*payload);
-            format!("{function}: internal error ({why}); the instance is in the error phase (Terminated)")
-        }
-    };
-    instance.log(Status::Error, "logStatusError", &message);
-    Err(code(Status::Error))
+    let component = component::<M>(instance).ok_or(code(Status::Error))?;
+    guarded(&mut component.instance, function, checked, body).map_err(code)
 }
 
 /// Takes the table's transition of `function` having returned `status`.
@@ -135,10 +108,6 @@ pub unsafe fn with_instance<M: Model>(
         Ok(status) => transition::<M>(instance, function, status),
         Err(status) => status,
     }
-}
-
-fn handle(state: fmi3FMUState) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
 }
 
 // ---- functions without an instance ---------------------------------------------------------
@@ -276,9 +245,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi3String,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3SetDebugLogging, |inst| {
-        let pointers = input_slice(categories, nCategories, "categories[]")?;
-        let names: Vec<&str> = pointers.iter().map(|&p| text(p, "a category")).collect::<Result<_, _>>()?;
-        inst.set_debug_logging(loggingOn, &names)
+        inst.set_debug_logging(loggingOn, &args::categories(categories, nCategories)?)
     })
 }
 
@@ -543,27 +510,15 @@ pub unsafe fn not_provided<M: Model>(instance: fmi3Instance, function: Function,
 // ---- FMU states -----------------------------------------------------------------------------
 
 pub unsafe fn get_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3GetFMUState, |inst| {
-        let slot = FMUState.as_mut().ok_or("FMUState is NULL")?;
-        *slot = inst.get_state(handle(*slot))? as fmi3FMUState;
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(instance, Function::Fmi3GetFMUState, |inst| fmu_state::get(inst, FMUState, "FMUState"))
 }
 
 pub unsafe fn set_fmu_state<M: Model>(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3SetFMUState, |inst| {
-        inst.set_state(handle(FMUState).ok_or("FMUState is NULL")?)
-    })
+    with_instance::<M>(instance, Function::Fmi3SetFMUState, |inst| fmu_state::set(inst, FMUState, "FMUState"))
 }
 
 pub unsafe fn free_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3FreeFMUState, |inst| {
-        let slot = FMUState.as_mut().ok_or("FMUState is NULL")?;
-        let Some(state) = handle(*slot) else { return Ok(Status::Ok) };
-        inst.free_state(state)?;
-        *slot = std::ptr::null_mut();
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(instance, Function::Fmi3FreeFMUState, |inst| fmu_state::free(inst, FMUState, "FMUState"))
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -572,9 +527,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3SerializedFMUStateSize, |inst| {
-        let bytes = inst.serialized_state(handle(FMUState).ok_or("FMUState is NULL")?)?;
-        write_out(size, "size", bytes.len())?;
-        Ok(Status::Ok)
+        fmu_state::size(inst, FMUState, size, "FMUState")
     })
 }
 
@@ -585,12 +538,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3SerializeFMUState, |inst| {
-        let bytes = inst.serialized_state(handle(FMUState).ok_or("FMUState is NULL")?)?;
-        if size < bytes.len() {
-            return Err(format!("size {size} is less than the {} bytes of fmi3SerializedFMUStateSize", bytes.len()));
-        }
-        output_slice(serializedState, bytes.len(), "serializedState")?.copy_from_slice(bytes);
-        Ok(Status::Ok)
+        fmu_state::serialize(inst, FMUState, serializedState, size, "FMUState", "fmi3SerializedFMUStateSize")
     })
 }
 
@@ -601,10 +549,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3DeserializeFMUState, |inst| {
-        let bytes = input_slice(serializedState, size, "serializedState")?;
-        let slot = FMUState.as_mut().ok_or("FMUState is NULL")?;
-        *slot = inst.deserialize_state(bytes, handle(*slot))? as fmi3FMUState;
-        Ok(Status::Ok)
+        fmu_state::deserialize(inst, serializedState, size, FMUState, "FMUState")
     })
 }
 
