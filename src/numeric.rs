@@ -45,12 +45,15 @@ pub fn sin_cos(theta: f64) -> (f64, f64) {
                         + r2 * (-1.0 / 3628800.0
                             + r2 * (1.0 / 479001600.0
                                 + r2 * (-1.0 / 87178291200.0 + r2 * (1.0 / 20922789888000.0))))))));
-    match (k as i64).rem_euclid(4) {
-        0 => (sin_r, cos_r),
-        1 => (cos_r, -sin_r),
-        2 => (-sin_r, -cos_r),
-        _ => (-cos_r, sin_r),
-    }
+    // The quadrant q = k mod 4 picks (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s). As bit
+    // masks, not a match: θ1 crosses a quadrant every few stages, and the jump table's
+    // mispredictions cost more than the polynomials. Flipping the sign bit is the negation.
+    let quadrant = (k as i64) as u64;
+    let swap = 0u64.wrapping_sub(quadrant & 1); // all ones in odd quadrants
+    let pick = |when_swapped: f64, otherwise: f64| (when_swapped.to_bits() & swap) | (otherwise.to_bits() & !swap);
+    let sin_sign = (quadrant & 2) << 62; // quadrants 2, 3
+    let cos_sign = ((quadrant ^ (quadrant >> 1)) & 1) << 63; // quadrants 1, 2
+    (f64::from_bits(pick(cos_r, sin_r) ^ sin_sign), f64::from_bits(pick(sin_r, cos_r) ^ cos_sign))
 }
 
 /// z² = hi + lo exactly (Dekker's product with Veltkamp's split; `mul_add` would be a slow

@@ -13,6 +13,28 @@ pub struct Distortion {
     empty: bool,
 }
 
+/// sin nθ and cos nθ for n = 1 … N_ORDERS: one sin/cos of θ and the angle-addition
+/// recurrence, shared by every series at the same angle.
+#[derive(Clone, Copy, Debug)]
+pub struct Harmonics {
+    sines: [f64; N_ORDERS],
+    cosines: [f64; N_ORDERS],
+}
+
+impl Harmonics {
+    #[inline]
+    pub fn of(theta: f64) -> Harmonics {
+        let (s1, c1) = sin_cos(theta);
+        // Multiple angles by doubling and addition, three levels deep instead of a chain of
+        // four: the products of one level are independent.
+        let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
+        let (s3, c3) = (s2 * c1 + c2 * s1, c2 * c1 - s2 * s1);
+        let (s4, c4) = (2.0 * s2 * c2, c2 * c2 - s2 * s2);
+        let (s5, c5) = (s4 * c1 + c4 * s1, c4 * c1 - s4 * s1);
+        Harmonics { sines: [s1, s2, s3, s4, s5], cosines: [c1, c2, c3, c4, c5] }
+    }
+}
+
 impl Distortion {
     pub fn new(amplitude: &[f64; N_ORDERS], phase: &[f64; N_ORDERS]) -> Distortion {
         let mut sin_coef = [0.0; N_ORDERS];
@@ -25,21 +47,28 @@ impl Distortion {
         Distortion { sin_coef, cos_coef, empty: amplitude.iter().all(|&a| a == 0.0) }
     }
 
+    /// No order has an amplitude: x ≡ 0 (no harmonics needed).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.empty
+    }
+
     /// x(θ) and dx/dθ.
     #[inline]
     pub fn value_and_slope(&self, theta: f64) -> (f64, f64) {
         if self.empty {
             return (0.0, 0.0);
         }
-        let (s1, c1) = sin_cos(theta);
-        // Multiple angles by doubling and addition, three levels deep instead of a chain of
-        // four: the products of one level are independent.
-        let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
-        let (s3, c3) = (s2 * c1 + c2 * s1, c2 * c1 - s2 * s1);
-        let (s4, c4) = (2.0 * s2 * c2, c2 * c2 - s2 * s2);
-        let (s5, c5) = (s4 * c1 + c4 * s1, c4 * c1 - s4 * s1);
-        let sines = [s1, s2, s3, s4, s5];
-        let cosines = [c1, c2, c3, c4, c5];
+        self.from_harmonics(&Harmonics::of(theta))
+    }
+
+    /// x(θ) and dx/dθ from the harmonics of θ (computed once for every series at θ).
+    #[inline]
+    pub fn from_harmonics(&self, harmonics: &Harmonics) -> (f64, f64) {
+        if self.empty {
+            return (0.0, 0.0);
+        }
+        let Harmonics { sines, cosines } = harmonics;
         let (mut x, mut slope) = (0.0, 0.0);
         for n in 0..N_ORDERS {
             let order = (n + 1) as f64;

@@ -8,7 +8,7 @@ pub mod params;
 
 pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError, ParamProblem, Params, N_ORDERS};
 
-use distortion::Distortion;
+use distortion::{Distortion, Harmonics};
 use nalgebra::Vector4;
 
 /// The integrated state [θ1, δ, ω1, ω2]; δ = θ1 − θ2 is integrated itself (docs/model.md §2).
@@ -146,6 +146,13 @@ impl EventSet {
     }
 }
 
+/// x [m] and dx/dθ [m/rad] of both pad sides at one rotor angle.
+#[derive(Clone, Copy, Debug)]
+struct PadDistortions {
+    finger: (f64, f64),
+    piston: (f64, f64),
+}
+
 /// Torques and pad quantities at one state, for outputs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Observables {
@@ -206,6 +213,20 @@ impl Model {
         self.derived.c12 * g * delta_rate + self.derived.k12 * h
     }
 
+    /// Distortion x and slope dx/dθ of the finger and the piston side at θ1: the harmonics of
+    /// θ1 once for both series.
+    #[inline]
+    fn pad_distortions(&self, theta1: f64) -> PadDistortions {
+        if self.finger.is_empty() && self.piston.is_empty() {
+            return PadDistortions { finger: (0.0, 0.0), piston: (0.0, 0.0) };
+        }
+        let harmonics = Harmonics::of(theta1);
+        PadDistortions {
+            finger: self.finger.from_harmonics(&harmonics),
+            piston: self.piston.from_harmonics(&harmonics),
+        }
+    }
+
     /// Sum of both pads' normal forces, each clipped at zero (a pad never pulls). With the
     /// brake released (p_r = 0) the pads are retracted and touch nothing: no force at all.
     #[inline]
@@ -213,9 +234,17 @@ impl Model {
         if inputs.p_r <= 0.0 {
             return 0.0;
         }
+        self.pad_force_with(inputs, &self.pad_distortions(theta1), omega1)
+    }
+
+    /// [`Model::pad_normal_force`] with the distortions at θ1 already known.
+    #[inline]
+    fn pad_force_with(&self, inputs: &Inputs, distortions: &PadDistortions, omega1: f64) -> f64 {
+        if inputs.p_r <= 0.0 {
+            return 0.0;
+        }
         let base = inputs.p_r * self.derived.area;
-        let (xf, dxf) = self.finger.value_and_slope(theta1);
-        let (xq, dxq) = self.piston.value_and_slope(theta1);
+        let PadDistortions { finger: (xf, dxf), piston: (xq, dxq) } = *distortions;
         let finger = base + self.derived.kp * xf + self.derived.cp * omega1 * dxf;
         let piston = base + self.derived.kp * xq + self.derived.cp * omega1 * dxq;
         finger.max(0.0) + piston.max(0.0)
@@ -248,13 +277,13 @@ impl Model {
     pub fn observables(&self, mode: &Mode, inputs: &Inputs, y: &State) -> Observables {
         let (omega1, omega2) = (y[OMEGA1], y[OMEGA2]);
         let shaft = self.shaft_torque_on_flywheel(mode.contact, y[DELTA], omega1 - omega2);
+        let distortions = self.pad_distortions(y[THETA1]);
         let friction_torque = match mode.rotor {
             // At rest the friction carries whatever the shaft applies.
             Motion::Stuck => -shaft,
-            slide => slide.sign() * self.mu_r * self.pad_normal_force(inputs, y[THETA1], omega1),
+            slide => slide.sign() * self.mu_r * self.pad_force_with(inputs, &distortions, omega1),
         };
-        let (xf, dxf) = self.finger.value_and_slope(y[THETA1]);
-        let (xq, dxq) = self.piston.value_and_slope(y[THETA1]);
+        let PadDistortions { finger: (xf, dxf), piston: (xq, dxq) } = distortions;
         let distortion = xf + xq;
         let rate = omega1 * (dxf + dxq);
         let area = self.derived.area;

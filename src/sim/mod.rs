@@ -21,7 +21,7 @@ use crate::model::{
 };
 use crate::solver::dop853::Dop853;
 use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
-use crate::solver::{Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
+use crate::solver::{Accepted, Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
 
 /// The integration method of the engine.
 pub type EngineMethod = Dop853<4>;
@@ -34,6 +34,18 @@ const MAX_SWITCHES_AT_ONE_INSTANT: usize = 8;
 
 /// Samples per step for event functions that are not affine in the state.
 const NONLINEAR_EVENT_SAMPLES: usize = 16;
+
+/// A step is searched for an affine event on its dense output unless the event function's
+/// cubic Hermite interpolant (ends and end slopes, known before the dense output is built)
+/// stays above this share of its own variation over the step. The dense output differs from
+/// that cubic by a term of higher order in the step; the test in this module measures it at
+/// most 1.3e-2 of the variation over the paper's stop and six neighbours (b, p, X[2], X[3]),
+/// so the margin is some 40 times what it guards against.
+const EVENT_FREE_MARGIN: f64 = 0.5;
+
+/// … and above this many local-error tolerances of the event function (a function that hovers
+/// at the boundary is always searched).
+const EVENT_FREE_TOLERANCES: f64 = 1e3;
 
 /// Integrator settings of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,14 +144,34 @@ pub struct EventRecord {
     pub delta: f64,
 }
 
-/// The piece of the current step that the outputs are read from: [dense.t0, t_end], with the
+/// The piece of the current step that the outputs are read from: [t0, t_end], with the
 /// switch that ends it (if an event cut the step there).
 #[derive(Clone, Copy, Debug)]
 struct Segment {
-    dense: Dense<4>,
+    dense: SegmentDense,
     t_end: f64,
     y_end: State,
     pending: Option<EventKind>,
+}
+
+/// A step's dense output, built only when something reads inside the step: an event may lie
+/// in it, or the simulation stops in it. An event-free step passed on the way skips its three
+/// dense-output stages.
+#[derive(Clone, Copy, Debug)]
+enum SegmentDense {
+    Built(Dense<4>),
+    /// The integrator's last accepted step, whose stages it still holds.
+    Deferred(Accepted<4>),
+}
+
+impl Segment {
+    /// The step's size (what a restart after it seeds the next integrator with).
+    fn h(&self) -> f64 {
+        match &self.dense {
+            SegmentDense::Built(dense) => dense.h,
+            SegmentDense::Deferred(step) => step.h,
+        }
+    }
 }
 
 /// The brake corner in time.
@@ -270,8 +302,33 @@ impl<M: Method<4>> Simulation<M> {
     /// The state [θ1, δ, ω1, ω2] at the current time.
     pub fn state(&self) -> State {
         match &self.segment {
-            Some(seg) => seg.dense.at(self.time),
+            Some(seg) => self.dense_of(seg).at(self.time),
             None => self.integrator.y(),
+        }
+    }
+
+    /// The dense output of the current step, built on a copy of the integrator where it was
+    /// deferred (the simulation builds it itself wherever it stops inside a step, so this is
+    /// for reading a simulation that an error left between steps, and for saving one).
+    fn dense_of(&self, seg: &Segment) -> Dense<4> {
+        match &seg.dense {
+            SegmentDense::Built(dense) => *dense,
+            SegmentDense::Deferred(step) => {
+                let (model, mode, inputs) = (&self.model, &self.mode, &self.inputs);
+                let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
+                self.integrator.clone().dense_output(&mut rhs, step)
+            }
+        }
+    }
+
+    /// Builds the current step's dense output if it was deferred.
+    fn build_dense(&mut self) {
+        let Simulation { model, mode, inputs, integrator, segment, .. } = self;
+        if let Some(seg) = segment {
+            if let SegmentDense::Deferred(step) = seg.dense {
+                let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
+                seg.dense = SegmentDense::Built(integrator.dense_output(&mut rhs, &step));
+            }
         }
     }
 
@@ -303,6 +360,7 @@ impl<M: Method<4>> Simulation<M> {
         loop {
             if let Some(seg) = &self.segment {
                 if t <= seg.t_end {
+                    self.build_dense();
                     self.time = t;
                     return Ok(());
                 }
@@ -341,50 +399,44 @@ impl<M: Method<4>> Simulation<M> {
                 self.switch_and_restart(seg.t_end, seg.y_end, kind)?;
                 return Ok((t, self.integrator.y()));
             }
-            return Ok((t, seg.dense.at(t)));
+            return Ok((t, self.dense_of(&seg).at(t)));
         }
         Ok((t, self.integrator.y()))
     }
 
     /// One accepted step, cut at its first event.
     fn next_segment(&mut self) -> Result<(), SimError> {
-        let Simulation { model, mode, inputs, integrator, .. } = self;
+        let Simulation { model, mode, inputs, integrator, options, .. } = self;
         let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
-        let step = integrator.step(&mut rhs)?;
-        let dense = step.dense;
-        let events = model.event_set(mode, inputs, &dense.coef[0]);
+        let step = integrator.accept(&mut rhs)?;
+        let events = model.event_set(mode, inputs, &step.y0);
+        let tolerances = options.tolerances();
+        let mut candidates = events.as_slice().iter().filter(|f| !clearly_event_free(f, &step, &tolerances)).peekable();
+        if candidates.peek().is_none() {
+            let (t_end, y_end) = (step.t1(), step.attempt.y1);
+            self.segment = Some(Segment { dense: SegmentDense::Deferred(step), t_end, y_end, pending: None });
+            return Ok(());
+        }
+        let dense = integrator.dense_output(&mut rhs, &step);
         let mut first: Option<(f64, EventKind)> = None;
-        for f in events.as_slice() {
-            if let Some(theta) = self.first_crossing(f, &dense) {
+        for f in candidates {
+            if let Some(theta) = first_crossing(model, mode, inputs, f, &dense) {
                 if first.is_none_or(|(best, _)| theta < best) {
                     first = Some((theta, f.kind));
                 }
             }
         }
+        let built = SegmentDense::Built(dense);
         self.segment = Some(match first {
-            Some((theta, kind)) => {
-                Segment { dense, t_end: dense.t0 + theta * dense.h, y_end: dense.at_theta(theta), pending: Some(kind) }
-            }
-            None => Segment { dense, t_end: dense.t1(), y_end: step.y1, pending: None },
+            Some((theta, kind)) => Segment {
+                dense: built,
+                t_end: dense.t0 + theta * dense.h,
+                y_end: dense.at_theta(theta),
+                pending: Some(kind),
+            },
+            None => Segment { dense: built, t_end: dense.t1(), y_end: step.attempt.y1, pending: None },
         });
         Ok(())
-    }
-
-    /// Where event function `f` first goes negative inside the step (θ ∈ [0, 1]).
-    fn first_crossing(&self, f: &EventFn, dense: &Dense<4>) -> Option<f64> {
-        match f.affine {
-            Some((coef, offset)) => {
-                let (poly, degree) = dense.affine_poly(&coef, offset);
-                let (lo, hi) = first_negative_polynomial(&poly, degree)?;
-                let eval = |x: f64| (0..=degree).rev().fold(0.0, |acc, j| acc * x + poly[j]);
-                Some(locate_crossing(eval, lo, hi))
-            }
-            None => {
-                let g = |x: f64| self.model.event_value(f, &self.mode, &self.inputs, &dense.at_theta(x));
-                let (lo, hi) = first_negative_sampled(g, NONLINEAR_EVENT_SAMPLES)?;
-                Some(locate_crossing(g, lo, hi))
-            }
-        }
     }
 
     /// Applies the switch of an event at (t, y) and restarts the integrator there.
@@ -438,7 +490,7 @@ impl<M: Method<4>> Simulation<M> {
         // Seed with the size of the step that held the switch, not the (up to 6× larger)
         // proposal that followed it: the new mode's first steps would be rejected otherwise.
         let next_step = self.integrator.next_step_size();
-        let h_guess = Some(self.segment.map_or(next_step, |seg| seg.dense.h.min(next_step)));
+        let h_guess = Some(self.segment.map_or(next_step, |seg| seg.h().min(next_step)));
         self.past_stats += self.integrator.stats();
         self.integrator = Self::start_integrator(&self.model, &self.mode, &self.inputs, &self.options, t, y, h_guess);
         self.segment = None;
@@ -447,14 +499,12 @@ impl<M: Method<4>> Simulation<M> {
     /// Runs until the rotor sticks at standstill or `max_time` passes, returning the stop time.
     pub fn run_to_standstill(&mut self, max_time: f64) -> Result<Option<f64>, SimError> {
         while self.standstill_time.is_none() && self.time < max_time {
-            let next = match &self.segment {
-                Some(seg) if seg.t_end > self.time => seg.t_end.min(max_time),
-                _ => {
-                    self.next_segment_or_switch()?;
-                    continue;
-                }
-            };
-            self.advance_to(next)?;
+            match &self.segment {
+                // To the step's end without reading inside it (its dense output stays deferred).
+                Some(seg) if seg.t_end > self.time && seg.t_end <= max_time => self.time = seg.t_end,
+                Some(seg) if seg.t_end > self.time => self.advance_to(max_time)?,
+                _ => self.next_segment_or_switch()?,
+            }
         }
         Ok(self.standstill_time)
     }
@@ -469,10 +519,103 @@ impl<M: Method<4>> Simulation<M> {
     }
 }
 
+/// Where event function `f` first goes negative inside the step (θ ∈ [0, 1]).
+fn first_crossing(model: &Model, mode: &Mode, inputs: &Inputs, f: &EventFn, dense: &Dense<4>) -> Option<f64> {
+    match f.affine {
+        Some((coef, offset)) => {
+            let (poly, degree) = dense.affine_poly(&coef, offset);
+            let (lo, hi) = first_negative_polynomial(&poly, degree)?;
+            let eval = |x: f64| (0..=degree).rev().fold(0.0, |acc, j| acc * x + poly[j]);
+            Some(locate_crossing(eval, lo, hi))
+        }
+        None => {
+            let g = |x: f64| model.event_value(f, mode, inputs, &dense.at_theta(x));
+            let (lo, hi) = first_negative_sampled(g, NONLINEAR_EVENT_SAMPLES)?;
+            Some(locate_crossing(g, lo, hi))
+        }
+    }
+}
+
+/// The cubic Hermite interpolant of an affine event function over an accepted step, from the
+/// step's ends and end slopes, as Bernstein coefficients, with the step's local-error
+/// tolerance of the function.
+fn hermite_bernstein(coef: &State, offset: f64, step: &Accepted<4>, tolerances: &Tolerances<4>) -> ([f64; 4], f64) {
+    let (y0, y1) = (&step.y0, &step.attempt.y1);
+    let (g0, g1) = (coef.dot(y0) + offset, coef.dot(y1) + offset);
+    let (d0, d1) = (step.h * coef.dot(&step.f0), step.h * coef.dot(&step.attempt.f1));
+    let tolerance: f64 =
+        (0..4).map(|i| coef[i].abs() * (tolerances.atol[i] + tolerances.rtol * y0[i].abs().max(y1[i].abs()))).sum();
+    ([g0, g0 + d0 / 3.0, g1 - d1 / 3.0, g1], tolerance)
+}
+
+/// An affine event function that the step cannot cross: its Hermite cubic stays clear of zero
+/// by a wide margin (see [`EVENT_FREE_MARGIN`]). `false` means "search the dense output".
+fn clearly_event_free(f: &EventFn, step: &Accepted<4>, tolerances: &Tolerances<4>) -> bool {
+    let Some((coef, offset)) = f.affine else { return false };
+    let (b, tolerance) = hermite_bernstein(&coef, offset, step, tolerances);
+    let lowest = b.iter().copied().fold(f64::INFINITY, f64::min);
+    let variation = (b[3] - b[0]).abs() + 3.0 * ((b[1] - b[0]).abs() + (b[3] - b[2]).abs());
+    lowest > EVENT_FREE_MARGIN * variation + EVENT_FREE_TOLERANCES * tolerance
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::ParamProblem;
+
+    /// Largest gap between the dense output and the Hermite cubic of an affine event function,
+    /// over every step of the stop, as a share of the cubic's variation over the step (what
+    /// [`EVENT_FREE_MARGIN`] must exceed by far).
+    fn worst_hermite_gap(params: Params) -> f64 {
+        let mut sim: Simulation = Simulation::new(params, SolverOptions::default()).unwrap();
+        let tolerances = sim.options.tolerances();
+        let mut worst = 0.0f64;
+        while sim.standstill_time.is_none() && sim.time < 30.0 {
+            if sim.segment.is_none_or(|seg| seg.pending.is_none()) {
+                // The step the simulation takes next, on a copy, with its dense output.
+                let mut probe = sim.integrator.clone();
+                let (model, mode, inputs) = (&sim.model, &sim.mode, &sim.inputs);
+                let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
+                let step = probe.accept(&mut rhs).unwrap();
+                let dense = probe.dense_output(&mut rhs, &step);
+                for (coef, offset) in model.event_set(mode, inputs, &step.y0).as_slice().iter().filter_map(|f| f.affine)
+                {
+                    let (b, _) = hermite_bernstein(&coef, offset, &step, &tolerances);
+                    let variation = (b[3] - b[0]).abs() + 3.0 * ((b[1] - b[0]).abs() + (b[3] - b[2]).abs());
+                    for i in 0..=64 {
+                        let (x, u) = (i as f64 / 64.0, 1.0 - i as f64 / 64.0);
+                        let cubic =
+                            b[0] * u * u * u + 3.0 * b[1] * x * u * u + 3.0 * b[2] * x * x * u + b[3] * x * x * x;
+                        let gap = (coef.dot(&dense.at_theta(x)) + offset - cubic).abs();
+                        if gap > 0.0 {
+                            worst = worst.max(gap / variation);
+                        }
+                    }
+                }
+            }
+            sim.next_segment_or_switch().unwrap();
+            if let Some(seg) = sim.segment {
+                sim.time = seg.t_end;
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_dense_output_stays_close_to_the_hermite_cubic() {
+        let paper = Params::paper();
+        let mut variants = vec![paper.clone()];
+        for (name, factor) in [("b", 0.5), ("b", 2.0), ("p_nom", 0.7), ("p_nom", 1.3), ("X[2]", 2.0), ("X[3]", 2.0)] {
+            let mut p = paper.clone();
+            p.set(name, factor * paper.get(name).unwrap()).unwrap();
+            variants.push(p);
+        }
+        for params in variants {
+            let worst = worst_hermite_gap(params);
+            println!("worst gap / variation: {worst:.2e}");
+            assert!(worst < EVENT_FREE_MARGIN / 10.0, "dense output {worst:e} of the variation off the Hermite cubic");
+        }
+    }
 
     /// The CLI's and the FMU's messages are these texts: the typed errors must read as the
     /// hand-formatted strings did.

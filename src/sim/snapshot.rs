@@ -6,7 +6,7 @@
 
 use std::collections::VecDeque;
 
-use super::{EventRecord, Segment, SimError, Simulation, SolverOptions, EVENT_LOG_CAPACITY};
+use super::{EventRecord, Segment, SegmentDense, SimError, Simulation, SolverOptions, EVENT_LOG_CAPACITY};
 use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
 use crate::solver::{Checkpoint, Dense, Integrator, Method, Stats, MAX_DEGREE};
 
@@ -182,10 +182,11 @@ impl<M: Method<4>> Simulation<M> {
             None => w.u64(0),
             Some(seg) => {
                 w.u64(1);
-                w.f64(seg.dense.t0);
-                w.f64(seg.dense.h);
-                w.u64(seg.dense.degree as u64);
-                seg.dense.coef.iter().for_each(|c| w.state(c));
+                let dense = self.dense_of(seg);
+                w.f64(dense.t0);
+                w.f64(dense.h);
+                w.u64(dense.degree as u64);
+                dense.coef.iter().for_each(|c| w.state(c));
                 w.f64(seg.t_end);
                 w.state(&seg.y_end);
                 w.u64(kind_code(seg.pending));
@@ -255,6 +256,7 @@ impl<M: Method<4>> Simulation<M> {
                     *c = r.state()?;
                 }
                 let dense = Dense { t0, h, degree, coef };
+                let dense = SegmentDense::Built(dense);
                 Some(Segment { dense, t_end: r.f64()?, y_end: r.state()?, pending: kind_of(r.u64()?)? })
             }
             _ => return Err(StateError::Corrupt("segment flag").into()),

@@ -153,6 +153,25 @@ pub struct Step<const N: usize> {
     pub f1: SVector<f64, N>,
 }
 
+/// An accepted step before its dense output is built ([`Integrator::dense_output`] builds it
+/// while the integrator has made no further attempt): what a caller needs to decide whether it
+/// wants the dense output at all.
+#[derive(Clone, Copy, Debug)]
+pub struct Accepted<const N: usize> {
+    pub t0: f64,
+    pub h: f64,
+    pub y0: SVector<f64, N>,
+    /// f(t0, y0).
+    pub f0: SVector<f64, N>,
+    pub attempt: Attempt<N>,
+}
+
+impl<const N: usize> Accepted<N> {
+    pub fn t1(&self) -> f64 {
+        self.t0 + self.h
+    }
+}
+
 /// Step-size control settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Control {
@@ -297,15 +316,42 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
         self.stats
     }
 
-    /// Takes one accepted step (retrying with smaller steps as needed).
+    /// Takes one accepted step (retrying with smaller steps as needed) with its dense output.
     pub fn step<F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>>(
         &mut self,
         f: &mut F,
     ) -> Result<Step<N>, SolverError> {
+        let accepted = self.accept(f)?;
+        let dense = self.dense_output(f, &accepted);
+        Ok(Step { dense, y1: accepted.attempt.y1, f1: accepted.attempt.f1 })
+    }
+
+    /// The dense output of `accepted`, the step [`Integrator::accept`] returned last (the
+    /// method still holds its stages until the next attempt). Costs `M::DENSE_STAGES`
+    /// evaluations of f.
+    pub fn dense_output<F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>>(
+        &mut self,
+        f: &mut F,
+        accepted: &Accepted<N>,
+    ) -> Dense<N> {
+        self.stats.rhs_evals += M::DENSE_STAGES as u64;
+        self.method.dense(f, accepted.t0, &accepted.y0, accepted.h, &accepted.attempt)
+    }
+
+    /// Takes one accepted step (retrying with smaller steps as needed) without building its
+    /// dense output.
+    pub fn accept<F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>>(
+        &mut self,
+        f: &mut F,
+    ) -> Result<Accepted<N>, SolverError> {
         let min_step = 1e-14 * self.t.abs().max(1.0);
         // After a rejection the next step may not grow (Hairer's DOP853 rule): the error
         // estimate just showed the step size is at its limit.
         let mut rejected_here = false;
+        // PI step-size control (Gustafsson; Hairer's β): the memory of the last accepted
+        // error damps the growth-rejection cycles a pure I controller falls into.
+        let beta = self.control.pi_beta;
+        let memory = self.last_error.powf(beta);
         loop {
             let h = self.h.min(self.control.max_step);
             if h < min_step {
@@ -323,27 +369,22 @@ impl<M: Method<N>, const N: usize> Integrator<M, N> {
                 }
                 continue;
             }
-            // PI step-size control (Gustafsson; Hairer's β): the memory of the last accepted
-            // error damps the growth-rejection cycles a pure I controller falls into.
-            let beta = self.control.pi_beta;
             let factor = if error == 0.0 {
                 self.control.max_factor
             } else {
-                (self.control.safety * error.powf(-(M::ERROR_EXPONENT - 0.75 * beta)) * self.last_error.powf(beta))
+                (self.control.safety * error.powf(-(M::ERROR_EXPONENT - 0.75 * beta)) * memory)
                     .clamp(self.control.min_factor, self.control.max_factor)
             };
             if error <= 1.0 {
                 let factor = if rejected_here { factor.min(1.0) } else { factor };
-                let dense = self.method.dense(f, self.t, &self.y, h, &attempt);
-                self.stats.rhs_evals += M::DENSE_STAGES as u64;
-                let step = Step { dense, y1: attempt.y1, f1: attempt.f1 };
+                let accepted = Accepted { t0: self.t, h, y0: self.y, f0: self.f, attempt };
                 self.stats.accepted += 1;
                 self.t += h;
                 self.y = attempt.y1;
                 self.f = attempt.f1;
                 self.h = h * factor;
                 self.last_error = error.max(1e-4);
-                return Ok(step);
+                return Ok(accepted);
             }
             self.stats.rejected += 1;
             rejected_here = true;
