@@ -3,7 +3,7 @@
 use brake_corner::analysis::regimes::{ContactKind, RegimeTable};
 use brake_corner::model::{ClearanceModel, EventKind, Inputs, Params, State, N_ORDERS};
 use brake_corner::record::{record, record_stop, StopAt};
-use brake_corner::sim::{Simulation, SolverOptions};
+use brake_corner::sim::{SimError, Simulation, SolverOptions};
 
 fn options(rtol: f64) -> SolverOptions {
     SolverOptions { rtol, ..SolverOptions::default() }
@@ -300,4 +300,29 @@ fn a_stiff_nonsense_parameter_set_ends_in_an_error_not_a_hang() {
     let mut sim: Simulation = Simulation::new(p, opts).unwrap();
     let err = sim.advance_to(1.0 / 128.0).unwrap_err();
     assert!(err.to_string().contains("gave up"), "{err}");
+}
+
+#[test]
+fn a_work_budget_ends_a_stiff_sampled_run_in_bounded_time() {
+    // Sampled at 2048 Hz, each advance is short enough for `max_steps_per_advance`; only the
+    // budget of the whole run stops it (≈ 350 000 steps per simulated millisecond).
+    let mut p = Params::paper();
+    p.inertia_ratio = 1e-9;
+    let mut sim: Simulation = Simulation::new(p, SolverOptions::default()).unwrap();
+    sim.set_work_budget(Some(50_000));
+    let err = record(&mut sim, 2048.0, StopAt::Standstill { max_time: 60.0 }).unwrap_err();
+    assert!(matches!(err, SimError::WorkBudget { .. }), "{err}");
+    assert!(err.to_string().contains("work budget"), "{err}");
+    let work = sim.stats();
+    // One step may hold a few rejected attempts past the budget.
+    assert!((50_000..50_050).contains(&(work.accepted + work.rejected)), "{work:?}");
+
+    // The paper's stop (6187 steps) within a budget just above its work: the same stop.
+    let mut sim: Simulation = Simulation::new(Params::paper(), SolverOptions::default()).unwrap();
+    sim.set_work_budget(Some(6_200));
+    let stop = sim.run_to_standstill(30.0).unwrap().expect("stops");
+    assert!((stop - 20.1971).abs() < 1e-3 && sim.standstill_switches() == Some(225), "{stop}");
+    let mut sim: Simulation = Simulation::new(Params::paper(), SolverOptions::default()).unwrap();
+    sim.set_work_budget(Some(6_000));
+    assert!(matches!(sim.run_to_standstill(30.0), Err(SimError::WorkBudget { .. })));
 }

@@ -114,6 +114,12 @@ pub enum SimError {
     Chattering { t: f64 },
     #[error("state: {0}")]
     BadState(#[from] StateError),
+    /// The whole run took more integration steps (attempts, rejected ones included) than the
+    /// budget set with [`Simulation::set_work_budget`].
+    #[error(
+        "work budget spent: {steps} integration steps by t = {t} s, the limit of one run (the parameters make the system too stiff for an explicit integrator)"
+    )]
+    WorkBudget { t: f64, steps: u64 },
     /// More than `max_steps_per_advance` steps in one call.
     #[error(
         "gave up at t = {t} s after {steps} steps in one advance (the parameters make the system too stiff for an explicit integrator)"
@@ -193,6 +199,8 @@ pub struct Simulation<M: Method<4> = EngineMethod> {
     log: VecDeque<EventRecord>,
     /// Work of integrators already replaced by restarts.
     past_stats: Stats,
+    /// Most integration steps the whole run may take (`None`: no limit).
+    work_budget: Option<u64>,
 }
 
 impl<M: Method<4>> Simulation<M> {
@@ -238,6 +246,7 @@ impl<M: Method<4>> Simulation<M> {
             standstill_switches: None,
             log: VecDeque::new(),
             past_stats: Stats::default(),
+            work_budget: None,
         })
     }
 
@@ -297,6 +306,15 @@ impl<M: Method<4>> Simulation<M> {
         let mut total = self.past_stats;
         total += self.integrator.stats();
         total
+    }
+
+    /// Limits the integration steps of the whole run (attempts, rejected ones included, from
+    /// t = 0): past it, advancing fails with [`SimError::WorkBudget`]. A stiff parameter set
+    /// (e.g. a flywheel a billion times lighter than the rotor) then fails in bounded time
+    /// where `max_steps_per_advance` alone lets a run sampled at a fine rate go on for hours.
+    /// Not part of a saved state.
+    pub fn set_work_budget(&mut self, steps: Option<u64>) {
+        self.work_budget = steps;
     }
 
     /// The state [θ1, δ, ω1, ω2] at the current time.
@@ -406,6 +424,13 @@ impl<M: Method<4>> Simulation<M> {
 
     /// One accepted step, cut at its first event.
     fn next_segment(&mut self) -> Result<(), SimError> {
+        if let Some(budget) = self.work_budget {
+            let done = self.stats();
+            let steps = done.accepted + done.rejected;
+            if steps >= budget {
+                return Err(SimError::WorkBudget { t: self.integrator.t(), steps });
+            }
+        }
         let Simulation { model, mode, inputs, integrator, options, .. } = self;
         let mut rhs = |_t: f64, y: &State| model.rhs(mode, inputs, y);
         let step = integrator.accept(&mut rhs)?;

@@ -298,6 +298,7 @@ impl<M: Method<4>> Simulation<M> {
             standstill_switches,
             log,
             past_stats,
+            work_budget: None,
         })
     }
 }

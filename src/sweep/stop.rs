@@ -12,6 +12,11 @@ use crate::sim::{Simulation, SolverOptions};
 /// `simulate` run of the same parameters read the same samples.
 pub const SAMPLE_RATE: f64 = 2048.0;
 
+/// Integration steps one stop may take: the paper's stop takes 6 187, so this leaves room for
+/// stops 150 times its work, while a stiff row (inertia_ratio = 1e-9 takes ≈ 350 000 steps
+/// per simulated millisecond) fails in about a second instead of running for hours.
+pub const WORK_BUDGET_STEPS: u64 = 1_000_000;
+
 /// The order whose peak a result row reports (the paper's judder order).
 const PEAK_ORDER: usize = 2;
 
@@ -57,8 +62,10 @@ pub fn kind_label(row: &RegimeRow) -> &'static str {
 /// Runs the stop from t = 0 to the rotor's standstill, or to `stop_time` (in s) if it does not
 /// stand still before; a failure of the engine is the summary's error.
 pub fn run_stop(params: Params, inputs: Inputs, stop_time: f64) -> StopSummary {
-    let recorded = Simulation::with_inputs(params, inputs, SolverOptions::default())
-        .and_then(|mut sim: Simulation| record(&mut sim, SAMPLE_RATE, StopAt::Standstill { max_time: stop_time }));
+    let recorded = Simulation::with_inputs(params, inputs, SolverOptions::default()).and_then(|mut sim: Simulation| {
+        sim.set_work_budget(Some(WORK_BUDGET_STEPS));
+        record(&mut sim, SAMPLE_RATE, StopAt::Standstill { max_time: stop_time })
+    });
     match recorded {
         Ok(recording) => summarise(&recording, stop_time),
         Err(e) => StopSummary::failed(e.to_string()),
