@@ -373,14 +373,31 @@ impl<M: Method<4>> Simulation<M> {
 
     /// Advances to time `t` (≥ the current time), switching at every event on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
-        check_advance_time(self.time, t)?;
+        self.advance(t, false).map(|_| ())
+    }
+
+    /// Advances to `target` or to the first event after the current time, whichever comes
+    /// first, and stops at the event's instant before its switch ([`Simulation::apply_due_switch`]
+    /// or the next advance applies it). A switch due at the current time is applied on the way,
+    /// so from an event this goes on to the next one. Returns the event's time, `None` when
+    /// the target was reached (an event exactly at the target included). The steps are those of
+    /// `advance_to(target)`: stopping at events changes no output on a grid.
+    pub fn advance_to_first_event(&mut self, target: f64) -> Result<Option<f64>, SimError> {
+        self.advance(target, true)
+    }
+
+    fn advance(&mut self, target: f64, stop_at_events: bool) -> Result<Option<f64>, SimError> {
+        check_advance_time(self.time, target)?;
+        let now = self.time;
         let mut steps = 0u64;
         loop {
             if let Some(seg) = &self.segment {
-                if t <= seg.t_end {
+                let event_ahead = stop_at_events && seg.pending.is_some() && seg.t_end > now;
+                if target <= seg.t_end || event_ahead {
+                    let (stop, event) = if target <= seg.t_end { (target, None) } else { (seg.t_end, Some(seg.t_end)) };
                     self.build_dense();
-                    self.time = t;
-                    return Ok(());
+                    self.time = stop;
+                    return Ok(event);
                 }
                 steps += 1;
                 if steps > self.options.max_steps_per_advance {
@@ -392,6 +409,19 @@ impl<M: Method<4>> Simulation<M> {
                 }
             }
             self.next_segment()?;
+        }
+    }
+
+    /// Applies the switch of the event the simulation stands at (an advance stopped at its
+    /// instant), with whatever it sets off, and restarts the integrator there, exactly as
+    /// advancing past it would. Returns whether a switch was due; without one nothing changes.
+    pub fn apply_due_switch(&mut self) -> Result<bool, SimError> {
+        match self.segment {
+            Some(Segment { pending: Some(kind), t_end, y_end, .. }) if t_end == self.time => {
+                self.switch_and_restart(t_end, y_end, kind)?;
+                Ok(true)
+            }
+            _ => Ok(false),
         }
     }
 
@@ -412,14 +442,13 @@ impl<M: Method<4>> Simulation<M> {
     /// returns the state there.
     fn collapse_to_now(&mut self) -> Result<(f64, State), SimError> {
         let t = self.time;
-        if let Some(seg) = self.segment {
-            if let (Some(kind), true) = (seg.pending, t == seg.t_end) {
-                self.switch_and_restart(seg.t_end, seg.y_end, kind)?;
-                return Ok((t, self.integrator.y()));
-            }
-            return Ok((t, self.dense_of(&seg).at(t)));
+        if self.apply_due_switch()? {
+            return Ok((t, self.integrator.y()));
         }
-        Ok((t, self.integrator.y()))
+        match &self.segment {
+            Some(seg) => Ok((t, self.dense_of(seg).at(t))),
+            None => Ok((t, self.integrator.y())),
+        }
     }
 
     /// One accepted step, cut at its first event.
