@@ -326,3 +326,29 @@ fn a_work_budget_ends_a_stiff_sampled_run_in_bounded_time() {
     sim.set_work_budget(Some(6_000));
     assert!(matches!(sim.run_to_standstill(30.0), Err(SimError::WorkBudget { .. })));
 }
+
+#[test]
+fn stopping_at_every_event_changes_no_output_on_the_grid() {
+    // The FMI 3.0 early return: advance to the first event or the grid point, apply the due
+    // switch, go on. The grid outputs must be the plain run's bit for bit, with one stop per
+    // located event.
+    let grid: Vec<f64> = (1..=2048).map(|k| f64::from(k) / 256.0).collect();
+    let mut plain: Simulation = Simulation::new(Params::paper(), options(1e-9)).unwrap();
+    let mut early: Simulation = Simulation::new(Params::paper(), options(1e-9)).unwrap();
+    let mut stops = 0u64;
+    for &t in &grid {
+        plain.advance_to(t).unwrap();
+        while let Some(at) = early.advance_to_first_event(t).unwrap() {
+            assert!(at < t && at == early.time());
+            let before = early.all_events();
+            assert!(early.apply_due_switch().unwrap(), "a switch is due at {at}");
+            assert!(early.all_events() > before);
+            assert!(!early.apply_due_switch().unwrap(), "only one switch is due at {at}");
+            stops += 1;
+        }
+        assert_eq!(early.time(), t);
+        assert_eq!(early.outputs(), plain.outputs(), "t = {t}");
+    }
+    assert!(stops > 100 && stops <= plain.all_events(), "{stops} stops, {} events", plain.all_events());
+    assert_eq!(early.all_events(), plain.all_events());
+}
