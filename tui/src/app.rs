@@ -94,10 +94,28 @@ struct RateWindow {
 /// Makes a fresh order tracker for a run (a restart starts its window anew).
 pub type TrackerFactory = Box<dyn Fn() -> Box<dyn OrderTracker>>;
 
+/// A tracker and the factory that makes it anew at every restart.
+struct Tracking {
+    make: TrackerFactory,
+    tracker: Box<dyn OrderTracker>,
+}
+
+impl Tracking {
+    fn new(make: TrackerFactory) -> Tracking {
+        Tracking { tracker: make(), make }
+    }
+
+    fn restart(&mut self) {
+        self.tracker = (self.make)();
+    }
+}
+
 pub struct App {
     plant: Box<dyn Plant>,
-    make_tracker: TrackerFactory,
-    tracker: Box<dyn OrderTracker>,
+    /// The order-track chart's tracker (and the bars', unless they have their own).
+    tracks: Tracking,
+    /// The bars' low-lag tracker, if not the chart's.
+    bars: Option<Tracking>,
     columns: Columns,
     row: Vec<f64>,
     /// The run's settings; `p_r` follows the live pressure.
@@ -140,16 +158,16 @@ fn clean_orders() -> [f64; ORDERS] {
 
 impl App {
     /// A dashboard on an opened plant, with its run already initialized at the plant's defaults.
+    /// The one tracker makes both the bars and the order-track chart.
     pub fn new(plant: Box<dyn Plant>, make_tracker: TrackerFactory) -> Result<App, PlantError> {
         let info = plant.info();
         let columns = Columns::find(&info.output_names)?;
         let row = vec![0.0; info.output_names.len()];
         let (setup, step_size) = (info.defaults, info.step_size);
-        let tracker = make_tracker();
         let mut app = App {
             plant,
-            make_tracker,
-            tracker,
+            tracks: Tracking::new(make_tracker),
+            bars: None,
             columns,
             row,
             setup,
@@ -181,6 +199,18 @@ impl App {
         Ok(app)
     }
 
+    /// The bars from a tracker of their own (the low-lag one), made anew at every restart.
+    /// Call it before stepping: the new tracker starts from the current sample.
+    pub fn with_bar_tracker(mut self, make_tracker: TrackerFactory) -> App {
+        let mut bars = Tracking::new(make_tracker);
+        let omega1 = self.row[self.columns.omega1];
+        if let Err(e) = bars.tracker.push(self.time(), self.readout.t_norm, omega1) {
+            self.message = Some(format!("bar tracker: {e}"));
+        }
+        self.bars = Some(bars);
+        self
+    }
+
     pub fn plant(&mut self) -> &mut dyn Plant {
         self.plant.as_mut()
     }
@@ -206,8 +236,19 @@ impl App {
         self.readout
     }
 
+    /// How far the order-track chart lags the newest sample [s].
     pub fn tracker_lag(&self) -> f64 {
-        self.tracker.lag_seconds()
+        self.tracks.tracker.lag_seconds()
+    }
+
+    fn bar_tracker(&self) -> &dyn OrderTracker {
+        self.bars.as_ref().unwrap_or(&self.tracks).tracker.as_ref()
+    }
+
+    /// How far the bars lag [s], and how long they take to 90 % of a step, if known.
+    pub fn bar_timing(&self) -> (f64, Option<f64>) {
+        let tracker = self.bar_tracker();
+        (tracker.lag_seconds(), tracker.rise_seconds())
     }
 
     /// Rows recorded in this run (one per step, plus the start).
@@ -322,11 +363,22 @@ impl App {
             1 => self.last_positive_contact = Some(time),
             _ => {}
         }
-        match self.tracker.push(time, r.t_norm, omega1) {
-            Ok(Some(frame)) => self.take_frame(&frame),
+        let shared = self.bars.is_none();
+        match self.tracks.tracker.push(time, r.t_norm, omega1) {
+            Ok(Some(frame)) => {
+                self.take_track_frame(&frame);
+                if shared {
+                    self.take_bar_frame(&frame);
+                }
+            }
             Ok(None) => {}
             // The run goes on without order tracks; the status line says why.
             Err(e) => self.message = Some(format!("order tracker: {e}")),
+        }
+        match self.bars.as_mut().map(|bars| bars.tracker.push(time, r.t_norm, omega1)) {
+            Some(Ok(Some(frame))) => self.take_bar_frame(&frame),
+            Some(Err(e)) => self.message = Some(format!("bar tracker: {e}")),
+            _ => {}
         }
         if r.stuck && self.standstill_at.is_none() {
             self.standstill_at = Some(time);
@@ -338,20 +390,29 @@ impl App {
         Ok(())
     }
 
-    fn take_frame(&mut self, frame: &OrderFrame) {
-        if frame.rpm < self.tracker.separated_above_rpm() {
-            // The bands overlap here (all sit at 0 Hz at standstill): no order to show.
+    fn take_track_frame(&mut self, frame: &OrderFrame) {
+        // Where the tracker cannot separate the orders (all bands sit at 0 Hz at standstill)
+        // there is no order to draw.
+        if frame.rpm < self.tracks.tracker.separated_above_rpm() {
+            return;
+        }
+        for (track, amplitude) in self.order_tracks.iter_mut().zip(&frame.amplitude) {
+            if amplitude.is_finite() {
+                track.push((frame.rpm, *amplitude));
+            }
+        }
+    }
+
+    fn take_bar_frame(&mut self, frame: &OrderFrame) {
+        if frame.rpm < self.bar_tracker().separated_above_rpm() {
             self.orders_now = clean_orders();
             return;
         }
         for (n, amplitude) in frame.amplitude.iter().copied().take(ORDERS).enumerate() {
             self.orders_now[n] = amplitude;
-            if amplitude.is_finite() {
-                self.order_tracks[n].push((frame.rpm, amplitude));
-                // The peak starts as NaN (no frame yet).
-                if self.orders_peak[n].is_nan() || self.orders_peak[n] < amplitude {
-                    self.orders_peak[n] = amplitude;
-                }
+            // The peak starts as NaN (no frame yet).
+            if amplitude.is_finite() && (self.orders_peak[n].is_nan() || self.orders_peak[n] < amplitude) {
+                self.orders_peak[n] = amplitude;
             }
         }
     }
@@ -363,7 +424,10 @@ impl App {
             self.error = Some(e.to_string());
             return;
         }
-        self.tracker = (self.make_tracker)();
+        self.tracks.restart();
+        if let Some(bars) = &mut self.bars {
+            bars.restart();
+        }
         self.steps = 0;
         self.owed_sim_time = 0.0;
         self.recording.clear();

@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::Parser;
 
+use brake_corner::analysis::live_orders::LowLagConfig;
+
 use crate::app::DEFAULT_RTF;
 use crate::tracker::TrackerWindow;
 
@@ -26,15 +28,21 @@ pub struct Options {
     /// Real-time factor to start with (the 20 s stop in about 27 s at 0.75)
     #[arg(long, value_name = "X", default_value_t = DEFAULT_RTF, value_parser = positive, allow_negative_numbers = true)]
     pub rtf: f64,
-    /// Order-tracker window [samples] (2048 = 1 s at 2048 Hz)
+    /// Order-track chart: STFT window [samples] (2048 = 1 s at 2048 Hz)
     #[arg(long = "window", value_name = "N", default_value_t = TrackerWindow::default().length)]
     pub window_length: usize,
-    /// Samples between tracker frames
+    /// Samples between tracker frames (the chart's and the bars')
     #[arg(long, value_name = "N", default_value_t = TrackerWindow::default().hop)]
     pub hop: usize,
-    /// Band per order [Hz]
+    /// Order-track chart: band per order [Hz]
     #[arg(long, value_name = "HZ", default_value_t = TrackerWindow::default().band_hz, allow_negative_numbers = true)]
     pub band: f64,
+    /// Bars: memory of the low-lag tracker [s] (90 % of a step in 2.3 times it)
+    #[arg(long, value_name = "S", default_value_t = LowLagConfig::default().time_constant, value_parser = positive, allow_negative_numbers = true)]
+    pub time_constant: f64,
+    /// Bars from the chart's STFT tracker instead of the low-lag one (half a window late)
+    #[arg(long)]
+    pub stft_bars: bool,
     /// Headless: N frames into a test backend at 20x real time; prints fps and CPU time
     #[arg(long, value_name = "N")]
     pub bench: Option<u64>,
@@ -78,6 +86,7 @@ mod tests {
         assert!(!options.engine);
         assert_eq!(options.rtf, DEFAULT_RTF);
         assert_eq!(options.window(), TrackerWindow::default());
+        assert_eq!((options.time_constant, options.stft_bars), (LowLagConfig::default().time_constant, false));
         assert_eq!((options.bench, options.bench_size), (None, (160, 48)));
     }
 
@@ -85,13 +94,14 @@ mod tests {
     fn every_option_is_read_and_the_last_of_a_repeated_one_wins() {
         let options = parse(&[
             "--fmu", "x.fmu", "--engine", "--rtf", "2", "--rtf", "5", "--window", "1024", "--hop", "32", "--band",
-            "2.5", "--bench", "60", "--bench-size", "80x24",
+            "2.5", "--bench", "60", "--bench-size", "80x24", "--time-constant", "0.1", "--stft-bars",
         ])
         .unwrap();
         assert_eq!(options.fmu, PathBuf::from("x.fmu"));
         assert!(options.engine);
         assert_eq!(options.rtf, 5.0);
         assert_eq!(options.window(), TrackerWindow { length: 1024, hop: 32, band_hz: 2.5 });
+        assert_eq!((options.time_constant, options.stft_bars), (0.1, true));
         assert_eq!((options.bench, options.bench_size), (Some(60), (80, 24)));
     }
 
@@ -102,6 +112,7 @@ mod tests {
             (&["--rtf", "-1"], "--rtf"),
             (&["--rtf", "NaN"], "--rtf"),
             (&["--window", "many"], "--window"),
+            (&["--time-constant", "0"], "--time-constant"),
             (&["--bench-size", "80"], "not WxH"),
             (&["--bench-size", "80xy"], "not WxH"),
             (&["--frobnicate"], "--frobnicate"),

@@ -12,7 +12,7 @@ use brake_tui::cli::{Options, BENCH_RTF};
 use brake_tui::fmu_plant::FmuPlant;
 use brake_tui::plant::{Plant, PlantError};
 use brake_tui::sim_plant::SimPlant;
-use brake_tui::tracker::live_tracker;
+use brake_tui::tracker::{low_lag_tracker, stft_tracker};
 use brake_tui::{bench, ui};
 
 /// One frame every 32 ms: a little over 30 frames per second.
@@ -24,10 +24,16 @@ fn open(options: &Options) -> Result<App, PlantError> {
     let plant: Box<dyn Plant> =
         if options.engine { Box::new(SimPlant::paper()?) } else { Box::new(FmuPlant::open(&options.fmu)?) };
     let (window, sample_rate) = (options.window(), 1.0 / plant.info().step_size);
-    // Check the window once here, so that the factory's later calls cannot fail.
-    live_tracker(&window, sample_rate).map_err(|e| PlantError(format!("order tracker: {e}")))?;
-    let factory: TrackerFactory = Box::new(move || live_tracker(&window, sample_rate).expect("checked at start"));
-    let mut app = App::new(plant, factory)?;
+    let (time_constant, hop) = (options.time_constant, options.hop);
+    // Check the settings once here, so that the factories' later calls cannot fail.
+    stft_tracker(&window, sample_rate).map_err(|e| PlantError(format!("order tracker: {e}")))?;
+    low_lag_tracker(time_constant, hop, sample_rate).map_err(|e| PlantError(format!("bar tracker: {e}")))?;
+    let chart: TrackerFactory = Box::new(move || stft_tracker(&window, sample_rate).expect("checked at start"));
+    let mut app = App::new(plant, chart)?;
+    if !options.stft_bars {
+        let bars: TrackerFactory = Box::new(move || low_lag_tracker(time_constant, hop, sample_rate).expect("checked at start"));
+        app = app.with_bar_tracker(bars);
+    }
     app.rtf = options.rtf;
     Ok(app)
 }

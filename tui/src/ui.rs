@@ -24,15 +24,21 @@ pub const MARKED_ORDERS: [usize; 2] = [2, 3];
 /// The order-track chart's range, in decades of T_norm.
 const LOG_AMPLITUDE_RANGE: [f64; 2] = [-3.0, 1.0];
 
+/// The contact panel is never narrower than its longest line, "regime  double-sided impacts".
+pub const CONTACT_MIN_WIDTH: u16 = 30;
+
 pub fn draw(frame: &mut Frame, app: &App) {
     let [top, charts, status] =
         Layout::vertical([Constraint::Length(9), Constraint::Min(8), Constraint::Length(1)]).areas(frame.area());
-    let [bars, speed, contact] =
-        Layout::horizontal([Constraint::Percentage(42), Constraint::Percentage(33), Constraint::Percentage(25)])
-            .areas(top);
+    // A quarter of the width for the contact panel, but room for its words at 80 columns;
+    // the bars and the speed share the rest as 42 : 33.
+    let contact_width = (top.width / 4).max(CONTACT_MIN_WIDTH).min(top.width);
+    let [left, contact] = Layout::horizontal([Constraint::Fill(1), Constraint::Length(contact_width)]).areas(top);
+    let [bars, speed] = Layout::horizontal([Constraint::Fill(42), Constraint::Fill(33)]).areas(left);
     let [torque, tracks] = Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(charts);
 
-    frame.render_widget(OrderBars { now: &app.orders_now, peak: &app.orders_peak }, bars);
+    let (lag, rise) = app.bar_timing();
+    frame.render_widget(OrderBars { now: &app.orders_now, peak: &app.orders_peak, timing: BarTiming { lag: Some(lag), rise } }, bars);
     let critical: Vec<(usize, f64)> = MARKED_ORDERS.iter().map(|&n| (n, app.critical_rpm(n))).collect();
     frame.render_widget(SpeedPanel { rpm: app.readout().rpm, critical: &critical }, speed);
     frame.render_widget(ContactPanel::of(app), contact);
@@ -53,10 +59,55 @@ pub fn nice_full_scale(max: f64) -> f64 {
     [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * decade).find(|&s| s >= max).unwrap_or(10.0 * decade)
 }
 
+/// The first of `candidates` that fits a border `width` cells wide (the last one if none).
+pub fn fitting_title(width: u16, candidates: &[String]) -> String {
+    let room = usize::from(width.saturating_sub(2));
+    candidates
+        .iter()
+        .find(|c| c.chars().count() <= room)
+        .or(candidates.last())
+        .cloned()
+        .unwrap_or_default()
+}
+
+/// A duration as the panels state it: milliseconds below a second.
+fn duration(seconds: f64) -> String {
+    if seconds < 1.0 {
+        format!("{:.0} ms", 1e3 * seconds)
+    } else {
+        format!("{seconds:.2} s")
+    }
+}
+
+/// How the bars' tracker follows the signal, as the panel states it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BarTiming {
+    /// How far a frame lags the newest sample [s].
+    pub lag: Option<f64>,
+    /// Time to 90 % of a step in amplitude, also the span holding 90 % of the weight [s].
+    pub rise: Option<f64>,
+}
+
+impl BarTiming {
+    /// The panel's title, from long to short.
+    fn titles(&self) -> Vec<String> {
+        match (self.lag.map(duration), self.rise.map(duration)) {
+            (Some(lag), Some(rise)) => vec![
+                format!(" Order tracks · T_norm · lag {lag} · 90 % of a step in {rise} "),
+                format!(" Orders · lag {lag} · 90 % in {rise} "),
+                format!(" Orders · 90 % in {rise} "),
+            ],
+            (Some(lag), None) => vec![format!(" Order tracks · T_norm · lag {lag} "), format!(" Orders · lag {lag} ")],
+            _ => vec![" Order tracks · T_norm ".into(), " Orders ".into()],
+        }
+    }
+}
+
 /// Horizontal bars of the current order amplitudes, with a peak-hold marker.
 pub struct OrderBars<'a> {
     pub now: &'a [f64; ORDERS],
     pub peak: &'a [f64; ORDERS],
+    pub timing: BarTiming,
 }
 
 const PARTIAL_BLOCKS: [&str; 8] = [" ", "▏", "▎", "▍", "▌", "▋", "▊", "▉"];
@@ -80,9 +131,10 @@ fn format_amplitude(value: f64) -> String {
 impl Widget for OrderBars<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let scale = self.full_scale();
+        let bottom = [format!(" full scale {scale} · ┃ peak hold "), format!(" full scale {scale} · ┃ peak "), format!(" max {scale} ")];
         let block = Block::bordered()
-            .title(" Order tracks · T_norm ")
-            .title_bottom(Line::from(format!(" full scale {scale} · ┃ peak hold ")).right_aligned());
+            .title(fitting_title(area.width, &self.timing.titles()))
+            .title_bottom(Line::from(fitting_title(area.width, &bottom)).right_aligned());
         let inner = block.inner(area);
         block.render(area, buf);
         const LABEL: u16 = 8; // "order n "
@@ -143,16 +195,24 @@ impl Widget for SpeedPanel<'_> {
         }
         let mut by_speed = self.critical.to_vec();
         by_speed.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let mut label_end = 0;
+        // A label that would overlap the one before goes a row down, between the axis ends.
+        let mut label_end = [0u16; 2];
+        let axis_ends = (1, w.saturating_sub(format!("{MAX_RPM:.0}").len() as u16 + 1));
         for &(order, rpm) in &by_speed {
             let x = column_of(rpm, w);
             buf.set_string(inner.x + x, inner.y + 1, "▼", Style::new().fg(ORDER_COLORS[order - 1]));
             let label = format!("{order}×{rpm:.0}");
             let start = x.saturating_sub(label.len() as u16 / 2).min(w.saturating_sub(label.len() as u16));
-            if start >= label_end {
-                buf.set_string(inner.x + start, inner.y + 3, &label, Style::new().fg(ORDER_COLORS[order - 1]));
-                label_end = start + label.len() as u16 + 1;
-            }
+            let end = start + label.len() as u16;
+            let row = if start >= label_end[0] {
+                0
+            } else if inner.height > 4 && start >= label_end[1].max(axis_ends.0) && end <= axis_ends.1 {
+                1
+            } else {
+                continue;
+            };
+            buf.set_string(inner.x + start, inner.y + 3 + row as u16, &label, Style::new().fg(ORDER_COLORS[order - 1]));
+            label_end[row] = end + 1;
         }
         if inner.height > 4 {
             buf.set_string(inner.x, inner.y + 4, "0", Style::new().dark_gray());
@@ -160,7 +220,8 @@ impl Widget for SpeedPanel<'_> {
             buf.set_string(inner.x + w - top.len() as u16, inner.y + 4, top, Style::new().dark_gray());
         }
         if inner.height > 5 {
-            buf.set_string(inner.x, inner.y + 5, "▼ linear critical speeds n·f1 = ωn/2π", Style::new().dark_gray());
+            let legends = ["▼ linear critical speeds n·f1 = ωn/2π".to_string(), "▼ critical n·f1 = ωn/2π".into(), "▼ n·f1 = ωn/2π".into()];
+            buf.set_string(inner.x, inner.y + 5, fitting_title(w + 2, &legends), Style::new().dark_gray());
         }
     }
 }
@@ -208,6 +269,10 @@ impl Widget for ContactPanel {
             _ => "?",
         };
         let name = |s: &'static str| Span::styled(s, Style::new().dark_gray());
+        // "exact events (method B)" loses its parenthesis where it would be cut.
+        let label = self.clearance_model.label();
+        let room = usize::from(area.width.saturating_sub(2 + 8));
+        let model = if label.chars().count() <= room { label } else { label.split(" (").next().unwrap_or(label) };
         let lines = vec![
             Line::from(vec![name("contact "), Span::raw(side)]),
             Line::from(vec![
@@ -218,7 +283,7 @@ impl Widget for ContactPanel {
             Line::from(vec![name("rotor   "), Span::raw(if self.stuck { "at rest" } else { "sliding" })]),
             Line::from(vec![name("p_r     "), Span::raw(format!("{:.3} MPa", self.p_r / 1e6))]),
             Line::from(vec![name("b       "), Span::raw(format!("{:.3}°", self.b.to_degrees()))]),
-            Line::from(vec![name("model   "), Span::raw(self.clearance_model.label())]),
+            Line::from(vec![name("model   "), Span::raw(model)]),
         ];
         Paragraph::new(lines).block(Block::bordered().title(" Contact ")).render(area, buf);
     }
@@ -256,7 +321,10 @@ fn draw_torque_vs_speed(frame: &mut Frame, app: &App, critical: &[(usize, f64)],
             .data(&app.torque_speed),
     );
     let chart = Chart::new(datasets)
-        .block(Block::bordered().title(" Torque vs rotor speed · T_norm (Fig 3a/10) "))
+        .block(Block::bordered().title(fitting_title(
+            area.width,
+            &[" Torque vs rotor speed · T_norm (Fig 3a/10) ".into(), " Torque vs speed (Fig 3a/10) ".into(), " Torque vs speed ".into()],
+        )))
         .x_axis(speed_axis())
         .y_axis(
             Axis::default()
@@ -270,6 +338,7 @@ fn draw_torque_vs_speed(frame: &mut Frame, app: &App, critical: &[(usize, f64)],
 
 fn draw_order_tracks(frame: &mut Frame, app: &App, critical: &[(usize, f64)], area: Rect) {
     let [low, high] = LOG_AMPLITUDE_RANGE;
+    let lag = app.tracker_lag();
     let guides = critical_lines(critical, low, high);
     let tracks: Vec<Vec<(f64, f64)>> = app
         .order_tracks
@@ -288,7 +357,14 @@ fn draw_order_tracks(frame: &mut Frame, app: &App, critical: &[(usize, f64)], ar
         );
     }
     let chart = Chart::new(datasets)
-        .block(Block::bordered().title(format!(" Order tracks vs speed · log T_norm (Fig 4/12), lag {:.2} s ", app.tracker_lag())))
+        .block(Block::bordered().title(fitting_title(
+            area.width,
+            &[
+                format!(" Order tracks vs speed · log T_norm (Fig 4/12), lag {lag:.2} s "),
+                format!(" Order tracks vs speed · lag {lag:.2} s "),
+                format!(" Orders vs speed · lag {lag:.2} s "),
+            ],
+        )))
         .x_axis(speed_axis())
         .y_axis(
             Axis::default()

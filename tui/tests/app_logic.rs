@@ -238,16 +238,58 @@ fn critical_speeds_come_from_the_plants_natural_frequency() {
 }
 
 #[test]
-fn order_bars_go_blank_where_the_live_tracker_cannot_separate_orders() {
-    // The real tracker (2048 points at 2048 Hz, 5 Hz band) keeps the orders apart above ≈ 300
-    // rev/min; at standstill every band sits at 0 Hz, so the bars must not show a value there.
-    let live = || brake_tui::tracker::live_tracker(&brake_tui::tracker::TrackerWindow::default(), 2048.0).unwrap();
-    let floor = live().separated_above_rpm();
-    assert!((250.0..350.0).contains(&floor), "separated above {floor} rev/min");
-    let mut app = App::new(Box::new(ScriptedPlant::new(always_in_contact)), Box::new(live)).unwrap();
-    // The scripted rotor runs down linearly from 1050 rev/min to rest in 20 s.
-    app.step_n((10.0 / STEP) as u64).unwrap();
-    assert!(app.orders_now.iter().all(|a| a.is_finite()), "at 525 rev/min: {:?}", app.orders_now);
-    app.step_n((9.9 / STEP) as u64).unwrap();
-    assert!(app.orders_now.iter().all(|a| a.is_nan()), "near rest: {:?}", app.orders_now);
+fn order_bars_go_blank_where_the_tracker_cannot_separate_orders() {
+    // The STFT tracker (2048 points at 2048 Hz, 5 Hz band) keeps the orders apart above ≈ 300
+    // rev/min, the low-lag one above ≈ 370; at standstill every band sits at 0 Hz, so the bars
+    // must not show a value there.
+    let stft = || brake_tui::tracker::stft_tracker(&brake_tui::tracker::TrackerWindow::default(), 2048.0).unwrap();
+    let low_lag = || brake_tui::tracker::low_lag_tracker(0.045, 64, 2048.0).unwrap();
+    for (floor, bars) in [((250.0, 350.0), None), ((350.0, 400.0), Some(low_lag))] {
+        let mut app = App::new(Box::new(ScriptedPlant::new(always_in_contact)), Box::new(stft)).unwrap();
+        if let Some(bars) = bars {
+            app = app.with_bar_tracker(Box::new(bars));
+        }
+        let separated = match bars {
+            Some(bars) => bars().separated_above_rpm(),
+            None => stft().separated_above_rpm(),
+        };
+        assert!((floor.0..floor.1).contains(&separated), "separated above {separated} rev/min");
+        // The scripted rotor runs down linearly from 1050 rev/min to rest in 20 s.
+        app.step_n((10.0 / STEP) as u64).unwrap();
+        assert!(app.orders_now.iter().all(|a| a.is_finite()), "at 525 rev/min: {:?}", app.orders_now);
+        app.step_n((9.9 / STEP) as u64).unwrap();
+        assert!(app.orders_now.iter().all(|a| a.is_nan()), "near rest: {:?}", app.orders_now);
+    }
+}
+
+/// Acceptance: the dashboard's bars reach 90 % of a step in amplitude within 0.15 s (the
+/// STFT's took ≈ 0.5 s), the order-track chart stays on its STFT.
+#[test]
+fn the_bars_follow_a_step_within_0_15_s() {
+    // Order 2 steps from 0.5 to 1.0 at t = 5 s (787 rev/min), over orders 1 and 3.
+    fn torque(t: f64, theta: f64) -> f64 {
+        let order_2 = if t < 5.0 { 0.5 } else { 1.0 };
+        2.0 + 0.2 * (theta + 0.3).sin() + order_2 * (2.0 * theta - 1.0).sin() + 0.1 * (3.0 * theta).sin()
+    }
+    let rise = |app: App| {
+        let mut app = app;
+        app.step_n((5.0 / STEP) as u64).unwrap();
+        let started = app.time();
+        while app.orders_now[1] < 0.5 + 0.9 * 0.5 {
+            app.step_n(1).unwrap();
+            assert!(app.time() < started + 2.0, "the bar never reaches 90 %: {:?}", app.orders_now);
+        }
+        app.time() - started
+    };
+    let plant = || Box::new(ScriptedPlant::new(always_in_contact).with_torque(torque));
+    let stft = || brake_tui::tracker::stft_tracker(&brake_tui::tracker::TrackerWindow::default(), 2048.0).unwrap();
+    let low_lag = || brake_tui::tracker::low_lag_tracker(0.045, 64, 2048.0).unwrap();
+    let fast = rise(App::new(plant(), Box::new(stft)).unwrap().with_bar_tracker(Box::new(low_lag)));
+    let slow = rise(App::new(plant(), Box::new(stft)).unwrap());
+    println!("90 % of a step: low-lag bars {fast:.3} s, STFT bars {slow:.3} s");
+    assert!(fast <= 0.15, "{fast}");
+    assert!(slow > 0.4, "the STFT's bars were slow: {slow}");
+    let app = App::new(plant(), Box::new(stft)).unwrap().with_bar_tracker(Box::new(low_lag));
+    assert_eq!(app.bar_timing(), (0.045, Some(0.045 * std::f64::consts::LN_10)));
+    assert_eq!(app.tracker_lag(), 0.5);
 }

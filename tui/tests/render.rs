@@ -11,7 +11,7 @@ use ratatui::Terminal;
 use brake_corner::analysis::regimes::ContactKind;
 use brake_corner::model::ClearanceModel;
 use brake_tui::app::App;
-use brake_tui::ui::{self, nice_full_scale, ContactPanel, OrderBars, SpeedPanel};
+use brake_tui::ui::{self, nice_full_scale, BarTiming, ContactPanel, OrderBars, SpeedPanel};
 
 use common::*;
 
@@ -48,7 +48,7 @@ fn bars_are_labelled_and_scaled_with_value_and_peak_marker() {
     let now = [0.2, 2.5, 0.5, f64::NAN, 0.01];
     let peak = [0.3, 4.0, 0.5, f64::NAN, 0.02];
     // 66 wide: 64 inside the border = 8 label + 48 bar + 8 value.
-    let lines = render(OrderBars { now: &now, peak: &peak }, 66, 8);
+    let lines = render(OrderBars { now: &now, peak: &peak, timing: BarTiming::default() }, 66, 8);
     let bar_width = 48;
     assert!(lines[7].contains("full scale 5"), "scale in the bottom border: {}", lines[7]);
     for (n, line) in lines.iter().enumerate().take(6).skip(1) {
@@ -129,5 +129,35 @@ fn small_and_odd_sizes_draw_without_panicking() {
     app.step_n(300).unwrap();
     for (w, h) in [(20, 5), (40, 12), (80, 24), (1, 1), (300, 90)] {
         screen(&app, w, h);
+    }
+}
+
+/// Acceptance: at 80×24 every panel's words are whole: the regime, the model, the speed and
+/// its critical speeds, the bars and their timing, the status line.
+#[test]
+fn the_dashboard_is_readable_at_80_by_24() {
+    let low_lag = || brake_tui::tracker::low_lag_tracker(0.045, 64, 2048.0).unwrap();
+    for (contact, regime) in [(always_in_contact as fn(f64) -> i32, "full contact"), (|_| 1, "double-sided impacts")] {
+        let mut app = App::new(Box::new(ScriptedPlant::new(contact)), Box::new(fixed_tracker)).unwrap().with_bar_tracker(Box::new(low_lag));
+        app.step_n(4096).unwrap();
+        let text = screen(&app, 80, 24);
+        println!("{text}");
+        for words in [
+            regime,
+            "exact events",
+            "rev/min",
+            "2×700",
+            "3×467",
+            "order 5",
+            "90 % in 104 ms",
+            "full scale",
+            "sliding",
+            "0.170 MPa",
+            "Torque vs speed",
+            "Order tracks vs speed · lag 0.25 s",
+            "? help  q quit",
+        ] {
+            assert!(text.contains(words), "`{words}` at 80×24:\n{text}");
+        }
     }
 }

@@ -17,6 +17,8 @@ pub struct ScriptedPlant {
     time: f64,
     p_r: f64,
     contact: fn(f64) -> i32,
+    /// T_norm as a function of time [s] and rotor angle [rad].
+    t_norm: fn(f64, f64) -> f64,
     events: u64,
     last_contact: i32,
     pub restarts: Vec<RunSetup>,
@@ -36,15 +38,27 @@ impl ScriptedPlant {
             time: 0.0,
             p_r: defaults.p_r,
             contact,
+            t_norm: |t, _| 2.0 + 0.5 * (40.0 * t).sin(),
             events: 0,
             last_contact: contact(0.0),
             restarts: Vec::new(),
         }
     }
 
+    /// The same plant with T_norm given as a function of time and rotor angle.
+    pub fn with_torque(self, t_norm: fn(f64, f64) -> f64) -> ScriptedPlant {
+        ScriptedPlant { t_norm, ..self }
+    }
+
     fn rpm(&self) -> f64 {
         (START_RPM * (1.0 - self.time / STOP_SECONDS)).max(0.0)
     }
+}
+
+/// The scripted rotor's angle at time t [rad]: the integral of its linear run-down.
+pub fn rotor_angle(t: f64) -> f64 {
+    let t = t.min(STOP_SECONDS);
+    START_RPM * std::f64::consts::PI / 30.0 * (t - t * t / (2.0 * STOP_SECONDS))
 }
 
 impl Plant for ScriptedPlant {
@@ -80,7 +94,7 @@ impl Plant for ScriptedPlant {
     }
     fn read_outputs(&mut self, values: &mut [f64]) -> Result<(), PlantError> {
         let omega1 = self.rpm() * std::f64::consts::PI / 30.0;
-        let t_norm = 2.0 + 0.5 * (40.0 * self.time).sin();
+        let t_norm = (self.t_norm)(self.time, rotor_angle(self.time));
         let stuck = if self.rpm() == 0.0 { 1.0 } else { 0.0 };
         values.copy_from_slice(&[t_norm, omega1, self.last_contact as f64, self.events as f64, self.p_r * 5e-4, stuck]);
         Ok(())
