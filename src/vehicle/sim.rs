@@ -31,16 +31,16 @@ pub struct VehicleOutputs {
 /// The quarter vehicle with its input ω_w held between changes.
 #[derive(Clone, Debug)]
 pub struct QuarterVehicle {
-    model: VehicleModel,
-    options: SolverOptions,
-    omega_w: f64,
-    time: f64,
-    integrator: Integrator<Dop853<3>, 3>,
+    pub(super) model: VehicleModel,
+    pub(super) options: SolverOptions,
+    pub(super) omega_w: f64,
+    pub(super) time: f64,
+    pub(super) integrator: Integrator<Dop853<3>, 3>,
     /// The last accepted step, which the outputs are read from (None right after a restart).
-    step: Option<Dense<3>>,
+    pub(super) step: Option<Dense<3>>,
 }
 
-fn tolerances(options: &SolverOptions) -> Tolerances<3> {
+pub(super) fn tolerances(options: &SolverOptions) -> Tolerances<3> {
     // Absolute floors [κ, v m/s, x m]: the slip lives on the scale of 1e-2, the others of one unit.
     Tolerances { rtol: options.rtol, atol: VehicleState::new(1e-3, 1.0, 1.0) * options.rtol }
 }
@@ -99,8 +99,14 @@ impl QuarterVehicle {
     }
 
     pub fn outputs(&self) -> VehicleOutputs {
+        self.outputs_with(self.omega_w)
+    }
+
+    /// The outputs at the current time had the wheel speed just become `omega_w` (the tire
+    /// force feeds the wheel speed through only by the low-speed damping).
+    pub fn outputs_with(&self, omega_w: f64) -> VehicleOutputs {
         let y = self.state();
-        let fx = self.model.longitudinal_force(self.omega_w, &y);
+        let fx = self.model.longitudinal_force(omega_w, &y);
         VehicleOutputs {
             time: self.time,
             t_wheel: self.model.wheel_torque(fx),
