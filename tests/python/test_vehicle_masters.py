@@ -33,6 +33,8 @@ OSP = FMU_DIR / "osp"
 H = 2.0**-11
 STOP = 21.0
 CORNER = ["T_norm", "omega1", "omega2", "delta", "T_norm_max", "T_norm_min"]
+# The step outputs that are counts and flags (fmpy records every connector).
+STEP_COUNTS = ["impacts_step", "contact_pos_step", "free_step"]
 VEHICLE = ["v", "x", "Fx"]
 PP_LIMIT = 0.02
 AGREEMENT = 1e-3
@@ -56,7 +58,7 @@ def fmpy_run(ssp, h, stop):
 
     result = simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=ssp_parameters(ssp))
     # A row holds the connectors after the step that starts at its time.
-    return {"time": result["time"] + h, **{n: result[f"corner.{n}"] for n in CORNER},
+    return {"time": result["time"] + h, **{n: result[f"corner.{n}"] for n in CORNER + STEP_COUNTS},
             **{n: result[f"vehicle.{n}"] for n in VEHICLE}}
 
 
@@ -181,3 +183,25 @@ def test_the_extremes_of_a_step_hold_its_samples(runs):
         assert np.all(run["T_norm_max"] >= run["T_norm"]) and np.all(run["T_norm_min"] <= run["T_norm"]), name
         # Coarser than the shaft mode's peaks: the samples alone miss some of their height.
         assert np.max(run["T_norm_max"] - run["T_norm"]) > 1e-3, name
+
+
+def test_the_regime_table_of_the_step_outputs_is_the_references(runs, reference, tmp_path):
+    # `brake-corner regimes` on the step outputs fmpy recorded (flags as 0/1).
+    from fmu_helpers import built_cli
+
+    run = runs["fmpy"]
+    columns = ["time", "T_norm_max", "T_norm_min", "omega1"] + STEP_COUNTS
+    path = tmp_path / "steps.csv"
+    with open(path, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(columns)
+        out.writerows(zip(*[np.asarray(run[c], dtype=float).tolist() for c in columns]))
+    table = json.loads(subprocess.run([str(built_cli()), "regimes", "--json", str(path)], check=True,
+                                      capture_output=True, text=True).stdout)
+    rows = [r for r in table["rows"] if not r["startup"]]
+    expected = reference_regimes(reference)
+    assert [r["kind"] for r in rows] == [{"full contact": "full-contact", "single-sided": "single-sided",
+                                           "double-sided": "double-sided"}[r["kind"]] for r in expected]
+    for row, ref in zip(rows, expected):
+        assert row["t_norm_pp"] == pytest.approx(ref["t_norm_pp"], rel=PP_LIMIT), (row, ref)
+        assert abs(row["impacts"] - ref["impacts"]) <= 2, (row, ref)

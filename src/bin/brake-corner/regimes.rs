@@ -1,9 +1,10 @@
 //! `brake-corner regimes FILE.csv`: the regime table of any recorded stop (from fmpy, a rig,
-//! or `simulate`), computed exactly as `simulate` computes its own.
+//! or `simulate`), computed exactly as `simulate` computes its own — or of the corner FMU's
+//! step outputs recorded at the communication points of a co-simulation (docs/model.md §8).
 
 use std::path::PathBuf;
 
-use brake_corner::analysis::regimes::regime_table;
+use brake_corner::analysis::regimes::{regime_table, regime_table_of_steps};
 use brake_corner::analysis::signals::Table;
 use brake_corner::model::Params;
 
@@ -12,7 +13,9 @@ use crate::cli;
 /// Print the regime table of a recorded stop (docs/model.md §6a)
 #[derive(clap::Args)]
 pub struct Args {
-    /// The recorded stop, with the columns time, T_norm, omega1 and delta
+    /// The recorded stop, with the columns time, T_norm, omega1 and delta; or the step outputs
+    /// time, T_norm_max, T_norm_min, omega1, impacts_step, contact_pos_step and free_step
+    /// (flags as 0/1), read instead whenever T_norm_max is a column
     #[arg(value_name = "FILE.csv")]
     file: PathBuf,
     /// The clearance b [rad] the contact is judged with (default: the paper's)
@@ -23,13 +26,22 @@ pub struct Args {
     json: bool,
 }
 
+/// The column that makes a file one of step outputs.
+const STEP_COLUMN: &str = "T_norm_max";
+
 pub fn run(args: &Args) -> Result<(), String> {
     let b = args.b.unwrap_or(Params::paper().b);
     let path = args.file.display();
     let table = Table::read_csv(&args.file).map_err(|e| e.to_string())?;
     let column = |name: &str| table.column(name).map_err(|e| e.to_string());
-    let regimes = regime_table(column("time")?, column("T_norm")?, column("omega1")?, column("delta")?, b)
-        .map_err(|e| format!("{path}: {e}"))?;
+    let regimes = if table.names().iter().any(|n| n == STEP_COLUMN) {
+        let [max, min, impacts, positive, free] =
+            ["T_norm_max", "T_norm_min", "impacts_step", "contact_pos_step", "free_step"].map(column);
+        regime_table_of_steps(column("time")?, max?, min?, column("omega1")?, impacts?, positive?, free?)
+    } else {
+        regime_table(column("time")?, column("T_norm")?, column("omega1")?, column("delta")?, b)
+    }
+    .map_err(|e| format!("{path}: {e}"))?;
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&regimes).map_err(|e| e.to_string())?);
     } else {
