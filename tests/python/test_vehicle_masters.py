@@ -205,3 +205,13 @@ def test_the_regime_table_of_the_step_outputs_is_the_references(runs, reference,
     for row, ref in zip(rows, expected):
         assert row["t_norm_pp"] == pytest.approx(ref["t_norm_pp"], rel=PP_LIMIT), (row, ref)
         assert abs(row["impacts"] - ref["impacts"]) <= 2, (row, ref)
+
+
+def test_the_vehicle_stop_example_prints_the_stop(systems, reference):
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "vehicle_stop.py")], check=True,
+                         capture_output=True, text=True).stdout
+    assert "double-sided impacts" in out and "single-sided impacts" in out
+    for t, v in zip(reference["speed_times"], reference["v"]):
+        assert float(out.split(f"v({t:g} s) = ")[1].split()[0]) == pytest.approx(v, abs=1e-2), out
+    distance = float(out.split("stopping distance ")[1].split()[0])
+    assert distance == pytest.approx(reference["x_stop"], abs=0.05)
