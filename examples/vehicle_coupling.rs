@@ -19,13 +19,19 @@
 //!         --h 2^-11 --reference FILE --check]
 //!
 //! `--scheme` and `--h` may repeat (default: all); `--check` exits with an error unless
-//! Gauss–Seidel at 2⁻¹¹ s is within 1 % of the reference in every regime and within 1e-3 m/s in v.
+//! Gauss–Seidel at 2⁻¹¹ s is within 1 % of the reference in every regime and within 1e-3 m/s in v;
+//! `--figure FILE` draws the Gauss–Seidel stop at 2⁻¹¹ s (wheel and vehicle speed, T̄, Fx) as
+//! docs/fig_vehicle_stop.png is drawn.
+//!
+//! The midpoint extrapolation is the FMUs' own (`brake_corner::vehicle::coupling`, their
+//! parameter input_extrapolation = 1): this study predicts what the masters do.
 
 use std::path::PathBuf;
 
 use brake_corner::analysis::regimes::{reading_window, regime_table, ContactKind};
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{SimError, Simulation, SolverOptions};
+use brake_corner::vehicle::coupling::{Extrapolation, InputHistory};
 use brake_corner::vehicle::{corner_as_wheel, QuarterVehicle, VehicleParams, WHEEL_INERTIA};
 use serde_json::Value;
 
@@ -124,7 +130,10 @@ struct Run {
     time: Vec<f64>,
     t_norm: Vec<f64>,
     omega1: Vec<f64>,
+    omega2: Vec<f64>,
     delta: Vec<f64>,
+    /// (t, v, Fx) of the vehicle at every communication point.
+    vehicle: Vec<(f64, f64, f64)>,
     /// The vehicle speed at the reference's speed times (as far as the run got).
     v: Vec<f64>,
     standstill: Option<f64>,
@@ -162,6 +171,7 @@ impl Coupled {
             run.time.push(sample_time);
             run.t_norm.push(out.t_norm);
             run.omega1.push(out.omega1);
+            run.omega2.push(out.omega2);
             run.delta.push(out.delta);
         }
         self.corner.advance_to(t)
@@ -173,16 +183,10 @@ impl Coupled {
             self.vehicle.advance_to(s)?;
             run.v.push(self.vehicle.outputs().v);
         }
-        self.vehicle.advance_to(t)
-    }
-}
-
-/// The input held over the next step: the last value, or the midpoint of the linear
-/// extrapolation from the last two.
-fn held(scheme: Scheme, now: f64, before: f64) -> f64 {
-    match scheme {
-        Scheme::JacobiMidpoint => now + 0.5 * (now - before),
-        _ => now,
+        self.vehicle.advance_to(t)?;
+        let out = self.vehicle.outputs();
+        run.vehicle.push((t, out.v, out.fx));
+        Ok(())
     }
 }
 
@@ -192,15 +196,18 @@ fn couple(scheme: Scheme, h: f64, reference: &Reference) -> Result<Run, SimError
     let rate = reference.sample_rate;
     // Run on a little past the standstill, so that a sample at rest ends the regime table.
     let mut t_end = T_MAX;
-    let (mut omega_before, mut torque_before) = (sys.corner.outputs().omega2, sys.vehicle.outputs().t_wheel);
+    let extrapolation = if scheme == Scheme::JacobiMidpoint { Extrapolation::Midpoint } else { Extrapolation::Hold };
+    let (mut torque_history, mut omega_history) = (InputHistory::<1>::default(), InputHistory::<1>::default());
     let mut k = 0u64;
     while (k as f64) * h < t_end {
-        let t_next = (k + 1) as f64 * h;
+        let (t_now, t_next) = (k as f64 * h, (k + 1) as f64 * h);
         let (omega_now, torque_now) = (sys.corner.outputs().omega2, sys.vehicle.outputs().t_wheel);
         let step = (|| {
-            sys.corner.set_inputs(Inputs { p_r: sys.p_r, t_ext: held(scheme, torque_now, torque_before) })?;
+            let [t_ext] = torque_history.held(extrapolation, t_now, h, [torque_now]);
+            sys.corner.set_inputs(Inputs { p_r: sys.p_r, t_ext })?;
             if scheme != Scheme::GaussSeidel {
-                sys.vehicle.set_omega_w(held(scheme, omega_now, omega_before))?;
+                let [omega_w] = omega_history.held(extrapolation, t_now, h, [omega_now]);
+                sys.vehicle.set_omega_w(omega_w)?;
             }
             sys.advance_corner(t_next, rate, &mut run)?;
             if scheme == Scheme::GaussSeidel {
@@ -223,7 +230,6 @@ fn couple(scheme: Scheme, h: f64, reference: &Reference) -> Result<Run, SimError
         if let (Some(stop), true) = (sys.corner.standstill_time(), t_end == T_MAX) {
             t_end = stop + 2.0 / rate;
         }
-        (omega_before, torque_before) = (omega_now, torque_now);
         k += 1;
     }
     run.standstill = sys.corner.standstill_time();
@@ -301,6 +307,7 @@ struct Args {
     schemes: Vec<Scheme>,
     steps: Vec<(String, f64)>,
     check: bool,
+    figure: Option<PathBuf>,
 }
 
 fn parse_step(s: &str) -> Result<(String, f64), String> {
@@ -320,6 +327,7 @@ fn parse_args() -> Result<Args, String> {
         schemes: Vec::new(),
         steps: Vec::new(),
         check: false,
+        figure: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -332,6 +340,7 @@ fn parse_args() -> Result<Args, String> {
             }
             "--h" => args.steps.push(parse_step(&value()?)?),
             "--check" => args.check = true,
+            "--figure" => args.figure = Some(PathBuf::from(value()?)),
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -356,6 +365,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         reference.v,
         regimes.join(" / ")
     );
+    if let Some(path) = &args.figure {
+        let run = couple(Scheme::GaussSeidel, 1.0 / 2048.0, &reference)?;
+        figure::draw(&run, b, path)?;
+        println!("drew the Gauss–Seidel stop at 2^-11 s into {}", path.display());
+        return Ok(());
+    }
     let mut check_failures = Vec::new();
     for &scheme in &args.schemes {
         println!("\n{}", scheme.title());
@@ -396,4 +411,98 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("\ncheck passed: Gauss–Seidel at 2^-11 within {:.0} % per regime and {CHECK_V} m/s", 100.0 * CHECK_PP);
     }
     Ok(())
+}
+
+/// docs/fig_vehicle_stop.png: the coupled stop over time, three panels sharing the time axis
+/// with the run's regimes shaded.
+mod figure {
+    use std::path::Path;
+
+    use brake_corner::analysis::regimes::{regime_table, ContactKind};
+    use brake_corner::report::plot::{draw_axes, draw_legend, kind_colour, padded_range, plot_error, register_font, slice_extremes, text};
+    use brake_corner::vehicle::VehicleParams;
+    use plotters::prelude::*;
+
+    use super::Run;
+
+    /// Time slices for the oscillating torque: ≈ 0.04 s each, about one period of the shaft mode.
+    const SLICES: usize = 500;
+    const WHEEL: RGBColor = RGBColor(31, 119, 180);
+    const VEHICLE: RGBColor = RGBColor(214, 39, 40);
+
+    /// The outline of the band a dense oscillating curve fills, slice by slice.
+    fn swing(points: impl IntoIterator<Item = (f64, f64)>, t_end: f64) -> Vec<(f64, f64)> {
+        let band = slice_extremes(points, (0.0, t_end), SLICES);
+        band.iter().map(|&(x, _, hi)| (x, hi)).chain(band.iter().rev().map(|&(x, lo, _)| (x, lo))).collect()
+    }
+
+    pub fn draw(run: &Run, b: f64, path: &Path) -> Result<(), String> {
+        register_font()?;
+        let table = regime_table(&run.time, &run.t_norm, &run.omega1, &run.delta, b).map_err(|e| e.to_string())?;
+        let t_end = run.standstill.unwrap_or(*run.time.last().unwrap_or(&1.0)) + 0.5;
+        let root = BitMapBackend::new(path, (1100, 960)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let root = root.titled("The corner braking a quarter vehicle (Gauss–Seidel, h = 2⁻¹¹ s)", text(22)).map_err(plot_error)?;
+        let panels = root.split_evenly((3, 1));
+        let shade = |chart: &mut ChartContext<BitMapBackend, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+                     (y0, y1): (f64, f64)|
+         -> Result<(), String> {
+            for kind in [ContactKind::SingleSided, ContactKind::DoubleSided] {
+                let spans = table.rows.iter().filter(|r| r.kind == kind && !r.startup);
+                chart
+                    .draw_series(spans.map(|r| Rectangle::new([(r.t_start, y0), (r.t_end, y1)], kind_colour(kind).filled())))
+                    .map_err(plot_error)?
+                    .label(kind.label())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], kind_colour(kind).filled()));
+            }
+            Ok(())
+        };
+        let chart = |area, y_desc: &str, y_range: (f64, f64)| -> Result<_, String> {
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..t_end, y_range.0..y_range.1)
+                .map_err(plot_error)?;
+            draw_axes(&mut chart, "time [s]", y_desc, true)?;
+            Ok(chart)
+        };
+
+        // Wheel and vehicle speed: the wheel's rim r_w·ω2 against v, in km/h.
+        let r_w = VehicleParams::default().r_w;
+        let kmh = 3.6;
+        let mut speeds = chart(&panels[0], "speed [km/h]", (0.0, 130.0))?;
+        shade(&mut speeds, (0.0, 130.0))?;
+        let rim = run.time.iter().zip(&run.omega2).step_by(16).map(|(&t, &w)| (t, kmh * r_w * w));
+        speeds.draw_series(LineSeries::new(rim, WHEEL.stroke_width(2))).map_err(plot_error)?.label("wheel rim r_w·ω2").legend(
+            |(x, y)| PathElement::new([(x, y), (x + 16, y)], WHEEL.stroke_width(2)),
+        );
+        let vehicle = run.vehicle.iter().step_by(16).map(|&(t, v, _)| (t, kmh * v));
+        speeds.draw_series(LineSeries::new(vehicle, VEHICLE.stroke_width(2))).map_err(plot_error)?.label("vehicle v").legend(
+            |(x, y)| PathElement::new([(x, y), (x + 16, y)], VEHICLE.stroke_width(2)),
+        );
+        draw_legend(&mut speeds, SeriesLabelPosition::UpperRight)?;
+
+        // T̄ = T/Tr: its oscillation drawn as the band it fills in each slice.
+        let torque_range = padded_range(run.t_norm.iter().copied(), 0.06);
+        let mut torque = chart(&panels[1], "T / Tr [–]", torque_range)?;
+        shade(&mut torque, torque_range)?;
+        let outline = swing(run.time.iter().copied().zip(run.t_norm.iter().copied()), t_end);
+        torque.draw_series(std::iter::once(Polygon::new(outline, WHEEL.mix(0.8).filled()))).map_err(plot_error)?.label("T / Tr (its swing)").legend(
+            |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], WHEEL.mix(0.8).filled()),
+        );
+        draw_legend(&mut torque, SeriesLabelPosition::UpperRight)?;
+
+        // Fx, the tire's force on the vehicle (negative while braking).
+        let fx: Vec<(f64, f64)> = run.vehicle.iter().map(|&(t, _, fx)| (t, fx / 1000.0)).collect();
+        let fx_range = padded_range(fx.iter().map(|p| p.1), 0.08);
+        let mut force = chart(&panels[2], "Fx [kN]", fx_range)?;
+        shade(&mut force, fx_range)?;
+        let outline = swing(fx.iter().copied(), t_end);
+        force.draw_series(std::iter::once(Polygon::new(outline, VEHICLE.mix(0.8).filled()))).map_err(plot_error)?.label("tire force Fx").legend(
+            |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], VEHICLE.mix(0.8).filled()),
+        );
+        draw_legend(&mut force, SeriesLabelPosition::LowerRight)?;
+        root.present().map_err(plot_error)
+    }
 }

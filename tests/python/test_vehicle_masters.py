@@ -63,7 +63,7 @@ def fmpy_run(ssp, h, stop):
 
 
 def libcosim_run(config, h, stop):
-    """`config`: the .ssp (its annotation gives the step) or the OSP folder."""
+    """`config`: the .ssp, or the OSP folder (its BaseStepSize, 2⁻¹¹ s, is the step: h must be it)."""
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -71,7 +71,7 @@ def libcosim_run(config, h, stop):
 
     log_output_level(CosimLogLevel.WARNING)
     if str(config).endswith(".ssp"):
-        execution = CosimExecution.from_ssp_file(str(config))
+        execution = CosimExecution.from_ssp_file(str(config), step_size=round(h * 1e9))  # integer ns
     else:
         execution = CosimExecution.from_osp_config_file(str(config))
     steps = round(stop / h)
