@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use crate::model::{Experiment, Model, Rejection};
+use crate::model::{Experiment, Model, Rejection, Stage};
 use crate::phases::{Phase, PhaseTable};
 use crate::state::{self, Meta, SavedPhase};
 use crate::variables::{Causality, Kind, Variability, Variable};
@@ -28,7 +28,7 @@ pub struct Face {
 }
 
 /// Reads `vrs` in chunks through `read` into a stack buffer and converts each value to `out`.
-pub fn read_chunked<T: Copy + Default, C>(
+fn read_chunked<T: Copy + Default, C>(
     vrs: &[u32],
     out: &mut [C],
     mut read: impl FnMut(&[u32], &mut [T]) -> Result<(), Rejection>,
@@ -214,5 +214,137 @@ impl StateStore {
 
     pub fn free(&mut self, handle: usize) -> Result<(), Rejection> {
         self.saved.remove(&handle).map(|_| ()).ok_or_else(|| format!("{handle:#x} is not an FMU state of this instance"))
+    }
+}
+
+// ---- what an instance of either face holds ----------------------------------------------------
+
+/// An instance's model, experiment, last successful time and handed-out FMU states, with the
+/// calls that read and write them alike in FMI 2.0 and FMI 3.0 (each face adds its phase, its
+/// logger and its C types). Every call checks all it is given before it changes anything.
+pub struct Core<M: Model> {
+    face: Face,
+    pub model: M,
+    pub experiment: Experiment,
+    pub last_successful_time: f64,
+    saved: StateStore,
+}
+
+impl<M: Model> Core<M> {
+    pub fn new(face: Face, model: M) -> Core<M> {
+        Core { face, model, experiment: Experiment::NONE, last_successful_time: 0.0, saved: StateStore::default() }
+    }
+
+    /// fmi2SetupExperiment / fmi3EnterInitializationMode.
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Result<(), Rejection> {
+        let experiment = experiment(tolerance, start_time, stop_time)?;
+        self.model.setup_experiment(&experiment)?;
+        self.experiment = experiment;
+        self.last_successful_time = start_time;
+        Ok(())
+    }
+
+    /// Back to the start values (handed-out FMU states stay valid).
+    pub fn reset(&mut self) {
+        self.model.reset();
+        self.experiment = Experiment::NONE;
+        self.last_successful_time = 0.0;
+    }
+
+    /// The end of a communication step from `point` of size `h` (see [`step_end`]).
+    pub fn step_end(&mut self, point: f64, h: f64) -> Result<f64, Rejection> {
+        step_end(self.model.time()?, point, h, self.experiment.stop_time)
+    }
+
+    pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), Rejection> {
+        check_readable::<M>(&self.face, vrs, Kind::Real)?;
+        self.model.get_reals(vrs, out)
+    }
+
+    /// Integers as the face's C type (`saturate`: a model's counter may exceed it).
+    pub fn get_integers<T>(&mut self, vrs: &[u32], out: &mut [T], saturate: impl Fn(i64) -> T) -> Result<(), Rejection> {
+        check_readable::<M>(&self.face, vrs, Kind::Integer)?;
+        let model = &mut self.model;
+        read_chunked(vrs, out, |vrs, values| model.get_integers(vrs, values), saturate)
+    }
+
+    pub fn get_booleans<T>(&mut self, vrs: &[u32], out: &mut [T], convert: impl Fn(bool) -> T) -> Result<(), Rejection> {
+        check_readable::<M>(&self.face, vrs, Kind::Boolean)?;
+        let model = &mut self.model;
+        read_chunked(vrs, out, |vrs, values| model.get_booleans(vrs, values), convert)
+    }
+
+    /// No model has String variables yet: every value reference is refused.
+    pub fn get_strings(&mut self, vrs: &[u32]) -> Result<(), Rejection> {
+        check_readable::<M>(&self.face, vrs, Kind::String)?;
+        Err("String variables are not implemented".into())
+    }
+
+    fn check_settable(&self, stage: Stage, vrs: &[u32], kind: Kind, value_at: impl Fn(usize) -> f64) -> Result<(), Rejection> {
+        check_settable::<M>(&self.face, stage == Stage::Setup, vrs, kind, value_at)
+    }
+
+    pub fn set_reals(&mut self, stage: Stage, vrs: &[u32], values: &[f64]) -> Result<(), Rejection> {
+        self.check_settable(stage, vrs, Kind::Real, |i| values[i])?;
+        self.model.set_reals(vrs, values, stage)
+    }
+
+    pub fn set_integers(&mut self, stage: Stage, vrs: &[u32], values: &[i32]) -> Result<(), Rejection> {
+        self.check_settable(stage, vrs, Kind::Integer, |i| f64::from(values[i]))?;
+        let values: Vec<i64> = values.iter().map(|&v| i64::from(v)).collect();
+        self.model.set_integers(vrs, &values, stage)
+    }
+
+    pub fn set_booleans(&mut self, stage: Stage, vrs: &[u32], values: &[bool]) -> Result<(), Rejection> {
+        self.check_settable(stage, vrs, Kind::Boolean, |_| 0.0)?;
+        self.model.set_booleans(vrs, values, stage)
+    }
+
+    pub fn set_strings(&self, stage: Stage, vrs: &[u32]) -> Result<(), Rejection> {
+        self.check_settable(stage, vrs, Kind::String, |_| 0.0)?;
+        Err("String variables are not implemented".into())
+    }
+
+    // ---- FMU states ---------------------------------------------------------------------------
+
+    /// Saves the current state (taken in `phase`) into the handle `existing` (one handed out
+    /// before) or a new one; returns the handle.
+    pub fn get_state(&mut self, phase: Phase, existing: Option<usize>) -> Result<usize, Rejection> {
+        self.saved.check(existing)?;
+        let phase = SavedPhase::try_from(phase)?;
+        let bytes = encode_state(&mut self.model, phase, self.experiment, self.last_successful_time)?;
+        Ok(self.saved.keep(existing, bytes))
+    }
+
+    /// Restores the state of `handle`, checked against `table` and by `check`; returns the
+    /// phase it was taken in.
+    pub fn set_state(&mut self, table: &PhaseTable, handle: usize, check: impl Fn(&Meta) -> Result<(), Rejection>) -> Result<Phase, Rejection> {
+        let (meta, model) = decode_state::<M>(table, self.saved.bytes(handle)?)?;
+        check(&meta)?;
+        self.model = model;
+        self.experiment = meta.experiment;
+        self.last_successful_time = meta.last_successful_time;
+        Ok(meta.phase.into())
+    }
+
+    pub fn free_state(&mut self, handle: usize) -> Result<(), Rejection> {
+        self.saved.free(handle)
+    }
+
+    pub fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
+        self.saved.bytes(handle)
+    }
+
+    /// A new handle (or `existing`) for serialized bytes, checked completely first.
+    pub fn deserialize_state(
+        &mut self,
+        table: &PhaseTable,
+        bytes: &[u8],
+        existing: Option<usize>,
+        check: impl Fn(&Meta) -> Result<(), Rejection>,
+    ) -> Result<usize, Rejection> {
+        self.saved.check(existing)?;
+        check(&decode_state::<M>(table, bytes)?.0)?;
+        Ok(self.saved.keep(existing, bytes.to_vec()))
     }
 }

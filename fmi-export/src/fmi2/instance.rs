@@ -13,11 +13,11 @@
 //!   setting an FMU state, reset and free remain.
 
 use super::types::{fmi2Boolean, fmi2Integer, FMI2_FALSE, FMI2_TRUE};
+use crate::args::FmuStates;
 use crate::log::{LogSink, Logger};
-use crate::model::{Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
+use crate::model::{Instantiation, Model, Rejection, Stage, Stop, Until};
 use crate::phases::{table, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
-use crate::shared::{self, read_chunked, Face, StateStore};
-use crate::state::{Meta, SavedPhase};
+use crate::shared::{Core, Face};
 use crate::variables::Kind;
 
 /// What a call returns when it is not rejected.
@@ -49,18 +49,20 @@ const FACE: Face = Face {
     },
 };
 
+/// A call's success.
+fn ok(_: ()) -> Status {
+    Status::Ok
+}
+
 pub struct Instance<M: Model> {
     name: String,
     logger: Logger,
     phase: Phase,
     /// The phase of the FMU state that fmi2SetFMUstate just restored, for its transition.
     restored_phase: Option<Phase>,
-    experiment: Experiment,
-    model: M,
-    last_successful_time: f64,
+    core: Core<M>,
     terminated: bool,
     last_step_status: Status,
-    saved: StateStore,
 }
 
 fn phase_table() -> &'static PhaseTable {
@@ -80,12 +82,9 @@ impl<M: Model> Instance<M> {
             logger: Logger::new(sink, M::description(), logging_on),
             phase: Phase::Instantiated,
             restored_phase: None,
-            experiment: Experiment::NONE,
-            model,
-            last_successful_time: 0.0,
+            core: Core::new(FACE, model),
             terminated: false,
             last_step_status: Status::Ok,
-            saved: StateStore::default(),
         })
     }
 
@@ -98,7 +97,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn model(&self) -> &M {
-        &self.model
+        &self.core.model
     }
 
     pub fn log(&self, status: Status, category: &str, message: &str) {
@@ -122,16 +121,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
-        self.logger.set_debug_logging(on, categories)?;
-        Ok(Status::Ok)
+        self.logger.set_debug_logging(on, categories).map(ok)
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Outcome {
-        let experiment = shared::experiment(tolerance, start_time, stop_time)?;
-        self.model.setup_experiment(&experiment)?;
-        self.experiment = experiment;
-        self.last_successful_time = start_time;
-        Ok(Status::Ok)
+        self.core.setup_experiment(tolerance, start_time, stop_time).map(ok)
     }
 
     pub fn enter_initialization_mode(&mut self) -> Outcome {
@@ -139,8 +133,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Outcome {
-        self.model.exit_initialization_mode()?;
-        Ok(Status::Ok)
+        self.core.model.exit_initialization_mode().map(ok)
     }
 
     pub fn terminate(&mut self) -> Outcome {
@@ -149,44 +142,10 @@ impl<M: Model> Instance<M> {
 
     /// Back to the state after fmi2Instantiate (handed-out FMU states stay valid).
     pub fn reset(&mut self) -> Outcome {
-        self.model.reset();
-        self.experiment = Experiment::NONE;
-        self.last_successful_time = 0.0;
+        self.core.reset();
         self.terminated = false;
         self.last_step_status = Status::Ok;
         Ok(Status::Ok)
-    }
-
-    fn check_readable(vrs: &[u32], kind: Kind) -> Result<(), Rejection> {
-        shared::check_readable::<M>(&FACE, vrs, kind)
-    }
-
-    pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        Self::check_readable(vrs, Kind::Real)?;
-        self.model.get_reals(vrs, out)?;
-        Ok(Status::Ok)
-    }
-
-    pub fn get_integers(&mut self, vrs: &[u32], out: &mut [fmi2Integer]) -> Outcome {
-        Self::check_readable(vrs, Kind::Integer)?;
-        let model = &mut self.model;
-        // Saturating: a model's counter may exceed the C int.
-        let saturate = |v: i64| v.clamp(fmi2Integer::MIN.into(), fmi2Integer::MAX.into()) as fmi2Integer;
-        read_chunked(vrs, out, |vrs, values| model.get_integers(vrs, values), saturate)?;
-        Ok(Status::Ok)
-    }
-
-    pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome {
-        Self::check_readable(vrs, Kind::Boolean)?;
-        let model = &mut self.model;
-        read_chunked(vrs, out, |vrs, values| model.get_booleans(vrs, values), |v| if v { FMI2_TRUE } else { FMI2_FALSE })?;
-        Ok(Status::Ok)
-    }
-
-    /// No model has String variables yet: every value reference is refused.
-    pub fn get_strings(&mut self, vrs: &[u32]) -> Outcome {
-        Self::check_readable(vrs, Kind::String)?;
-        Err("String variables are not implemented".into())
     }
 
     fn stage(&self) -> Stage {
@@ -197,41 +156,46 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn check_settable(&self, vrs: &[u32], kind: Kind, value_at: impl Fn(usize) -> f64) -> Result<(), Rejection> {
-        shared::check_settable::<M>(&FACE, self.stage() == Stage::Setup, vrs, kind, value_at)
+    pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        self.core.get_reals(vrs, out).map(ok)
+    }
+
+    pub fn get_integers(&mut self, vrs: &[u32], out: &mut [fmi2Integer]) -> Outcome {
+        let saturate = |v: i64| v.clamp(fmi2Integer::MIN.into(), fmi2Integer::MAX.into()) as fmi2Integer;
+        self.core.get_integers(vrs, out, saturate).map(ok)
+    }
+
+    pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome {
+        self.core.get_booleans(vrs, out, |v| if v { FMI2_TRUE } else { FMI2_FALSE }).map(ok)
+    }
+
+    pub fn get_strings(&mut self, vrs: &[u32]) -> Outcome {
+        self.core.get_strings(vrs).map(ok)
     }
 
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        self.check_settable(vrs, Kind::Real, |i| values[i])?;
-        self.model.set_reals(vrs, values, self.stage())?;
-        Ok(Status::Ok)
+        self.core.set_reals(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_integers(&mut self, vrs: &[u32], values: &[fmi2Integer]) -> Outcome {
-        self.check_settable(vrs, Kind::Integer, |i| f64::from(values[i]))?;
-        let values: Vec<i64> = values.iter().map(|&v| i64::from(v)).collect();
-        self.model.set_integers(vrs, &values, self.stage())?;
-        Ok(Status::Ok)
+        self.core.set_integers(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_booleans(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> Outcome {
-        self.check_settable(vrs, Kind::Boolean, |_| 0.0)?;
         let values: Vec<bool> = values.iter().map(|&v| v != FMI2_FALSE).collect();
-        self.model.set_booleans(vrs, &values, self.stage())?;
-        Ok(Status::Ok)
+        self.core.set_booleans(self.stage(), vrs, &values).map(ok)
     }
 
     pub fn set_strings(&mut self, vrs: &[u32]) -> Outcome {
-        self.check_settable(vrs, Kind::String, |_| 0.0)?;
-        Err("String variables are not implemented".into())
+        self.core.set_strings(self.stage(), vrs).map(ok)
     }
 
     pub fn do_step(&mut self, point: f64, h: f64) -> Outcome {
-        let end = shared::step_end(self.model.time()?, point, h, self.experiment.stop_time)?;
-        let advance = self.model.advance_to(end, Until::Target, &self.logger)?;
+        let end = self.core.step_end(point, h)?;
+        let advance = self.core.model.advance_to(end, Until::Target, &self.logger)?;
         let failure = match advance.stop {
             Stop::Reached => {
-                self.last_successful_time = end;
+                self.core.last_successful_time = end;
                 self.last_step_status = Status::Ok;
                 return Ok(Status::Ok);
             }
@@ -239,7 +203,7 @@ impl<M: Model> Instance<M> {
             Stop::Failed(why) => why,
         };
         self.terminated = true;
-        self.last_successful_time = advance.time;
+        self.core.last_successful_time = advance.time;
         self.last_step_status = Status::Discard;
         let message = format!("fmi2DoStep: the step to {end} s failed at {} s: {failure}", advance.time);
         self.log(Status::Discard, "logStatusDiscard", &message);
@@ -255,7 +219,7 @@ impl<M: Model> Instance<M> {
 
     pub fn real_status(&self, kind: StatusKind) -> Result<f64, Rejection> {
         match kind {
-            StatusKind::LastSuccessfulTime => Ok(self.last_successful_time),
+            StatusKind::LastSuccessfulTime => Ok(self.core.last_successful_time),
             other => Err(format!("{other:?} is not a Real status")),
         }
     }
@@ -266,46 +230,32 @@ impl<M: Model> Instance<M> {
             other => Err(format!("{other:?} is not a Boolean status")),
         }
     }
+}
 
-    // ---- FMU states -------------------------------------------------------------------------
-
-    fn encode_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        let phase = SavedPhase::try_from(self.phase)?;
-        shared::encode_state(&mut self.model, phase, self.experiment, self.last_successful_time)
-    }
-
+impl<M: Model> FmuStates for Instance<M> {
     /// Saves the current state into the handle `existing` (one handed out before) or a new
     /// one; returns the handle.
-    pub fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
-        self.saved.check(existing)?;
-        let bytes = self.encode_state()?;
-        Ok(self.saved.keep(existing, bytes))
+    fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
+        self.core.get_state(self.phase, existing)
     }
 
-    pub fn set_state(&mut self, handle: usize) -> Outcome {
-        let (meta, model): (Meta, M) = shared::decode_state(phase_table(), self.saved.bytes(handle)?)?;
-        self.model = model;
-        self.restored_phase = Some(meta.phase.into());
-        self.experiment = meta.experiment;
-        self.last_successful_time = meta.last_successful_time;
+    fn set_state(&mut self, handle: usize) -> Outcome {
+        self.restored_phase = Some(self.core.set_state(phase_table(), handle, |_| Ok(()))?);
         self.terminated = false;
         self.last_step_status = Status::Ok;
         Ok(Status::Ok)
     }
 
-    pub fn free_state(&mut self, handle: usize) -> Outcome {
-        self.saved.free(handle)?;
-        Ok(Status::Ok)
+    fn free_state(&mut self, handle: usize) -> Outcome {
+        self.core.free_state(handle).map(ok)
     }
 
-    pub fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.saved.bytes(handle)
+    fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
+        self.core.serialized_state(handle)
     }
 
     /// A new handle for serialized bytes, checked completely first.
-    pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
-        self.saved.check(existing)?;
-        shared::decode_state::<M>(phase_table(), bytes)?;
-        Ok(self.saved.keep(existing, bytes.to_vec()))
+    fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
+        self.core.deserialize_state(phase_table(), bytes, existing, |_| Ok(()))
     }
 }

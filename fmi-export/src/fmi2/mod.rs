@@ -17,7 +17,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use instance::{Instance, Outcome, StatusKind};
 use types::*;
 
-use crate::args::{input_slice, output_slice, panic_message, text, write_out};
+use crate::args::{fmu_state, input_slice, output_slice, panic_message, text, write_out};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Status};
@@ -114,10 +114,6 @@ pub unsafe fn with_instance<M: Model>(
 
 fn status_kind(code: fmi2StatusKind) -> Result<StatusKind, Rejection> {
     StatusKind::from_code(code).ok_or_else(|| format!("unknown fmi2StatusKind {code}"))
-}
-
-fn handle(state: fmi2FMUstate) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
 }
 
 // ---- functions without an instance ---------------------------------------------------------
@@ -304,33 +300,19 @@ pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
 // ---- FMU states -----------------------------------------------------------------------------
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2GetFMUstate, |inst| {
-        let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
-        *slot = inst.get_state(handle(*slot))? as fmi2FMUstate;
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(c, Function::Fmi2GetFMUstate, |inst| fmu_state::get(inst, FMUstate, "FMUstate"))
 }
 
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2SetFMUstate, |inst| inst.set_state(handle(FMUstate).ok_or("FMUstate is NULL")?))
+    with_instance::<M>(c, Function::Fmi2SetFMUstate, |inst| fmu_state::set(inst, FMUstate, "FMUstate"))
 }
 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2FreeFMUstate, |inst| {
-        let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
-        let Some(state) = handle(*slot) else { return Ok(Status::Ok) };
-        inst.free_state(state)?;
-        *slot = std::ptr::null_mut();
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(c, Function::Fmi2FreeFMUstate, |inst| fmu_state::free(inst, FMUstate, "FMUstate"))
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2SerializedFMUstateSize, |inst| {
-        let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
-        write_out(size, "size", bytes.len())?;
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(c, Function::Fmi2SerializedFMUstateSize, |inst| fmu_state::size(inst, FMUstate, size, "FMUstate"))
 }
 
 pub unsafe fn serialize_fmu_state<M: Model>(
@@ -340,13 +322,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SerializeFMUstate, |inst| {
-        let bytes = inst.serialized_state(handle(FMUstate).ok_or("FMUstate is NULL")?)?;
-        if size < bytes.len() {
-            return Err(format!("size {size} is less than the {} bytes of fmi2SerializedFMUstateSize", bytes.len()));
-        }
-        let out = output_slice(serializedState as *mut u8, bytes.len(), "serializedState")?;
-        out.copy_from_slice(bytes);
-        Ok(Status::Ok)
+        fmu_state::serialize(inst, FMUstate, serializedState as *mut u8, size, "FMUstate", "fmi2SerializedFMUstateSize")
     })
 }
 
@@ -357,10 +333,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2DeSerializeFMUstate, |inst| {
-        let bytes = input_slice(serializedState as *const u8, size, "serializedState")?;
-        let slot = FMUstate.as_mut().ok_or("FMUstate is NULL")?;
-        *slot = inst.deserialize_state(bytes, handle(*slot))? as fmi2FMUstate;
-        Ok(Status::Ok)
+        fmu_state::deserialize(inst, serializedState as *const u8, size, FMUstate, "FMUstate")
     })
 }
 

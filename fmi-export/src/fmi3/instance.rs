@@ -12,10 +12,11 @@
 //! - events: see [`Instance::continue_step`].
 
 use super::TIME_VR;
+use crate::args::FmuStates;
 use crate::log::{LogSink, Logger};
-use crate::model::{Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until};
+use crate::model::{Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until};
 use crate::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext};
-use crate::shared::{self, read_chunked, Face, StateStore};
+use crate::shared::{self, Core, Face};
 use crate::state::{Meta, SavedPhase};
 use crate::variables::Kind;
 
@@ -36,6 +37,11 @@ pub fn kind_name(kind: Kind) -> &'static str {
     }
 }
 
+/// A call's success.
+fn ok(_: ()) -> Status {
+    Status::Ok
+}
+
 /// How often an event's discrete update may ask for another before the step gives up.
 const MAX_DISCRETE_UPDATES: usize = 8;
 
@@ -50,6 +56,17 @@ pub struct Importer {
     pub early_return_allowed: bool,
     /// It gave an fmi3IntermediateUpdateCallback.
     pub intermediate_update: bool,
+}
+
+impl Importer {
+    /// What an instance refuses of a state its table allows: one taken in Event Mode where
+    /// Event Mode is not used.
+    fn accepts(self, meta: &Meta) -> Result<(), Rejection> {
+        if meta.phase == SavedPhase::EventMode && !self.event_mode_used {
+            return Err("the FMU state was taken in Event Mode, which this instance does not use (eventModeUsed = false)".into());
+        }
+        Ok(())
+    }
 }
 
 /// The output arguments of fmi3DoStep.
@@ -92,11 +109,8 @@ pub struct Instance<M: Model> {
     /// The phase of the FMU state that fmi3SetFMUState just restored, for its transition.
     restored_phase: Option<Phase>,
     importer: Importer,
-    experiment: Experiment,
-    model: M,
-    last_successful_time: f64,
+    core: Core<M>,
     step: Option<Step>,
-    saved: StateStore,
 }
 
 impl<M: Model> Instance<M> {
@@ -117,11 +131,8 @@ impl<M: Model> Instance<M> {
             phase: Phase::Instantiated,
             restored_phase: None,
             importer,
-            experiment: Experiment::NONE,
-            model,
-            last_successful_time: 0.0,
+            core: Core::new(FACE, model),
             step: None,
-            saved: StateStore::default(),
         })
     }
 
@@ -134,7 +145,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn model(&self) -> &M {
-        &self.model
+        &self.core.model
     }
 
     pub fn importer(&self) -> Importer {
@@ -186,28 +197,20 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
-        self.logger.set_debug_logging(on, categories)?;
-        Ok(Status::Ok)
+        self.logger.set_debug_logging(on, categories).map(ok)
     }
 
     pub fn enter_initialization_mode(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Outcome {
-        let experiment = shared::experiment(tolerance, start_time, stop_time)?;
-        self.model.setup_experiment(&experiment)?;
-        self.experiment = experiment;
-        self.last_successful_time = start_time;
-        Ok(Status::Ok)
+        self.core.setup_experiment(tolerance, start_time, stop_time).map(ok)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Outcome {
-        self.model.exit_initialization_mode()?;
-        Ok(Status::Ok)
+        self.core.model.exit_initialization_mode().map(ok)
     }
 
     /// Back to the state after instantiation (handed-out FMU states stay valid).
     pub fn reset(&mut self) -> Outcome {
-        self.model.reset();
-        self.experiment = Experiment::NONE;
-        self.last_successful_time = 0.0;
+        self.core.reset();
         self.step = None;
         Ok(Status::Ok)
     }
@@ -235,73 +238,59 @@ impl<M: Model> Instance<M> {
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
         if !vrs.contains(&TIME_VR) {
-            shared::check_readable::<M>(&FACE, vrs, Kind::Real)?;
-            self.model.get_reals(vrs, out)?;
-            return Ok(Status::Ok);
+            return self.core.get_reals(vrs, out).map(ok);
         }
         // The independent variable among the others: one by one.
         let model_vrs: Vec<u32> = vrs.iter().copied().filter(|&vr| vr != TIME_VR).collect();
         shared::check_readable::<M>(&FACE, &model_vrs, Kind::Real)?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             if vr == TIME_VR {
-                *slot = self.model.time()?;
+                *slot = self.core.model.time()?;
             } else {
-                self.model.get_reals(&[vr], std::slice::from_mut(slot))?;
+                self.core.model.get_reals(&[vr], std::slice::from_mut(slot))?;
             }
         }
         Ok(Status::Ok)
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
-        shared::check_readable::<M>(&FACE, vrs, Kind::Integer)?;
-        let model = &mut self.model;
-        // Saturating: a model's counter may exceed Int32.
-        let saturate = |v: i64| v.clamp(i32::MIN.into(), i32::MAX.into()) as i32;
-        read_chunked(vrs, out, |vrs, values| model.get_integers(vrs, values), saturate)?;
-        Ok(Status::Ok)
+        self.core.get_integers(vrs, out, |v| v.clamp(i32::MIN.into(), i32::MAX.into()) as i32).map(ok)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Outcome {
-        shared::check_readable::<M>(&FACE, vrs, Kind::Boolean)?;
-        self.model.get_booleans(vrs, out)?;
-        Ok(Status::Ok)
+        self.core.get_booleans(vrs, out, |v| v).map(ok)
     }
 
-    /// No model has String variables yet: every value reference is refused.
     pub fn get_string(&mut self, vrs: &[u32]) -> Outcome {
-        shared::check_readable::<M>(&FACE, vrs, Kind::String)?;
-        Err("String variables are not implemented".into())
+        self.core.get_strings(vrs).map(ok)
     }
 
-    fn check_settable(&self, vrs: &[u32], kind: Kind, value_at: impl Fn(usize) -> f64) -> Result<(), Rejection> {
+    /// `time` is refused before the table's checks: it is not in the table.
+    fn refuse_time(vrs: &[u32]) -> Result<(), Rejection> {
         if vrs.contains(&TIME_VR) {
             return Err(format!("`time` (value reference {TIME_VR}) is the independent variable and cannot be set"));
         }
-        shared::check_settable::<M>(&FACE, self.stage() == Stage::Setup, vrs, kind, value_at)
+        Ok(())
     }
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        self.check_settable(vrs, Kind::Real, |i| values[i])?;
-        self.model.set_reals(vrs, values, self.stage())?;
-        Ok(Status::Ok)
+        Self::refuse_time(vrs)?;
+        self.core.set_reals(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Outcome {
-        self.check_settable(vrs, Kind::Integer, |i| f64::from(values[i]))?;
-        let values: Vec<i64> = values.iter().map(|&v| i64::from(v)).collect();
-        self.model.set_integers(vrs, &values, self.stage())?;
-        Ok(Status::Ok)
+        Self::refuse_time(vrs)?;
+        self.core.set_integers(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
-        self.check_settable(vrs, Kind::Boolean, |_| 0.0)?;
-        self.model.set_booleans(vrs, values, self.stage())?;
-        Ok(Status::Ok)
+        Self::refuse_time(vrs)?;
+        self.core.set_booleans(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_string(&mut self, vrs: &[u32]) -> Outcome {
-        self.check_settable(vrs, Kind::String, |_| 0.0)?;
-        Err("String variables are not implemented".into())
+        Self::refuse_time(vrs)?;
+        self.core.set_strings(self.stage(), vrs).map(ok)
     }
 
     // ---- stepping and events --------------------------------------------------------------
@@ -335,7 +324,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi3DoStep's arguments, checked; the step then runs in [`Instance::continue_step`].
     pub fn begin_step(&mut self, point: f64, h: f64) -> Result<(), Rejection> {
-        let end = shared::step_end(self.model.time()?, point, h, self.experiment.stop_time)?;
+        let end = self.core.step_end(point, h)?;
         self.step = Some(Step { end, stop_at: end, event_time: None, events_inside: false });
         Ok(())
     }
@@ -359,7 +348,7 @@ impl<M: Model> Instance<M> {
         let until = self.until();
         loop {
             let step = self.step.ok_or("no step is in progress")?;
-            let advance = self.model.advance_to(step.stop_at, until, &self.logger)?;
+            let advance = self.core.model.advance_to(step.stop_at, until, &self.logger)?;
             return match advance.stop {
                 Stop::Reached => {
                     let needed = step.events_inside && self.event_mode();
@@ -367,7 +356,7 @@ impl<M: Model> Instance<M> {
                 }
                 Stop::Failed(why) => {
                     self.step = None;
-                    self.last_successful_time = advance.time;
+                    self.core.last_successful_time = advance.time;
                     let message =
                         format!("fmi3DoStep: the step to {} s failed at {} s: {why}", step.stop_at, advance.time);
                     self.log(Status::Error, "logStatusError", &message);
@@ -436,7 +425,7 @@ impl<M: Model> Instance<M> {
     /// The FMU handles an event itself (no Event Mode, or it steps on through it).
     fn handle_event(&mut self) -> Result<(), Rejection> {
         for _ in 0..MAX_DISCRETE_UPDATES {
-            if !self.model.update_discrete_states()?.needs_another {
+            if !self.core.model.update_discrete_states()?.needs_another {
                 return Ok(());
             }
         }
@@ -445,62 +434,41 @@ impl<M: Model> Instance<M> {
 
     fn finish(&mut self, time: f64, event_handling_needed: bool) -> StepResult {
         let end = self.step.take().map_or(time, |s| s.end);
-        self.last_successful_time = time;
+        self.core.last_successful_time = time;
         StepResult { event_handling_needed, terminate_simulation: false, early_return: time < end, last_successful_time: time }
     }
 
     /// fmi3UpdateDiscreteStates in Event Mode: the event the last step ended at (if any) is
     /// handled now.
     pub fn update_discrete_states(&mut self) -> Result<crate::model::DiscreteUpdate, Rejection> {
-        self.model.update_discrete_states()
+        self.core.model.update_discrete_states()
     }
+}
 
-    // ---- FMU states -----------------------------------------------------------------------
-
-    fn encode_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        let phase = SavedPhase::try_from(self.phase)?;
-        shared::encode_state(&mut self.model, phase, self.experiment, self.last_successful_time)
-    }
-
-    /// The state and model of FMU state bytes, checked against this instance too.
-    fn decode_state(&self, bytes: &[u8]) -> Result<(Meta, M), Rejection> {
-        let (meta, model) = shared::decode_state::<M>(phase_table(), bytes)?;
-        if meta.phase == SavedPhase::EventMode && !self.importer.event_mode_used {
-            return Err("the FMU state was taken in Event Mode, which this instance does not use (eventModeUsed = false)".into());
-        }
-        Ok((meta, model))
-    }
-
+impl<M: Model> FmuStates for Instance<M> {
     /// Saves the current state into the handle `existing` (one handed out before) or a new
     /// one; returns the handle.
-    pub fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
-        self.saved.check(existing)?;
-        let bytes = self.encode_state()?;
-        Ok(self.saved.keep(existing, bytes))
+    fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
+        self.core.get_state(self.phase, existing)
     }
 
-    pub fn set_state(&mut self, handle: usize) -> Outcome {
-        let (meta, model) = self.decode_state(self.saved.bytes(handle)?)?;
-        self.model = model;
-        self.restored_phase = Some(meta.phase.into());
-        self.experiment = meta.experiment;
-        self.last_successful_time = meta.last_successful_time;
+    fn set_state(&mut self, handle: usize) -> Outcome {
+        let importer = self.importer;
+        self.restored_phase = Some(self.core.set_state(phase_table(), handle, |meta| importer.accepts(meta))?);
         Ok(Status::Ok)
     }
 
-    pub fn free_state(&mut self, handle: usize) -> Outcome {
-        self.saved.free(handle)?;
-        Ok(Status::Ok)
+    fn free_state(&mut self, handle: usize) -> Outcome {
+        self.core.free_state(handle).map(ok)
     }
 
-    pub fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.saved.bytes(handle)
+    fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
+        self.core.serialized_state(handle)
     }
 
     /// A new handle for serialized bytes, checked completely first.
-    pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
-        self.saved.check(existing)?;
-        self.decode_state(bytes)?;
-        Ok(self.saved.keep(existing, bytes.to_vec()))
+    fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
+        let importer = self.importer;
+        self.core.deserialize_state(phase_table(), bytes, existing, |meta| importer.accepts(meta))
     }
 }

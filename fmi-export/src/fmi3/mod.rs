@@ -22,7 +22,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use instance::{Importer, Instance, Outcome, Progress, StepResult};
 use types::*;
 
-use crate::args::{input_slice, output_slice, panic_message, text, write_out};
+use crate::args::{fmu_state, input_slice, output_slice, panic_message, text};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Status};
@@ -135,10 +135,6 @@ pub unsafe fn with_instance<M: Model>(
         Ok(status) => transition::<M>(instance, function, status),
         Err(status) => status,
     }
-}
-
-fn handle(state: fmi3FMUState) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
 }
 
 // ---- functions without an instance ---------------------------------------------------------
@@ -517,33 +513,19 @@ pub unsafe fn not_provided<M: Model>(instance: fmi3Instance, function: Function,
 // ---- FMU states -----------------------------------------------------------------------------
 
 pub unsafe fn get_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3GetFMUState, |inst| {
-        let slot = FMUState.as_mut().ok_or("FMUState is NULL")?;
-        *slot = inst.get_state(handle(*slot))? as fmi3FMUState;
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(instance, Function::Fmi3GetFMUState, |inst| fmu_state::get(inst, FMUState, "FMUState"))
 }
 
 pub unsafe fn set_fmu_state<M: Model>(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3SetFMUState, |inst| inst.set_state(handle(FMUState).ok_or("FMUState is NULL")?))
+    with_instance::<M>(instance, Function::Fmi3SetFMUState, |inst| fmu_state::set(inst, FMUState, "FMUState"))
 }
 
 pub unsafe fn free_fmu_state<M: Model>(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3FreeFMUState, |inst| {
-        let slot = FMUState.as_mut().ok_or("FMUState is NULL")?;
-        let Some(state) = handle(*slot) else { return Ok(Status::Ok) };
-        inst.free_state(state)?;
-        *slot = std::ptr::null_mut();
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(instance, Function::Fmi3FreeFMUState, |inst| fmu_state::free(inst, FMUState, "FMUState"))
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status {
-    with_instance::<M>(instance, Function::Fmi3SerializedFMUStateSize, |inst| {
-        let bytes = inst.serialized_state(handle(FMUState).ok_or("FMUState is NULL")?)?;
-        write_out(size, "size", bytes.len())?;
-        Ok(Status::Ok)
-    })
+    with_instance::<M>(instance, Function::Fmi3SerializedFMUStateSize, |inst| fmu_state::size(inst, FMUState, size, "FMUState"))
 }
 
 pub unsafe fn serialize_fmu_state<M: Model>(
@@ -553,12 +535,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3SerializeFMUState, |inst| {
-        let bytes = inst.serialized_state(handle(FMUState).ok_or("FMUState is NULL")?)?;
-        if size < bytes.len() {
-            return Err(format!("size {size} is less than the {} bytes of fmi3SerializedFMUStateSize", bytes.len()));
-        }
-        output_slice(serializedState, bytes.len(), "serializedState")?.copy_from_slice(bytes);
-        Ok(Status::Ok)
+        fmu_state::serialize(inst, FMUState, serializedState, size, "FMUState", "fmi3SerializedFMUStateSize")
     })
 }
 
@@ -569,10 +546,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3DeserializeFMUState, |inst| {
-        let bytes = input_slice(serializedState, size, "serializedState")?;
-        let slot = FMUState.as_mut().ok_or("FMUState is NULL")?;
-        *slot = inst.deserialize_state(bytes, handle(*slot))? as fmi3FMUState;
-        Ok(Status::Ok)
+        fmu_state::deserialize(inst, serializedState, size, FMUState, "FMUState")
     })
 }
 
