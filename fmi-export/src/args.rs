@@ -6,10 +6,13 @@
 //! the importer's part of the contract.
 #![allow(clippy::missing_safety_doc)]
 
-use std::ffi::{c_char, c_void, CStr};
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::model::Rejection;
-use crate::phases::Status;
+use crate::log::Logger;
+use crate::model::{Model, Rejection};
+use crate::phases::{Function, Status};
+use crate::shared::Core;
 
 pub unsafe fn input_slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T], Rejection> {
     match (len, ptr.is_null()) {
@@ -40,6 +43,65 @@ pub unsafe fn text<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Reject
     CStr::from_ptr(ptr).to_str().map_err(|_| format!("{what} is not UTF-8"))
 }
 
+/// The names of fmi2SetDebugLogging's / fmi3SetDebugLogging's categories.
+pub unsafe fn categories<'a>(categories: *const *const c_char, n: usize) -> Result<Vec<&'a str>, Rejection> {
+    input_slice(categories, n, "categories[]")?.iter().map(|&p| text(p, "a category")).collect()
+}
+
+/// A message for the importer's logger (a NUL inside would cut it short).
+pub fn c_text(text: &str) -> CString {
+    CString::new(text.replace('\0', " ")).expect("NUL bytes replaced")
+}
+
+/// An instance of either face as the C layer guards its calls.
+pub trait Guarded {
+    fn logger(&self) -> &Logger;
+
+    fn log(&self, status: Status, category: &str, message: &str) {
+        self.logger().log(status, category, message);
+    }
+
+    fn logs(&self, category: &str) -> bool {
+        self.logger().logs(category)
+    }
+
+    /// Is `function` allowed in the current phase?
+    fn check_phase(&self, function: Function) -> Result<(), Rejection>;
+    /// The phase table's transition of `function` having returned `status`.
+    fn transition(&mut self, function: Function, status: Status);
+}
+
+/// Runs `body` on `instance` (after logCalls and the phase check for `function`, where
+/// `checked`), catching panics: a rejection is logged and gives `Err(Status::Error)` without a
+/// transition, a panic leads to the error phase.
+pub fn guarded<I: Guarded, T>(
+    instance: &mut I,
+    function: Function,
+    checked: bool,
+    body: impl FnOnce(&mut I) -> Result<T, Rejection>,
+) -> Result<T, Status> {
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        if checked {
+            if instance.logs("logCalls") {
+                instance.log(Status::Ok, "logCalls", function.name());
+            }
+            instance.check_phase(function)?;
+        }
+        body(instance)
+    }));
+    let message = match outcome {
+        Ok(Ok(value)) => return Ok(value),
+        Ok(Err(reason)) => format!("{function}: {reason}"),
+        Err(payload) => {
+            instance.transition(function, Status::Error);
+            let why = panic_message(&*payload);
+            format!("{function}: internal error ({why}); the instance is in the error phase")
+        }
+    };
+    instance.log(Status::Error, "logStatusError", &message);
+    Err(Status::Error)
+}
+
 /// The message of a caught panic.
 pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
@@ -51,15 +113,29 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 // ---- FMU states: the handles and bytes of the six state functions of both faces -------------
 
-/// The FMU-state calls of an instance, as the C functions of FMI 2.0 and FMI 3.0 make them.
+/// The FMU-state calls of an instance, as the C functions of FMI 2.0 and FMI 3.0 make them;
+/// what depends on the face (its phases, what it refuses of a state) is the instance's.
 pub trait FmuStates {
+    type Model: Model;
+
+    fn core(&self) -> &Core<Self::Model>;
+    fn core_mut(&mut self) -> &mut Core<Self::Model>;
+
     /// Saves the current state into the handle `existing` or a new one; returns the handle.
     fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection>;
+
     fn set_state(&mut self, handle: usize) -> Result<Status, Rejection>;
-    fn free_state(&mut self, handle: usize) -> Result<Status, Rejection>;
-    fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection>;
+
     /// A handle (`existing` or a new one) for serialized bytes, checked completely first.
     fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection>;
+
+    fn free_state(&mut self, handle: usize) -> Result<Status, Rejection> {
+        self.core_mut().free_state(handle).map(|()| Status::Ok)
+    }
+
+    fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
+        self.core().serialized_state(handle)
+    }
 }
 
 /// A state handle as the importer passes it (NULL: none).

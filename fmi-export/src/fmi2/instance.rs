@@ -13,7 +13,7 @@
 //!   setting an FMU state, reset and free remain.
 
 use super::types::{fmi2Boolean, fmi2Integer, FMI2_FALSE, FMI2_TRUE};
-use crate::args::FmuStates;
+use crate::args::{FmuStates, Guarded};
 use crate::log::{LogSink, Logger};
 use crate::model::{Instantiation, Model, Rejection, Stage, Stop, Until};
 use crate::phases::{table, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
@@ -98,26 +98,6 @@ impl<M: Model> Instance<M> {
 
     pub fn model(&self) -> &M {
         &self.core.model
-    }
-
-    pub fn log(&self, status: Status, category: &str, message: &str) {
-        self.logger.log(status, category, message);
-    }
-
-    pub fn logs(&self, category: &str) -> bool {
-        self.logger.logs(category)
-    }
-
-    /// Checks the phase for `function`.
-    pub fn check_phase(&self, function: Function) -> Result<(), Rejection> {
-        phase_table().check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))
-    }
-
-    /// Takes the table's transition of `function` having returned `status` (fmi2Error, which
-    /// only a caught panic returns here, leads to the error phase).
-    pub fn transition(&mut self, function: Function, status: Status) {
-        let context = TransitionContext { restored_phase: self.restored_phase.take(), ..TransitionContext::default() };
-        self.phase = phase_table().after(function, self.phase, status, &context);
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
@@ -233,6 +213,16 @@ impl<M: Model> Instance<M> {
 }
 
 impl<M: Model> FmuStates for Instance<M> {
+    type Model = M;
+
+    fn core(&self) -> &Core<M> {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut Core<M> {
+        &mut self.core
+    }
+
     /// Saves the current state into the handle `existing` (one handed out before) or a new
     /// one; returns the handle.
     fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
@@ -246,16 +236,26 @@ impl<M: Model> FmuStates for Instance<M> {
         Ok(Status::Ok)
     }
 
-    fn free_state(&mut self, handle: usize) -> Outcome {
-        self.core.free_state(handle).map(ok)
-    }
-
-    fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.core.serialized_state(handle)
-    }
-
     /// A new handle for serialized bytes, checked completely first.
     fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
         self.core.deserialize_state(phase_table(), bytes, existing, |_| Ok(()))
+    }
+}
+
+impl<M: Model> Guarded for Instance<M> {
+    fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    /// Checks the phase for `function`.
+    fn check_phase(&self, function: Function) -> Result<(), Rejection> {
+        phase_table().check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))
+    }
+
+    /// Takes the table's transition of `function` having returned `status` (fmi2Error, which
+    /// only a caught panic returns here, leads to the error phase).
+    fn transition(&mut self, function: Function, status: Status) {
+        let context = TransitionContext { restored_phase: self.restored_phase.take(), ..TransitionContext::default() };
+        self.phase = phase_table().after(function, self.phase, status, &context);
     }
 }

@@ -17,7 +17,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use instance::{Instance, Outcome, StatusKind};
 use types::*;
 
-use crate::args::{fmu_state, input_slice, output_slice, panic_message, text, write_out};
+use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, write_out, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Status};
@@ -33,10 +33,6 @@ struct CallbackSink {
 
 // The importer's environment pointer is only passed back to its own logger.
 unsafe impl Send for CallbackSink {}
-
-fn c_text(text: &str) -> CString {
-    CString::new(text.replace('\0', " ")).expect("NUL bytes replaced")
-}
 
 impl LogSink for CallbackSink {
     fn log(&self, status: Status, category: &str, message: &str) {
@@ -87,29 +83,13 @@ pub unsafe fn with_instance<M: Model>(
 ) -> fmi2Status {
     // Without an instance there is no logger to tell.
     let Some(component) = component::<M>(c) else { return code(Status::Error) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let instance = &mut component.instance;
-        if instance.logs("logCalls") {
-            instance.log(Status::Ok, "logCalls", function.name());
+    match guarded(&mut component.instance, function, true, body) {
+        Ok(status) => {
+            component.instance.transition(function, status);
+            code(status)
         }
-        instance.check_phase(function)?;
-        body(instance)
-    }));
-    let instance = &mut component.instance;
-    let message = match outcome {
-        Ok(Ok(status)) => {
-            instance.transition(function, status);
-            return code(status);
-        }
-        Ok(Err(reason)) => format!("{function}: {reason}"),
-        Err(payload) => {
-            instance.transition(function, Status::Error);
-            let why = panic_message(&*payload);
-            format!("{function}: internal error ({why}); the instance is in the error phase")
-        }
-    };
-    instance.log(Status::Error, "logStatusError", &message);
-    code(Status::Error)
+        Err(status) => code(status),
+    }
 }
 
 fn status_kind(code: fmi2StatusKind) -> Result<StatusKind, Rejection> {
@@ -194,9 +174,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi2String,
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SetDebugLogging, |inst| {
-        let pointers = input_slice(categories, nCategories, "categories[]")?;
-        let names: Vec<&str> = pointers.iter().map(|&p| text(p, "a category")).collect::<Result<_, _>>()?;
-        inst.set_debug_logging(loggingOn != FMI2_FALSE, &names)
+        inst.set_debug_logging(loggingOn != FMI2_FALSE, &args::categories(categories, nCategories)?)
     })
 }
 

@@ -12,7 +12,7 @@
 //! - events: see [`Instance::continue_step`].
 
 use super::TIME_VR;
-use crate::args::FmuStates;
+use crate::args::{FmuStates, Guarded};
 use crate::log::{LogSink, Logger};
 use crate::model::{Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until};
 use crate::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext};
@@ -150,46 +150,6 @@ impl<M: Model> Instance<M> {
 
     pub fn importer(&self) -> Importer {
         self.importer
-    }
-
-    pub fn log(&self, status: Status, category: &str, message: &str) {
-        self.logger.log(status, category, message);
-    }
-
-    pub fn logs(&self, category: &str) -> bool {
-        self.logger.logs(category)
-    }
-
-    /// Checks the phase for `function` and the condition of the table's cell, where the
-    /// standard allows the call only for some FMUs or importers.
-    pub fn check_phase(&self, function: Function) -> Result<(), Rejection> {
-        let table = phase_table();
-        table.check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))?;
-        let refused = match table.condition(function, self.phase) {
-            Some(Condition::EventModeUsed) if !self.importer.event_mode_used => {
-                "fmi3InstantiateCoSimulation had eventModeUsed = false"
-            }
-            Some(Condition::IntermediateGet | Condition::IntermediateSet) => {
-                "no variable has intermediateUpdate = \"true\" (nor can one be required at instantiation)"
-            }
-            Some(Condition::HasStructuralParameters | Condition::HasTunableStructuralParameters) => {
-                "the FMU has no structural parameters"
-            }
-            Some(Condition::ProvidesEvaluateDiscreteStates) => "providesEvaluateDiscreteStates is false",
-            Some(Condition::TunableClock) => "the FMU has no Clocks",
-            // The others concern single variables: the getters and setters check them.
-            _ => return Ok(()),
-        };
-        Err(format!("{function} is not allowed in phase {}: {refused}", self.phase.name(table.interface())))
-    }
-
-    /// Takes the table's transition of `function` having returned `status`.
-    pub fn transition(&mut self, function: Function, status: Status) {
-        let context = TransitionContext {
-            event_mode_used: self.importer.event_mode_used,
-            restored_phase: self.restored_phase.take(),
-        };
-        self.phase = phase_table().after(function, self.phase, status, &context);
     }
 
     fn internal_transition(&mut self, what: Internal) {
@@ -446,6 +406,16 @@ impl<M: Model> Instance<M> {
 }
 
 impl<M: Model> FmuStates for Instance<M> {
+    type Model = M;
+
+    fn core(&self) -> &Core<M> {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut Core<M> {
+        &mut self.core
+    }
+
     /// Saves the current state into the handle `existing` (one handed out before) or a new
     /// one; returns the handle.
     fn get_state(&mut self, existing: Option<usize>) -> Result<usize, Rejection> {
@@ -458,17 +428,47 @@ impl<M: Model> FmuStates for Instance<M> {
         Ok(Status::Ok)
     }
 
-    fn free_state(&mut self, handle: usize) -> Outcome {
-        self.core.free_state(handle).map(ok)
-    }
-
-    fn serialized_state(&self, handle: usize) -> Result<&[u8], Rejection> {
-        self.core.serialized_state(handle)
-    }
-
     /// A new handle for serialized bytes, checked completely first.
     fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
         let importer = self.importer;
         self.core.deserialize_state(phase_table(), bytes, existing, |meta| importer.accepts(meta))
+    }
+}
+
+impl<M: Model> Guarded for Instance<M> {
+    fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    /// Checks the phase for `function` and the condition of the table's cell, where the
+    /// standard allows the call only for some FMUs or importers.
+    fn check_phase(&self, function: Function) -> Result<(), Rejection> {
+        let table = phase_table();
+        table.check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))?;
+        let refused = match table.condition(function, self.phase) {
+            Some(Condition::EventModeUsed) if !self.importer.event_mode_used => {
+                "fmi3InstantiateCoSimulation had eventModeUsed = false"
+            }
+            Some(Condition::IntermediateGet | Condition::IntermediateSet) => {
+                "no variable has intermediateUpdate = \"true\" (nor can one be required at instantiation)"
+            }
+            Some(Condition::HasStructuralParameters | Condition::HasTunableStructuralParameters) => {
+                "the FMU has no structural parameters"
+            }
+            Some(Condition::ProvidesEvaluateDiscreteStates) => "providesEvaluateDiscreteStates is false",
+            Some(Condition::TunableClock) => "the FMU has no Clocks",
+            // The others concern single variables: the getters and setters check them.
+            _ => return Ok(()),
+        };
+        Err(format!("{function} is not allowed in phase {}: {refused}", self.phase.name(table.interface())))
+    }
+
+    /// Takes the table's transition of `function` having returned `status`.
+    fn transition(&mut self, function: Function, status: Status) {
+        let context = TransitionContext {
+            event_mode_used: self.importer.event_mode_used,
+            restored_phase: self.restored_phase.take(),
+        };
+        self.phase = phase_table().after(function, self.phase, status, &context);
     }
 }

@@ -16,13 +16,13 @@ pub mod build;
 pub mod instance;
 pub mod types;
 
-use std::ffi::{c_char, CString};
+use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use instance::{Importer, Instance, Outcome, Progress, StepResult};
 use types::*;
 
-use crate::args::{fmu_state, input_slice, output_slice, panic_message, text};
+use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Status};
@@ -40,10 +40,6 @@ struct CallbackSink {
 
 // The importer's environment pointer is only passed back to its own callbacks.
 unsafe impl Send for CallbackSink {}
-
-fn c_text(text: &str) -> CString {
-    CString::new(text.replace('\0', " ")).expect("NUL bytes replaced")
-}
 
 impl LogSink for CallbackSink {
     fn log(&self, status: Status, category: &str, message: &str) {
@@ -82,9 +78,7 @@ pub unsafe fn instance<'a, M: Model>(instance: fmi3Instance) -> Option<&'a Insta
     component::<M>(instance).map(|c| &c.instance)
 }
 
-/// Runs `body` on the instance (after checking the phase for `function`, where `checked`),
-/// catching panics: a rejection is logged and gives `Err(fmi3Error)` without a transition, a
-/// panic leads to the error phase (Terminated).
+/// Runs `body` on the instance behind `instance` (see [`guarded`]); no instance: fmi3Error.
 unsafe fn call<M: Model, T>(
     instance: fmi3Instance,
     function: Function,
@@ -92,29 +86,8 @@ unsafe fn call<M: Model, T>(
     body: impl FnOnce(&mut Instance<M>) -> Result<T, Rejection>,
 ) -> Result<T, fmi3Status> {
     // Without an instance there is no logger to tell.
-    let Some(component) = component::<M>(instance) else { return Err(code(Status::Error)) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let instance = &mut component.instance;
-        if checked {
-            if instance.logs("logCalls") {
-                instance.log(Status::Ok, "logCalls", function.name());
-            }
-            instance.check_phase(function)?;
-        }
-        body(instance)
-    }));
-    let instance = &mut component.instance;
-    let message = match outcome {
-        Ok(Ok(value)) => return Ok(value),
-        Ok(Err(reason)) => format!("{function}: {reason}"),
-        Err(payload) => {
-            instance.transition(function, Status::Error);
-            let why = panic_message(&*payload);
-            format!("{function}: internal error ({why}); the instance is in the error phase (Terminated)")
-        }
-    };
-    instance.log(Status::Error, "logStatusError", &message);
-    Err(code(Status::Error))
+    let component = component::<M>(instance).ok_or(code(Status::Error))?;
+    guarded(&mut component.instance, function, checked, body).map_err(code)
 }
 
 /// Takes the table's transition of `function` having returned `status`.
@@ -262,9 +235,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi3String,
 ) -> fmi3Status {
     with_instance::<M>(instance, Function::Fmi3SetDebugLogging, |inst| {
-        let pointers = input_slice(categories, nCategories, "categories[]")?;
-        let names: Vec<&str> = pointers.iter().map(|&p| text(p, "a category")).collect::<Result<_, _>>()?;
-        inst.set_debug_logging(loggingOn, &names)
+        inst.set_debug_logging(loggingOn, &args::categories(categories, nCategories)?)
     })
 }
 
