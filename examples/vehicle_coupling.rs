@@ -431,7 +431,9 @@ mod figure {
     use std::path::Path;
 
     use brake_corner::analysis::regimes::{regime_table, ContactKind};
-    use brake_corner::report::plot::{draw_axes, draw_legend, kind_colour, padded_range, plot_error, register_font, slice_extremes, text};
+    use brake_corner::report::plot::{
+        draw_axes, draw_legend, kind_colour, padded_range, plot_error, register_font, slice_extremes, text,
+    };
     use brake_corner::vehicle::VehicleParams;
     use plotters::prelude::*;
 
@@ -454,15 +456,22 @@ mod figure {
         let t_end = run.standstill.unwrap_or(*run.time.last().unwrap_or(&1.0)) + 0.5;
         let root = BitMapBackend::new(path, (1100, 960)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        let root = root.titled("The corner braking a quarter vehicle (Gauss–Seidel, h = 2⁻¹¹ s)", text(22)).map_err(plot_error)?;
+        let root = root
+            .titled("The corner braking a quarter vehicle (Gauss–Seidel, h = 2⁻¹¹ s)", text(22))
+            .map_err(plot_error)?;
         let panels = root.split_evenly((3, 1));
-        let shade = |chart: &mut ChartContext<BitMapBackend, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+        let shade = |chart: &mut ChartContext<
+            BitMapBackend,
+            Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+        >,
                      (y0, y1): (f64, f64)|
          -> Result<(), String> {
             for kind in [ContactKind::SingleSided, ContactKind::DoubleSided] {
                 let spans = table.rows.iter().filter(|r| r.kind == kind && !r.startup);
                 chart
-                    .draw_series(spans.map(|r| Rectangle::new([(r.t_start, y0), (r.t_end, y1)], kind_colour(kind).filled())))
+                    .draw_series(
+                        spans.map(|r| Rectangle::new([(r.t_start, y0), (r.t_end, y1)], kind_colour(kind).filled())),
+                    )
                     .map_err(plot_error)?
                     .label(kind.label())
                     .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], kind_colour(kind).filled()));
@@ -486,13 +495,17 @@ mod figure {
         let mut speeds = chart(&panels[0], "speed [km/h]", (0.0, 130.0))?;
         shade(&mut speeds, (0.0, 130.0))?;
         let rim = run.time.iter().zip(&run.omega2).step_by(16).map(|(&t, &w)| (t, kmh * r_w * w));
-        speeds.draw_series(LineSeries::new(rim, WHEEL.stroke_width(2))).map_err(plot_error)?.label("wheel rim r_w·ω2").legend(
-            |(x, y)| PathElement::new([(x, y), (x + 16, y)], WHEEL.stroke_width(2)),
-        );
+        speeds
+            .draw_series(LineSeries::new(rim, WHEEL.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("wheel rim r_w·ω2")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], WHEEL.stroke_width(2)));
         let vehicle = run.vehicle.iter().step_by(16).map(|&(t, v, _)| (t, kmh * v));
-        speeds.draw_series(LineSeries::new(vehicle, VEHICLE.stroke_width(2))).map_err(plot_error)?.label("vehicle v").legend(
-            |(x, y)| PathElement::new([(x, y), (x + 16, y)], VEHICLE.stroke_width(2)),
-        );
+        speeds
+            .draw_series(LineSeries::new(vehicle, VEHICLE.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("vehicle v")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], VEHICLE.stroke_width(2)));
         draw_legend(&mut speeds, SeriesLabelPosition::UpperRight)?;
 
         // T̄ = T/Tr: its oscillation drawn as the band it fills in each slice.
@@ -500,9 +513,11 @@ mod figure {
         let mut torque = chart(&panels[1], "T / Tr [–]", torque_range)?;
         shade(&mut torque, torque_range)?;
         let outline = swing(run.time.iter().copied().zip(run.t_norm.iter().copied()), t_end);
-        torque.draw_series(std::iter::once(Polygon::new(outline, WHEEL.mix(0.8).filled()))).map_err(plot_error)?.label("T / Tr (its swing)").legend(
-            |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], WHEEL.mix(0.8).filled()),
-        );
+        torque
+            .draw_series(std::iter::once(Polygon::new(outline, WHEEL.mix(0.8).filled())))
+            .map_err(plot_error)?
+            .label("T / Tr (its swing)")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], WHEEL.mix(0.8).filled()));
         draw_legend(&mut torque, SeriesLabelPosition::UpperRight)?;
 
         // Fx, the tire's force on the vehicle (negative while braking).
@@ -511,9 +526,11 @@ mod figure {
         let mut force = chart(&panels[2], "Fx [kN]", fx_range)?;
         shade(&mut force, fx_range)?;
         let outline = swing(fx.iter().copied(), t_end);
-        force.draw_series(std::iter::once(Polygon::new(outline, VEHICLE.mix(0.8).filled()))).map_err(plot_error)?.label("tire force Fx").legend(
-            |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], VEHICLE.mix(0.8).filled()),
-        );
+        force
+            .draw_series(std::iter::once(Polygon::new(outline, VEHICLE.mix(0.8).filled())))
+            .map_err(plot_error)?
+            .label("tire force Fx")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], VEHICLE.mix(0.8).filled()));
         draw_legend(&mut force, SeriesLabelPosition::LowerRight)?;
         root.present().map_err(plot_error)
     }

@@ -93,8 +93,26 @@ mod tests {
     #[test]
     fn every_option_is_read_and_the_last_of_a_repeated_one_wins() {
         let options = parse(&[
-            "--fmu", "x.fmu", "--engine", "--rtf", "2", "--rtf", "5", "--window", "1024", "--hop", "32", "--band",
-            "2.5", "--bench", "60", "--bench-size", "80x24", "--time-constant", "0.1", "--stft-bars",
+            "--fmu",
+            "x.fmu",
+            "--engine",
+            "--rtf",
+            "2",
+            "--rtf",
+            "5",
+            "--window",
+            "1024",
+            "--hop",
+            "32",
+            "--band",
+            "2.5",
+            "--bench",
+            "60",
+            "--bench-size",
+            "80x24",
+            "--time-constant",
+            "0.1",
+            "--stft-bars",
         ])
         .unwrap();
         assert_eq!(options.fmu, PathBuf::from("x.fmu"));

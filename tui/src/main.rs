@@ -31,7 +31,8 @@ fn open(options: &Options) -> Result<App, PlantError> {
     let chart: TrackerFactory = Box::new(move || stft_tracker(&window, sample_rate).expect("checked at start"));
     let mut app = App::new(plant, chart)?;
     if !options.stft_bars {
-        let bars: TrackerFactory = Box::new(move || low_lag_tracker(time_constant, hop, sample_rate).expect("checked at start"));
+        let bars: TrackerFactory =
+            Box::new(move || low_lag_tracker(time_constant, hop, sample_rate).expect("checked at start"));
         app = app.with_bar_tracker(bars);
     }
     app.rtf = options.rtf;

@@ -95,7 +95,11 @@ pub fn stft_tracker(window: &TrackerWindow, sample_rate: f64) -> Result<Box<dyn 
 
 /// The low-lag tracker of the bars: orders 1..5 and the offset fitted with a memory of time
 /// constant `time_constant` [s], a frame every `hop` samples.
-pub fn low_lag_tracker(time_constant: f64, hop: usize, sample_rate: f64) -> Result<Box<dyn OrderTracker>, AnalysisError> {
+pub fn low_lag_tracker(
+    time_constant: f64,
+    hop: usize,
+    sample_rate: f64,
+) -> Result<Box<dyn OrderTracker>, AnalysisError> {
     let config = LowLagConfig { orders: ORDERS, time_constant, hop };
     Ok(Box::new(LowLagTracker::new(&config, sample_rate)?))
 }

@@ -38,7 +38,10 @@ pub fn draw(frame: &mut Frame, app: &App) {
     let [torque, tracks] = Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(charts);
 
     let (lag, rise) = app.bar_timing();
-    frame.render_widget(OrderBars { now: &app.orders_now, peak: &app.orders_peak, timing: BarTiming { lag: Some(lag), rise } }, bars);
+    frame.render_widget(
+        OrderBars { now: &app.orders_now, peak: &app.orders_peak, timing: BarTiming { lag: Some(lag), rise } },
+        bars,
+    );
     let critical: Vec<(usize, f64)> = MARKED_ORDERS.iter().map(|&n| (n, app.critical_rpm(n))).collect();
     frame.render_widget(SpeedPanel { rpm: app.readout().rpm, critical: &critical }, speed);
     frame.render_widget(ContactPanel::of(app), contact);
@@ -62,12 +65,7 @@ pub fn nice_full_scale(max: f64) -> f64 {
 /// The first of `candidates` that fits a border `width` cells wide (the last one if none).
 pub fn fitting_title(width: u16, candidates: &[String]) -> String {
     let room = usize::from(width.saturating_sub(2));
-    candidates
-        .iter()
-        .find(|c| c.chars().count() <= room)
-        .or(candidates.last())
-        .cloned()
-        .unwrap_or_default()
+    candidates.iter().find(|c| c.chars().count() <= room).or(candidates.last()).cloned().unwrap_or_default()
 }
 
 /// A duration as the panels state it: milliseconds below a second.
@@ -131,7 +129,11 @@ fn format_amplitude(value: f64) -> String {
 impl Widget for OrderBars<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let scale = self.full_scale();
-        let bottom = [format!(" full scale {scale} · ┃ peak hold "), format!(" full scale {scale} · ┃ peak "), format!(" max {scale} ")];
+        let bottom = [
+            format!(" full scale {scale} · ┃ peak hold "),
+            format!(" full scale {scale} · ┃ peak "),
+            format!(" max {scale} "),
+        ];
         let block = Block::bordered()
             .title(fitting_title(area.width, &self.timing.titles()))
             .title_bottom(Line::from(fitting_title(area.width, &bottom)).right_aligned());
@@ -148,7 +150,13 @@ impl Widget for OrderBars<'_> {
             let style = Style::new().fg(color);
             buf.set_string(inner.x, y, format!("order {} ", n + 1), style.add_modifier(Modifier::BOLD));
             let x0 = inner.x + LABEL;
-            let eighths = |v: f64| if v.is_finite() { ((v / scale).clamp(0.0, 1.0) * (bar_width as f64 * 8.0)).round() as usize } else { 0 };
+            let eighths = |v: f64| {
+                if v.is_finite() {
+                    ((v / scale).clamp(0.0, 1.0) * (bar_width as f64 * 8.0)).round() as usize
+                } else {
+                    0
+                }
+            };
             let filled = eighths(self.now[n]);
             for cell in 0..bar_width as usize {
                 let symbol = match filled.saturating_sub(cell * 8) {
@@ -156,7 +164,12 @@ impl Widget for OrderBars<'_> {
                     e if e >= 8 => "█",
                     e => PARTIAL_BLOCKS[e],
                 };
-                buf.set_string(x0 + cell as u16, y, symbol, if symbol == "·" { Style::new().dark_gray() } else { style });
+                buf.set_string(
+                    x0 + cell as u16,
+                    y,
+                    symbol,
+                    if symbol == "·" { Style::new().dark_gray() } else { style },
+                );
             }
             if self.peak[n].is_finite() {
                 let at = (eighths(self.peak[n]) / 8).min(bar_width as usize - 1);
@@ -190,7 +203,8 @@ impl Widget for SpeedPanel<'_> {
         buf.set_string(inner.x + 1, inner.y, format!("{:7.1} rev/min", self.rpm), Style::new().bold().white());
         let at = column_of(self.rpm, w);
         for x in 0..w {
-            let (symbol, style) = if x <= at { ("━", Style::new().light_blue()) } else { ("─", Style::new().dark_gray()) };
+            let (symbol, style) =
+                if x <= at { ("━", Style::new().light_blue()) } else { ("─", Style::new().dark_gray()) };
             buf.set_string(inner.x + x, inner.y + 2, symbol, style);
         }
         let mut by_speed = self.critical.to_vec();
@@ -220,7 +234,11 @@ impl Widget for SpeedPanel<'_> {
             buf.set_string(inner.x + w - top.len() as u16, inner.y + 4, top, Style::new().dark_gray());
         }
         if inner.height > 5 {
-            let legends = ["▼ linear critical speeds n·f1 = ωn/2π".to_string(), "▼ critical n·f1 = ωn/2π".into(), "▼ n·f1 = ωn/2π".into()];
+            let legends = [
+                "▼ linear critical speeds n·f1 = ωn/2π".to_string(),
+                "▼ critical n·f1 = ωn/2π".into(),
+                "▼ n·f1 = ωn/2π".into(),
+            ];
             buf.set_string(inner.x, inner.y + 5, fitting_title(w + 2, &legends), Style::new().dark_gray());
         }
     }
@@ -290,11 +308,7 @@ impl Widget for ContactPanel {
 }
 
 fn speed_axis<'a>() -> Axis<'a> {
-    Axis::default()
-        .title("rev/min")
-        .bounds([0.0, MAX_RPM])
-        .labels(["0", "550", "1100"])
-        .style(Style::new().dark_gray())
+    Axis::default().title("rev/min").bounds([0.0, MAX_RPM]).labels(["0", "550", "1100"]).style(Style::new().dark_gray())
 }
 
 /// Vertical guide lines at the critical speeds, from `low` to `high` on the y axis.
@@ -304,7 +318,11 @@ fn critical_lines(critical: &[(usize, f64)], low: f64, high: f64) -> Vec<[(f64, 
 
 fn guide_datasets<'a>(lines: &'a [[(f64, f64); 2]]) -> impl Iterator<Item = Dataset<'a>> {
     lines.iter().map(|points| {
-        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(Style::new().dark_gray()).data(points)
+        Dataset::default()
+            .marker(Marker::Braille)
+            .graph_type(GraphType::Line)
+            .style(Style::new().dark_gray())
+            .data(points)
     })
 }
 
@@ -323,7 +341,11 @@ fn draw_torque_vs_speed(frame: &mut Frame, app: &App, critical: &[(usize, f64)],
     let chart = Chart::new(datasets)
         .block(Block::bordered().title(fitting_title(
             area.width,
-            &[" Torque vs rotor speed · T_norm (Fig 3a/10) ".into(), " Torque vs speed (Fig 3a/10) ".into(), " Torque vs speed ".into()],
+            &[
+                " Torque vs rotor speed · T_norm (Fig 3a/10) ".into(),
+                " Torque vs speed (Fig 3a/10) ".into(),
+                " Torque vs speed ".into(),
+            ],
         )))
         .x_axis(speed_axis())
         .y_axis(
@@ -389,10 +411,7 @@ fn status_line(app: &App) -> Paragraph<'static> {
     let mut spans = vec![
         Span::raw(format!(" t {:7.3} s  ", app.readout().time)),
         state,
-        Span::raw(format!(
-            "  RTF {}× (actual {:.2}×)  {:.0} fps  ",
-            app.rtf, app.achieved_rtf, app.fps
-        )),
+        Span::raw(format!("  RTF {}× (actual {:.2}×)  {:.0} fps  ", app.rtf, app.achieved_rtf, app.fps)),
         Span::styled("? help  q quit", Style::new().dark_gray()),
     ];
     if let Some(error) = &app.error {
@@ -421,7 +440,9 @@ fn draw_help(frame: &mut Frame) {
     let area = frame.area().centered(Constraint::Length(64), Constraint::Length(HELP_LINES.len() as u16 + 2));
     let lines: Vec<Line> = HELP_LINES
         .iter()
-        .map(|(key, what)| Line::from(vec![Span::styled(format!("{key:>8}  "), Style::new().bold().yellow()), Span::raw(*what)]))
+        .map(|(key, what)| {
+            Line::from(vec![Span::styled(format!("{key:>8}  "), Style::new().bold().yellow()), Span::raw(*what)])
+        })
         .collect();
     frame.render_widget(Clear, area);
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Keys ")), area);

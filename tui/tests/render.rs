@@ -158,7 +158,9 @@ fn small_and_odd_sizes_draw_without_panicking() {
 fn the_dashboard_is_readable_at_80_by_24() {
     let low_lag = || brake_tui::tracker::low_lag_tracker(0.045, 64, 2048.0).unwrap();
     for (contact, regime) in [(always_in_contact as fn(f64) -> i32, "full contact"), (|_| 1, "double-sided impacts")] {
-        let mut app = App::new(Box::new(ScriptedPlant::new(contact)), Box::new(fixed_tracker)).unwrap().with_bar_tracker(Box::new(low_lag));
+        let mut app = App::new(Box::new(ScriptedPlant::new(contact)), Box::new(fixed_tracker))
+            .unwrap()
+            .with_bar_tracker(Box::new(low_lag));
         app.step_n(4096).unwrap();
         let text = screen(&app, 80, 24);
         println!("{text}");
