@@ -71,7 +71,8 @@ pub struct Args {
     /// STFT hop in samples (vkf: samples between rows)
     #[arg(long, value_name = "N", default_value_t = StftConfig::default().hop)]
     hop: usize,
-    /// Do not remove each frame's mean before the FFT
+    /// Do not remove each frame's mean before the FFT (vkf: do not track the offset; angle:
+    /// always removed)
     #[arg(long)]
     keep_mean: bool,
     /// Write time,rpm,order1,...,orderN (amplitudes in the signal's units)
