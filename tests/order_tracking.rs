@@ -1,7 +1,7 @@
 //! Order tracking beyond the STFT (issue 16) against known answers: Vold–Kalman envelopes of a
 //! fast synthetic run-down and of two crossing shafts, its agreement with the STFT tracker on
 //! the paper's stop, and computed order tracking (resampling to shaft angle, order spectra,
-//! the rpm–order map) (docs/order-tracking.md).
+//! the rpm–order map) (docs/model.md §6).
 
 use brake_corner::analysis::angle_domain::{
     angle_order_tracks, order_spectrum, resample_to_angle, rpm_order_map, AngleResampling, AngleTrackConfig,

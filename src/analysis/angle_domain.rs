@@ -1,6 +1,6 @@
 //! Computed order tracking: the signal resampled to uniform shaft angle, the order spectrum
 //! of a speed interval, the rpm–order map, and order tracks read in the angle domain
-//! (docs/order-tracking.md).
+//! (docs/model.md §6).
 //!
 //! # Resampling with an anti-alias filter that follows the speed
 //! Sampled at `samples_per_revolution` per revolution, the angle-domain signal holds orders

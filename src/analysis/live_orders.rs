@@ -1,5 +1,5 @@
 //! A low-lag order tracker for live displays: an exponentially weighted least-squares fit of
-//! all orders and the offset at once (docs/order-tracking.md).
+//! all orders and the offset at once (docs/model.md §6).
 //!
 //! # Why this estimator
 //! The STFT tracker reports a frame when a whole window has arrived and stamps it at the

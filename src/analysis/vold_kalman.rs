@@ -1,5 +1,5 @@
 //! Vold–Kalman order tracking, second generation: every order's complex envelope, all orders
-//! at once, from a sparse banded least-squares solve (docs/order-tracking.md).
+//! at once, from a sparse banded least-squares solve (docs/model.md §6).
 //!
 //! # The model
 //! The signal is the sum of the tracked orders, an optional slowly varying offset and noise:

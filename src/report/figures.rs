@@ -1,5 +1,5 @@
 //! The report's figures (PNG): the paper's Figs 3a/10, 3b, 4/12, 11 and 9 for this model, and
-//! two of computed order tracking (docs/order-tracking.md): order spectra of two regimes and
+//! two of computed order tracking (docs/model.md §6): order spectra of two regimes and
 //! the rpm–order map.
 
 use std::path::{Path, PathBuf};

@@ -11,7 +11,7 @@ extrapolate their inputs over the step (input_extrapolation = 1, bound by the SS
   the connections shifts the run by a few ms, and a peak then falls elsewhere between samples);
 - the regime table of the step outputs (`brake-corner regimes`) is the reference's.
 
-The functions `fmpy_run`, `libcosim_run` and `ecos_run` are the README's snippets (docs/vehicle.md
+The functions `fmpy_run`, `libcosim_run` and `ecos_run` are the README's snippets (docs/model.md §8
 "In a vehicle co-simulation"). About 25 s in all."""
 
 import csv

@@ -1,6 +1,6 @@
 //! `brake-corner analyze`: order tracks (STFT bands, Vold–Kalman or the angle domain), the
 //! order table at chosen speeds, the STFT map and the signal-against-speed diagram of a
-//! recorded CSV (docs/model.md §6, docs/order-tracking.md).
+//! recorded CSV (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
 
@@ -25,7 +25,7 @@ use crate::cli;
 /// diagram of a recorded CSV (docs/model.md §6). Frames lie fully inside the signal; a frame's time is that of its centre sample.
 /// The tracks come from the STFT's bands (the paper's method), a Vold–Kalman filter (all
 /// orders at once, a row every --hop samples) or the signal resampled to rotor angle (a frame
-/// of --revolutions every revolution); docs/order-tracking.md says what each can and cannot.
+/// of --revolutions every revolution); docs/model.md §6 says what each can and cannot.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The recorded signal
