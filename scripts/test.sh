@@ -10,6 +10,9 @@ if git rev-parse --git-dir >/dev/null 2>&1 && git grep -nE "$outside"; then
   echo "test.sh: the lines above cite files outside the repository; cite docs/model.md or docs/architecture.md" >&2
   exit 1
 fi
+# Formatting and lints are part of the test: a tree that is not fmt- and clippy-clean fails.
+cargo fmt --all --check
+cargo clippy --workspace --all-targets -- -D warnings
 export BRAKE_PYTHON="$PWD/.venv/bin/python"
 cargo build --release --workspace --all-targets
 cargo run --release -p fmu

@@ -18,6 +18,7 @@ use fmi_export::log::Logger;
 use fmi_export::model::{Advance, DiscreteUpdate, Rejection, Stop};
 
 use super::Corner;
+use crate::step_outputs::StepOutputs;
 
 /// The time of the first event that `probe` switched after `now`, of those after its first
 /// `before` events.
@@ -46,14 +47,14 @@ impl Corner {
     /// current time, stopping there before its switch. From an event it goes past it.
     pub(super) fn advance_to_first_event(&mut self, target: f64, log: &Logger) -> Result<Advance, Rejection> {
         let start = self.experiment.start_time;
-        let sim = self.simulation_with_inputs()?;
+        let sim = self.simulation_for_step(target)?;
         let (now, events_before) = (sim.time(), sim.all_events());
         let mut probe = sim.clone();
-        let probed = probe.advance_to(target - start);
+        let probed = StepOutputs::advance(&mut probe, target - start);
         let event = first_event_after(&probe, events_before, now)?;
-        let advanced = match event {
+        let (step, advanced) = match event {
             // The same steps as the probe's, to the event's own time.
-            Some(t) => sim.advance_to(t),
+            Some(t) => StepOutputs::advance(sim, t),
             None => {
                 *sim = probe;
                 probed
@@ -61,6 +62,7 @@ impl Corner {
         };
         let (time, events) = (start + sim.time(), sim.all_events() - events_before);
         self.outputs = None;
+        self.step = Some(step);
         if log.logs("logEvents") {
             self.log_new_events(log, events);
         }
@@ -88,9 +90,14 @@ impl Corner {
             .set_inputs(Inputs { t_ext: nudged(inputs.t_ext), ..inputs })
             .and_then(|()| probe.set_inputs(inputs))
             .map_err(|e| format!("cannot apply the event's switch: {e}"))?;
-        if probe.all_events() != sim.all_events() {
+        let switches = probe.all_events() - sim.all_events();
+        if switches > 0 {
             *sim = probe;
             self.outputs = None;
+            // The switch ends the step that stopped before it: its step outputs count it.
+            if let Some(step) = self.step.as_mut() {
+                step.include_switches_at_end(sim, switches);
+            }
         }
         Ok(DiscreteUpdate::default())
     }
