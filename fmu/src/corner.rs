@@ -89,16 +89,18 @@ impl Corner {
         Ok(self.sim.as_mut().expect("just built"))
     }
 
-    /// The simulation with the inputs set since the last step passed on (restarting the
-    /// integrator only if a value really changed).
+    /// The simulation ready for a step to `target`: the inputs to hold over it (as set, or
+    /// their extrapolation) passed on, restarting the integrator only if a value really
+    /// changed, and the input history moved on.
     #[inline]
-    fn simulation_with_inputs(&mut self) -> Result<&mut Simulation, Rejection> {
-        let (inputs, pending) = (self.inputs, self.inputs_pending);
-        self.simulation()?;
+    fn simulation_for_step(&mut self, target: f64) -> Result<&mut Simulation, Rejection> {
+        let now = self.time()?;
+        let (held, history) = self.held_inputs(now, target);
+        let pending = self.inputs_pending || self.extrapolation != Extrapolation::Hold;
         // The field itself, so that the other fields stay assignable while it is borrowed.
-        let sim = self.sim.as_mut().expect("built above");
+        let sim = self.sim.as_mut().expect("built by time()");
         if pending {
-            let applied = sim.set_inputs(inputs);
+            let applied = sim.set_inputs(held);
             self.inputs_pending = false;
             if let Err(e) = applied {
                 // Nothing changed in the simulation: the inputs fall back to those it runs with.
@@ -107,6 +109,7 @@ impl Corner {
                 return Err(e.to_string());
             }
         }
+        self.history = history;
         Ok(sim)
     }
 
@@ -285,24 +288,8 @@ impl Model for Corner {
             return self.advance_to_first_event(target, log);
         }
         let start = self.experiment.start_time;
-        let now = self.time()?;
-        let (held, history) = self.held_inputs(now, target);
-        let pending = self.inputs_pending || self.extrapolation != Extrapolation::Hold;
         let events_logged = log.logs("logEvents");
-        // The field itself, so that the other fields stay assignable while it is borrowed.
-        let sim = self.sim.as_mut().expect("built by time()");
-        if pending {
-            // Restarts the integrator only if a value really changed.
-            let applied = sim.set_inputs(held);
-            self.inputs_pending = false;
-            if let Err(e) = applied {
-                // Nothing changed in the simulation: the inputs fall back to those it runs with.
-                self.inputs = sim.inputs();
-                self.outputs = None;
-                return Err(e.to_string());
-            }
-        }
-        self.history = history;
+        let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
         let (step, advanced) = StepOutputs::advance(sim, target - start);
         let (time, events_after) = (start + sim.time(), sim.all_events());
