@@ -15,7 +15,7 @@
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Outputs, Simulation, SolverOptions};
-use brake_corner::vehicle::coupling::{AdapterState, Extrapolation, InputHistory};
+use brake_corner::vehicle::coupling::{solver_options, AdapterState, Extrapolation, InputHistory};
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
 use fmi_export::phases::Status;
@@ -69,8 +69,8 @@ impl Corner {
     }
 
     fn options(&self) -> SolverOptions {
-        let default = SolverOptions::default();
-        SolverOptions { rtol: self.experiment.tolerance.unwrap_or(default.rtol), ..default }
+        // Checked by setup_experiment.
+        solver_options(self.experiment.tolerance).unwrap_or_default()
     }
 
     /// The simulation, built from the current parameters and inputs if there is none yet.
@@ -196,12 +196,7 @@ impl Model for Corner {
     }
 
     fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
-        if let Some(tol) = experiment.tolerance {
-            // The engine's relative tolerance must lie in (0, 1e-2).
-            if !(tol > 0.0 && tol < 1e-2) {
-                return Err(format!("tolerance {tol} must lie in (0, 0.01)"));
-            }
-        }
+        solver_options(experiment.tolerance)?;
         self.experiment = *experiment;
         self.sim = None;
         self.step = None;

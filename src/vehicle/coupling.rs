@@ -4,6 +4,19 @@
 //! wheel–tire loop (≈ 100 rad/s) that lag feeds energy in. Extrapolating its own input history
 //! removes the lag to first order without knowing anything of the partner.
 
+use crate::sim::SolverOptions;
+
+/// An FMU's solver options for the tolerance fmi2SetupExperiment gave (none: the default);
+/// the relative tolerance must lie in (0, 1e-2).
+pub fn solver_options(tolerance: Option<f64>) -> Result<SolverOptions, String> {
+    let default = SolverOptions::default();
+    match tolerance {
+        None => Ok(default),
+        Some(rtol) if rtol > 0.0 && rtol < 1e-2 => Ok(SolverOptions { rtol, ..default }),
+        Some(rtol) => Err(format!("tolerance {rtol} must lie in (0, 0.01)")),
+    }
+}
+
 /// How an input is held over the next communication step [t_k, t_k + h].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Extrapolation {
@@ -165,6 +178,9 @@ mod tests {
         assert_eq!(Extrapolation::from_code(2), None);
         assert_eq!(Extrapolation::from_number(1.0), Ok(Extrapolation::Midpoint));
         assert!(Extrapolation::from_number(0.5).is_err());
+        assert_eq!(solver_options(None), Ok(SolverOptions::default()));
+        assert_eq!(solver_options(Some(1e-6)).map(|o| o.rtol), Ok(1e-6));
+        assert!(solver_options(Some(0.01)).is_err() && solver_options(Some(f64::NAN)).is_err());
     }
 
     #[test]

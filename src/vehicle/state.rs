@@ -20,111 +20,77 @@ fn checksum(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
-#[derive(Default)]
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn f64s(&mut self, values: impl IntoIterator<Item = f64>) {
-        values.into_iter().for_each(|v| self.0.extend_from_slice(&v.to_le_bytes()));
-    }
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-}
-
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl Reader<'_> {
-    fn take8(&mut self) -> Result<[u8; 8], StateError> {
-        let slice = self.bytes.get(self.at..self.at + 8).ok_or(StateError::Truncated)?;
-        self.at += 8;
-        Ok(slice.try_into().expect("8 bytes"))
-    }
-    fn f64(&mut self) -> Result<f64, StateError> {
-        Ok(f64::from_le_bytes(self.take8()?))
-    }
-    fn u64(&mut self) -> Result<u64, StateError> {
-        Ok(u64::from_le_bytes(self.take8()?))
-    }
-    fn vector(&mut self) -> Result<VehicleState, StateError> {
-        Ok(VehicleState::new(self.f64()?, self.f64()?, self.f64()?))
-    }
-    fn stats(&mut self) -> Result<Stats, StateError> {
-        Ok(Stats { accepted: self.u64()?, rejected: self.u64()?, rhs_evals: self.u64()? })
-    }
-}
-
 impl QuarterVehicle {
-    /// The whole state as versioned, checksummed bytes.
+    /// The whole state as versioned, checksummed bytes: the magic word, then every number as
+    /// a little-endian f64 (the counters too: exact below 2⁵³), then the checksum.
     pub fn save_state(&self) -> Vec<u8> {
-        let mut w = Writer::default();
-        w.0.extend_from_slice(MAGIC);
-        w.u64(VEHICLE_STATE_VERSION);
-        let params = &self.model.params;
-        w.f64s(VehicleParams::names().iter().map(|name| params.get(name).unwrap_or(f64::NAN)));
-        w.f64s([self.options.rtol, self.options.max_step]);
-        w.u64(self.options.max_steps_per_advance);
         let it = self.integrator.checkpoint();
-        w.f64s([self.omega_w, self.time, it.t]);
-        w.f64s(it.y.iter().chain(it.f.iter()).copied());
-        w.f64s([it.h, it.last_error]);
-        [it.stats.accepted, it.stats.rejected, it.stats.rhs_evals].into_iter().for_each(|n| w.u64(n));
+        let params = &self.model.params;
+        let mut numbers = vec![VEHICLE_STATE_VERSION as f64];
+        numbers.extend(VehicleParams::names().iter().map(|name| params.get(name).unwrap_or(f64::NAN)));
+        numbers.extend([self.options.rtol, self.options.max_step, self.options.max_steps_per_advance as f64]);
+        numbers.extend([self.omega_w, self.time, it.t]);
+        numbers.extend(it.y.iter().chain(it.f.iter()));
+        numbers.extend([it.h, it.last_error, it.stats.accepted as f64, it.stats.rejected as f64, it.stats.rhs_evals as f64]);
         match &self.step {
-            None => w.u64(0),
+            None => numbers.push(0.0),
             Some(dense) => {
-                w.u64(1);
-                w.f64s([dense.t0, dense.h]);
-                w.u64(dense.degree as u64);
-                w.f64s(dense.coef.iter().flat_map(|c| c.iter().copied()));
+                numbers.extend([1.0, dense.t0, dense.h, dense.degree as f64]);
+                numbers.extend(dense.coef.iter().flat_map(|c| c.iter().copied()));
             }
         }
-        let sum = checksum(&w.0);
-        w.u64(sum);
-        w.0
+        let mut bytes = MAGIC.to_vec();
+        numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+        let sum = checksum(&bytes);
+        bytes.extend_from_slice(&sum.to_le_bytes());
+        bytes
     }
 
     /// A vehicle from bytes of [`QuarterVehicle::save_state`]; wrong magic, version, size or
     /// checksum, or values the model rejects, give an error and no vehicle.
     pub fn restore_state(bytes: &[u8]) -> Result<QuarterVehicle, SimError> {
-        if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC {
+        if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC || !bytes.len().is_multiple_of(8) {
             return Err(StateError::NotAState.into());
         }
         let (body, tail) = bytes.split_at(bytes.len() - 8);
         if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
             return Err(StateError::Checksum.into());
         }
-        let mut r = Reader { bytes: body, at: MAGIC.len() };
-        if r.u64()? != VEHICLE_STATE_VERSION {
+        let mut numbers = body[MAGIC.len()..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
+        let mut next = || numbers.next().ok_or(StateError::Truncated);
+        // A counter: a whole, non-negative number.
+        let whole = |v: f64, what| if v >= 0.0 && v.fract() == 0.0 { Ok(v as u64) } else { Err(StateError::Corrupt(what)) };
+        if whole(next()?, "vehicle state version")? != VEHICLE_STATE_VERSION {
             return Err(StateError::Corrupt("vehicle state version").into());
         }
         let mut params = VehicleParams::default();
         for name in VehicleParams::names() {
-            params.set(name, r.f64()?)?;
+            params.set(name, next()?)?;
         }
-        let options = SolverOptions { rtol: r.f64()?, max_step: r.f64()?, max_steps_per_advance: r.u64()? };
-        let (omega_w, time, t) = (r.f64()?, r.f64()?, r.f64()?);
-        let (y, f) = (r.vector()?, r.vector()?);
-        let (h, last_error, stats) = (r.f64()?, r.f64()?, r.stats()?);
-        let step = match r.u64()? {
-            0 => None,
-            1 => {
-                let (t0, h) = (r.f64()?, r.f64()?);
-                let degree = r.u64()? as usize;
+        let (rtol, max_step) = (next()?, next()?);
+        let options = SolverOptions { rtol, max_step, max_steps_per_advance: whole(next()?, "work limit")? };
+        let (omega_w, time, t) = (next()?, next()?, next()?);
+        let y = VehicleState::new(next()?, next()?, next()?);
+        let f = VehicleState::new(next()?, next()?, next()?);
+        let (h, last_error) = (next()?, next()?);
+        let stats = Stats { accepted: whole(next()?, "counter")?, rejected: whole(next()?, "counter")?, rhs_evals: whole(next()?, "counter")? };
+        let step = match next()? {
+            0.0 => None,
+            1.0 => {
+                let (t0, h) = (next()?, next()?);
+                let degree = whole(next()?, "dense output degree")? as usize;
                 if degree > MAX_DEGREE {
                     return Err(StateError::Corrupt("dense output degree").into());
                 }
                 let mut coef = [VehicleState::zeros(); MAX_DEGREE + 1];
                 for c in coef.iter_mut() {
-                    *c = r.vector()?;
+                    *c = VehicleState::new(next()?, next()?, next()?);
                 }
                 Some(Dense { t0, h, degree, coef })
             }
             _ => return Err(StateError::Corrupt("step flag").into()),
         };
-        if r.at != body.len() {
+        if next().is_ok() {
             return Err(StateError::Size.into());
         }
         let finite = [omega_w, time, t, h, last_error].iter().chain(y.iter()).chain(f.iter()).all(|v| v.is_finite());

@@ -12,7 +12,7 @@
 //!   history; the layer keeps the input and the experiment around them.
 
 use brake_corner::sim::SolverOptions;
-use brake_corner::vehicle::coupling::{AdapterState, Extrapolation, InputHistory};
+use brake_corner::vehicle::coupling::{solver_options, AdapterState, Extrapolation, InputHistory};
 use brake_corner::vehicle::{QuarterVehicle, VehicleOutputs, VehicleParams};
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
@@ -49,8 +49,8 @@ impl Vehicle {
     }
 
     fn options(&self) -> SolverOptions {
-        let default = SolverOptions::default();
-        SolverOptions { rtol: self.experiment.tolerance.unwrap_or(default.rtol), ..default }
+        // Checked by setup_experiment.
+        solver_options(self.experiment.tolerance).unwrap_or_default()
     }
 
     /// The vehicle, built from the current parameters and input if there is none yet.
@@ -128,12 +128,7 @@ impl Model for Vehicle {
     }
 
     fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
-        if let Some(tol) = experiment.tolerance {
-            // The integrator's relative tolerance must lie in (0, 1e-2).
-            if !(tol > 0.0 && tol < 1e-2) {
-                return Err(format!("tolerance {tol} must lie in (0, 0.01)"));
-            }
-        }
+        solver_options(experiment.tolerance)?;
         self.experiment = *experiment;
         self.sim = None;
         Ok(())
