@@ -36,7 +36,8 @@ use brake_corner::vehicle::{corner_as_wheel, QuarterVehicle, VehicleParams, WHEE
 use serde_json::Value;
 
 /// The communication steps of the study [s].
-const STEPS: [(&str, f64); 5] = [("2^-13", 1.0 / 8192.0), ("2^-11", 1.0 / 2048.0), ("2^-9", 1.0 / 512.0), ("2^-7", 1.0 / 128.0), ("1e-2", 1e-2)];
+const STEPS: [(&str, f64); 5] =
+    [("2^-13", 1.0 / 8192.0), ("2^-11", 1.0 / 2048.0), ("2^-9", 1.0 / 512.0), ("2^-7", 1.0 / 128.0), ("1e-2", 1e-2)];
 /// A run that has not stopped by then never will (the reference stops at ≈ 20.15 s) [s].
 const T_MAX: f64 = 40.0;
 /// Beyond these the coupling has gone unstable: stop before the integrators grind [rad/s, N·m].
@@ -102,7 +103,8 @@ impl Reference {
             format!("{}: {e}\nwrite it first: python tests/python/vehicle_reference.py", path.display())
         })?;
         let json: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let number = |v: &Value, what: &str| v.as_f64().ok_or_else(|| format!("{}: `{what}` is not a number", path.display()));
+        let number =
+            |v: &Value, what: &str| v.as_f64().ok_or_else(|| format!("{}: `{what}` is not a number", path.display()));
         let numbers = |key: &str| -> Result<Vec<f64>, String> {
             json[key].as_array().ok_or(format!("no `{key}` list"))?.iter().map(|v| number(v, key)).collect()
         };
@@ -112,7 +114,12 @@ impl Reference {
                 continue;
             }
             let kind = kind_of(row["kind"].as_str().ok_or("a regime without kind")?)?;
-            regimes.push((kind, number(&row["t_start"], "t_start")?, number(&row["t_end"], "t_end")?, number(&row["t_norm_pp"], "t_norm_pp")?));
+            regimes.push((
+                kind,
+                number(&row["t_start"], "t_start")?,
+                number(&row["t_end"], "t_end")?,
+                number(&row["t_norm_pp"], "t_norm_pp")?,
+            ));
         }
         Ok(Reference {
             stop_time: number(&json["stop_time"], "stop_time")?,
@@ -262,7 +269,8 @@ fn own_table(run: &Run, reference: &Reference, b: f64) -> String {
     let rows: Vec<_> = table.rows.iter().filter(|r| !r.startup).collect();
     let same = rows.len() == reference.regimes.len() && rows.iter().zip(&reference.regimes).all(|(r, q)| r.kind == q.0);
     if same {
-        let worst = rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
+        let worst =
+            rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
         format!("same regimes, worst {:+.2} %", 100.0 * worst)
     } else {
         let kinds: Vec<&str> = rows.iter().map(|r| r.kind.label().split(' ').next().unwrap_or("")).collect();
@@ -374,7 +382,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut check_failures = Vec::new();
     for &scheme in &args.schemes {
         println!("\n{}", scheme.title());
-        println!("{:<7} {:>22} {:>6} {:>9} {:^32}   own regime table", "h", "standstill [s]", "events", "max|Δv|", "T̄pp error per regime [%]");
+        println!(
+            "{:<7} {:>22} {:>6} {:>9} {:^32}   own regime table",
+            "h", "standstill [s]", "events", "max|Δv|", "T̄pp error per regime [%]"
+        );
         let mut within = None;
         let mut broken = false;
         let mut steps = args.steps.clone();
@@ -391,7 +402,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     check_failures.push(format!("Gauss–Seidel at 2^-11: T̄pp off by {worst:?} (limit {CHECK_PP})"));
                 }
                 if outcome.dv.is_none_or(|d| d >= CHECK_V) {
-                    check_failures.push(format!("Gauss–Seidel at 2^-11: v off by {:?} m/s (limit {CHECK_V})", outcome.dv));
+                    check_failures
+                        .push(format!("Gauss–Seidel at 2^-11: v off by {:?} m/s (limit {CHECK_V})", outcome.dv));
                 }
             }
         }
@@ -419,7 +431,9 @@ mod figure {
     use std::path::Path;
 
     use brake_corner::analysis::regimes::{regime_table, ContactKind};
-    use brake_corner::report::plot::{draw_axes, draw_legend, kind_colour, padded_range, plot_error, register_font, slice_extremes, text};
+    use brake_corner::report::plot::{
+        draw_axes, draw_legend, kind_colour, padded_range, plot_error, register_font, slice_extremes, text,
+    };
     use brake_corner::vehicle::VehicleParams;
     use plotters::prelude::*;
 
@@ -442,15 +456,22 @@ mod figure {
         let t_end = run.standstill.unwrap_or(*run.time.last().unwrap_or(&1.0)) + 0.5;
         let root = BitMapBackend::new(path, (1100, 960)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        let root = root.titled("The corner braking a quarter vehicle (Gauss–Seidel, h = 2⁻¹¹ s)", text(22)).map_err(plot_error)?;
+        let root = root
+            .titled("The corner braking a quarter vehicle (Gauss–Seidel, h = 2⁻¹¹ s)", text(22))
+            .map_err(plot_error)?;
         let panels = root.split_evenly((3, 1));
-        let shade = |chart: &mut ChartContext<BitMapBackend, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+        let shade = |chart: &mut ChartContext<
+            BitMapBackend,
+            Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+        >,
                      (y0, y1): (f64, f64)|
          -> Result<(), String> {
             for kind in [ContactKind::SingleSided, ContactKind::DoubleSided] {
                 let spans = table.rows.iter().filter(|r| r.kind == kind && !r.startup);
                 chart
-                    .draw_series(spans.map(|r| Rectangle::new([(r.t_start, y0), (r.t_end, y1)], kind_colour(kind).filled())))
+                    .draw_series(
+                        spans.map(|r| Rectangle::new([(r.t_start, y0), (r.t_end, y1)], kind_colour(kind).filled())),
+                    )
                     .map_err(plot_error)?
                     .label(kind.label())
                     .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], kind_colour(kind).filled()));
@@ -474,13 +495,17 @@ mod figure {
         let mut speeds = chart(&panels[0], "speed [km/h]", (0.0, 130.0))?;
         shade(&mut speeds, (0.0, 130.0))?;
         let rim = run.time.iter().zip(&run.omega2).step_by(16).map(|(&t, &w)| (t, kmh * r_w * w));
-        speeds.draw_series(LineSeries::new(rim, WHEEL.stroke_width(2))).map_err(plot_error)?.label("wheel rim r_w·ω2").legend(
-            |(x, y)| PathElement::new([(x, y), (x + 16, y)], WHEEL.stroke_width(2)),
-        );
+        speeds
+            .draw_series(LineSeries::new(rim, WHEEL.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("wheel rim r_w·ω2")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], WHEEL.stroke_width(2)));
         let vehicle = run.vehicle.iter().step_by(16).map(|&(t, v, _)| (t, kmh * v));
-        speeds.draw_series(LineSeries::new(vehicle, VEHICLE.stroke_width(2))).map_err(plot_error)?.label("vehicle v").legend(
-            |(x, y)| PathElement::new([(x, y), (x + 16, y)], VEHICLE.stroke_width(2)),
-        );
+        speeds
+            .draw_series(LineSeries::new(vehicle, VEHICLE.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("vehicle v")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], VEHICLE.stroke_width(2)));
         draw_legend(&mut speeds, SeriesLabelPosition::UpperRight)?;
 
         // T̄ = T/Tr: its oscillation drawn as the band it fills in each slice.
@@ -488,9 +513,11 @@ mod figure {
         let mut torque = chart(&panels[1], "T / Tr [–]", torque_range)?;
         shade(&mut torque, torque_range)?;
         let outline = swing(run.time.iter().copied().zip(run.t_norm.iter().copied()), t_end);
-        torque.draw_series(std::iter::once(Polygon::new(outline, WHEEL.mix(0.8).filled()))).map_err(plot_error)?.label("T / Tr (its swing)").legend(
-            |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], WHEEL.mix(0.8).filled()),
-        );
+        torque
+            .draw_series(std::iter::once(Polygon::new(outline, WHEEL.mix(0.8).filled())))
+            .map_err(plot_error)?
+            .label("T / Tr (its swing)")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], WHEEL.mix(0.8).filled()));
         draw_legend(&mut torque, SeriesLabelPosition::UpperRight)?;
 
         // Fx, the tire's force on the vehicle (negative while braking).
@@ -499,9 +526,11 @@ mod figure {
         let mut force = chart(&panels[2], "Fx [kN]", fx_range)?;
         shade(&mut force, fx_range)?;
         let outline = swing(fx.iter().copied(), t_end);
-        force.draw_series(std::iter::once(Polygon::new(outline, VEHICLE.mix(0.8).filled()))).map_err(plot_error)?.label("tire force Fx").legend(
-            |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], VEHICLE.mix(0.8).filled()),
-        );
+        force
+            .draw_series(std::iter::once(Polygon::new(outline, VEHICLE.mix(0.8).filled())))
+            .map_err(plot_error)?
+            .label("tire force Fx")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], VEHICLE.mix(0.8).filled()));
         draw_legend(&mut force, SeriesLabelPosition::LowerRight)?;
         root.present().map_err(plot_error)
     }

@@ -26,27 +26,41 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
-struct ModelDescription {
+pub(crate) struct ModelDescription {
     #[serde(rename = "@fmiVersion")]
-    fmi_version: String,
+    pub(crate) fmi_version: String,
     #[serde(rename = "@guid")]
-    guid: String,
+    pub(crate) guid: String,
+    #[serde(rename = "@modelName")]
+    pub(crate) model_name: String,
+    #[serde(rename = "@description")]
+    pub(crate) description: Option<String>,
+    #[serde(rename = "@author")]
+    pub(crate) author: Option<String>,
+    #[serde(rename = "@version")]
+    pub(crate) version: Option<String>,
+    #[serde(rename = "@copyright")]
+    pub(crate) copyright: Option<String>,
+    #[serde(rename = "@license")]
+    pub(crate) license: Option<String>,
+    #[serde(rename = "@variableNamingConvention")]
+    pub(crate) variable_naming_convention: Option<String>,
     #[serde(rename = "CoSimulation")]
-    co_simulation: Option<CoSimulation>,
+    pub(crate) co_simulation: Option<CoSimulation>,
     #[serde(rename = "LogCategories")]
     log_categories: Option<LogCategories>,
     #[serde(rename = "DefaultExperiment")]
-    default_experiment: Option<DefaultExperiment>,
+    pub(crate) default_experiment: Option<DefaultExperiment>,
     #[serde(rename = "ModelVariables")]
-    model_variables: ModelVariables,
+    pub(crate) model_variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
-    model_structure: ModelStructure,
+    pub(crate) model_structure: ModelStructure,
 }
 
 #[derive(Deserialize)]
-struct CoSimulation {
+pub(crate) struct CoSimulation {
     #[serde(rename = "@modelIdentifier")]
-    model_identifier: String,
+    pub(crate) model_identifier: String,
 }
 
 #[derive(Deserialize)]
@@ -62,74 +76,94 @@ struct Category {
 }
 
 #[derive(Deserialize)]
-struct DefaultExperiment {
+pub(crate) struct DefaultExperiment {
     #[serde(rename = "@stopTime")]
-    stop_time: Option<f64>,
+    pub(crate) stop_time: Option<f64>,
     #[serde(rename = "@tolerance")]
-    tolerance: Option<f64>,
+    pub(crate) tolerance: Option<f64>,
     #[serde(rename = "@stepSize")]
-    step_size: Option<f64>,
+    pub(crate) step_size: Option<f64>,
 }
 
 #[derive(Deserialize)]
-struct ModelVariables {
+pub(crate) struct ModelVariables {
     #[serde(rename = "ScalarVariable", default)]
-    variables: Vec<ScalarVariable>,
+    pub(crate) variables: Vec<ScalarVariable>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ScalarVariable {
+pub(crate) struct ScalarVariable {
     #[serde(rename = "@name")]
-    name: String,
+    pub(crate) name: String,
     #[serde(rename = "@valueReference")]
-    value_reference: u32,
+    pub(crate) value_reference: u32,
     #[serde(rename = "@description")]
-    _description: Option<String>,
+    pub(crate) description: Option<String>,
     #[serde(rename = "@causality")]
-    causality: Option<String>,
+    pub(crate) causality: Option<String>,
     #[serde(rename = "@variability")]
-    variability: Option<String>,
+    pub(crate) variability: Option<String>,
     #[serde(rename = "@initial")]
-    initial: Option<String>,
+    pub(crate) initial: Option<String>,
     #[serde(rename = "Real")]
-    real: Option<TypeAttributes>,
+    pub(crate) real: Option<TypeAttributes>,
     #[serde(rename = "Integer")]
-    integer: Option<TypeAttributes>,
+    pub(crate) integer: Option<TypeAttributes>,
     #[serde(rename = "Boolean")]
-    boolean: Option<TypeAttributes>,
+    pub(crate) boolean: Option<TypeAttributes>,
     #[serde(rename = "String")]
-    string: Option<TypeAttributes>,
+    pub(crate) string: Option<TypeAttributes>,
     #[serde(rename = "Enumeration")]
-    enumeration: Option<TypeAttributes>,
+    pub(crate) enumeration: Option<TypeAttributes>,
 }
 
+/// The attributes of a type element (FMI 3.0 makes them attributes of the variable).
 #[derive(Deserialize)]
-struct TypeAttributes {
+#[serde(deny_unknown_fields)]
+pub(crate) struct TypeAttributes {
     #[serde(rename = "@start")]
-    start: Option<String>,
+    pub(crate) start: Option<String>,
+    #[serde(rename = "@declaredType")]
+    pub(crate) declared_type: Option<String>,
+    #[serde(rename = "@quantity")]
+    pub(crate) quantity: Option<String>,
+    #[serde(rename = "@unit")]
+    pub(crate) unit: Option<String>,
+    #[serde(rename = "@displayUnit")]
+    pub(crate) display_unit: Option<String>,
+    #[serde(rename = "@relativeQuantity")]
+    pub(crate) relative_quantity: Option<String>,
+    #[serde(rename = "@min")]
+    pub(crate) min: Option<String>,
+    #[serde(rename = "@max")]
+    pub(crate) max: Option<String>,
+    #[serde(rename = "@nominal")]
+    pub(crate) nominal: Option<String>,
+    #[serde(rename = "@unbounded")]
+    pub(crate) unbounded: Option<String>,
 }
 
 #[derive(Deserialize)]
-struct ModelStructure {
+pub(crate) struct ModelStructure {
     #[serde(rename = "Outputs")]
-    outputs: Option<UnknownList>,
+    pub(crate) outputs: Option<UnknownList>,
     #[serde(rename = "Derivatives")]
-    derivatives: Option<UnknownList>,
+    pub(crate) derivatives: Option<UnknownList>,
     #[serde(rename = "InitialUnknowns")]
-    initial_unknowns: Option<UnknownList>,
+    pub(crate) initial_unknowns: Option<UnknownList>,
 }
 
 #[derive(Deserialize)]
-struct UnknownList {
+pub(crate) struct UnknownList {
     #[serde(rename = "Unknown", default)]
-    unknowns: Vec<Unknown>,
+    pub(crate) unknowns: Vec<Unknown>,
 }
 
 #[derive(Deserialize)]
-struct Unknown {
+pub(crate) struct Unknown {
     #[serde(rename = "@index")]
-    index: usize,
+    pub(crate) index: usize,
 }
 
 /// One row of the generated table, as Rust source.
@@ -164,7 +198,9 @@ fn kind_of(v: &ScalarVariable) -> Result<(&'static str, Option<&str>), String> {
 fn parse_start(name: &str, kind: &str, text: &str) -> Result<f64, String> {
     let bad = || format!("`{name}`: start \"{text}\" is not a valid {kind}");
     match kind {
-        "Real" => text.trim().parse::<f64>().map_err(|_| bad()).and_then(|v| v.is_finite().then_some(v).ok_or_else(bad)),
+        "Real" => {
+            text.trim().parse::<f64>().map_err(|_| bad()).and_then(|v| v.is_finite().then_some(v).ok_or_else(bad))
+        }
         "Integer" => text.trim().parse::<i32>().map(f64::from).map_err(|_| bad()),
         "Boolean" => match text.trim() {
             "true" | "1" => Ok(1.0),
@@ -197,7 +233,9 @@ fn row(v: &ScalarVariable) -> Result<Row, String> {
     let needs_start = matches!(causality, "Input" | "Parameter");
     match (needs_start, start.is_some()) {
         (true, false) => return Err(format!("`{}` ({causality}) needs a start value", v.name)),
-        (false, true) => return Err(format!("`{}` ({causality}) is calculated and must not have a start value", v.name)),
+        (false, true) => {
+            return Err(format!("`{}` ({causality}) is calculated and must not have a start value", v.name))
+        }
         _ => {}
     }
     if causality == "Parameter" && v.initial.as_deref().is_some_and(|i| i != "exact") {
@@ -234,7 +272,7 @@ fn check_structure(md: &ModelDescription, rows: &[Row]) -> Result<(), String> {
     Ok(())
 }
 
-fn generate(md: &ModelDescription) -> Result<String, String> {
+pub(crate) fn generate(md: &ModelDescription) -> Result<String, String> {
     if md.fmi_version != "2.0" {
         return Err(format!("fmiVersion is \"{}\", this FMU implements \"2.0\"", md.fmi_version));
     }

@@ -21,12 +21,23 @@ const HEADER_LEN: usize = MAGIC_LEN + 4;
 pub enum SavedPhase {
     Instantiated = 1,
     InitializationMode = 2,
+    /// FMI 2.0 Co-Simulation.
     StepComplete = 3,
     Terminated = 4,
+    /// FMI 3.0 Co-Simulation.
+    StepMode = 5,
+    /// FMI 3.0.
+    EventMode = 6,
 }
 
-const SAVED_PHASES: [SavedPhase; 4] =
-    [SavedPhase::Instantiated, SavedPhase::InitializationMode, SavedPhase::StepComplete, SavedPhase::Terminated];
+const SAVED_PHASES: [SavedPhase; 6] = [
+    SavedPhase::Instantiated,
+    SavedPhase::InitializationMode,
+    SavedPhase::StepComplete,
+    SavedPhase::Terminated,
+    SavedPhase::StepMode,
+    SavedPhase::EventMode,
+];
 
 impl From<SavedPhase> for Phase {
     fn from(saved: SavedPhase) -> Phase {
@@ -35,6 +46,8 @@ impl From<SavedPhase> for Phase {
             SavedPhase::InitializationMode => Phase::InitializationMode,
             SavedPhase::StepComplete => Phase::StepComplete,
             SavedPhase::Terminated => Phase::Terminated,
+            SavedPhase::StepMode => Phase::StepMode,
+            SavedPhase::EventMode => Phase::EventMode,
         }
     }
 }
@@ -116,10 +129,8 @@ pub fn decode<'a>(description: &Description, inputs: usize, bytes: &'a [u8]) -> 
     if crc32(body) != u32::from_le_bytes(tail.try_into().expect("4 bytes")) {
         return Err("FMU state checksum mismatch (truncated or corrupted bytes)".into());
     }
-    let phase = SAVED_PHASES
-        .into_iter()
-        .find(|p| *p as u8 == body[HEADER_LEN])
-        .ok_or("FMU state with an unknown phase")?;
+    let phase =
+        SAVED_PHASES.into_iter().find(|p| *p as u8 == body[HEADER_LEN]).ok_or("FMU state with an unknown phase")?;
     let flags = body[HEADER_LEN + 1];
     let number = |i: usize| f64_at(body, HEADER_LEN + 2 + 8 * i);
     let model_len = u64::from_le_bytes(body[fixed - 8..fixed].try_into().expect("8 bytes"));

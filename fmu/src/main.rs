@@ -1,6 +1,7 @@
 //! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu, target/fmu/QuarterVehicle.fmu,
 //! the system of both, target/fmu/BrakeCornerVehicle.ssp, and its OSP system structure in
-//! target/fmu/osp/ (docs/model.md §8).
+//! target/fmu/osp/ (docs/model.md §8); BrakeCorner.fmu holds the FMI 2.0 and FMI 3.0 faces
+//! as its archives say (`BrakeCorner::ARCHIVES`).
 
 mod system;
 
@@ -37,7 +38,7 @@ fn vehicle_and_systems() -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    let corner = BrakeCorner::FMU.package_main("fmu");
+    let corner = fmi_export::package::package_all("fmu", &BrakeCorner::ARCHIVES);
     if corner != ExitCode::SUCCESS {
         return corner;
     }

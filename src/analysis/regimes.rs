@@ -41,7 +41,6 @@ impl ContactKind {
     }
 }
 
-
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeRow {
     /// The start-up bounce (the run starts mid-clearance): reported apart from the paper's six.
@@ -120,7 +119,9 @@ fn cluster(runs: &[(usize, usize)], time: &[f64], gap: f64, barriers: &[(usize, 
     let mut spans: Vec<(usize, usize)> = Vec::new();
     for &(a, b) in runs {
         match spans.last_mut() {
-            Some(last) if time[a] - time[last.1] < gap && !barriers.iter().any(|&(s, e)| last.1 < s && e < a) => last.1 = b,
+            Some(last) if time[a] - time[last.1] < gap && !barriers.iter().any(|&(s, e)| last.1 < s && e < a) => {
+                last.1 = b
+            }
             _ => spans.push((a, b)),
         }
     }
@@ -131,7 +132,11 @@ fn cluster(runs: &[(usize, usize)], time: &[f64], gap: f64, barriers: &[(usize, 
 fn peak_to_peak(lo: &[f64], hi: &[f64]) -> f64 {
     let low = lo.iter().fold(f64::INFINITY, |m, &v| m.min(v));
     let high = hi.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v));
-    if low.is_finite() { high - low } else { 0.0 }
+    if low.is_finite() {
+        high - low
+    } else {
+        0.0
+    }
 }
 
 fn index_range(time: &[f64], t0: f64, t1: f64) -> (usize, usize) {
@@ -193,7 +198,13 @@ fn check_columns(time: &[f64], lengths: [usize; 3]) -> Result<(), AnalysisError>
 
 /// The regime table of one stop from sampled signals. `b` is the clearance [rad] that decides
 /// the contact state of each sample (δ > b, |δ| ≤ b, δ < −b).
-pub fn regime_table(time: &[f64], t_norm: &[f64], omega1: &[f64], delta: &[f64], b: f64) -> Result<RegimeTable, AnalysisError> {
+pub fn regime_table(
+    time: &[f64],
+    t_norm: &[f64],
+    omega1: &[f64],
+    delta: &[f64],
+    b: f64,
+) -> Result<RegimeTable, AnalysisError> {
     check_columns(time, [t_norm.len(), omega1.len(), delta.len()])?;
     let contact: Vec<i8> = delta.iter().map(|&d| contact_side(d, b)).collect();
     let entries = (0..contact.len()).map(|i| usize::from(i > 0 && contact[i] != 0 && contact[i - 1] == 0)).collect();
@@ -228,7 +239,12 @@ pub fn regime_table_of_steps(
     check_columns(time, [t_norm_max.len(), omega1.len(), impacts.len()])?;
     let n = time.len();
     if [t_norm_min.len(), contact_positive.len(), free.len()].iter().any(|&l| l != n) {
-        return Err(AnalysisError::RegimeColumns { time: n, t_norm: t_norm_min.len(), omega1: contact_positive.len(), delta: free.len() });
+        return Err(AnalysisError::RegimeColumns {
+            time: n,
+            t_norm: t_norm_min.len(),
+            omega1: contact_positive.len(),
+            delta: free.len(),
+        });
     }
     let end = standstill_end(omega1);
     // A count or a flag: a non-finite or negative value counts as none.
@@ -260,7 +276,8 @@ fn table_of(track: &Track, end: usize) -> RegimeTable {
 
     // Impact regimes: double-sided from +b contacts, single-sided from free flights outside them.
     let positive = cluster(&runs_of(&track.positive[..end]), time, CLUSTER_GAP, &[]);
-    let mut impact: Vec<(usize, usize, ContactKind)> = positive.iter().map(|&(a, b)| (a, b, ContactKind::DoubleSided)).collect();
+    let mut impact: Vec<(usize, usize, ContactKind)> =
+        positive.iter().map(|&(a, b)| (a, b, ContactKind::DoubleSided)).collect();
     let flights: Vec<(usize, usize)> = runs_of(&track.free[..end])
         .into_iter()
         .filter(|&(a, b)| !impact.iter().any(|&(s, e, _)| a <= e && b >= s))
@@ -315,7 +332,8 @@ fn table_of(track: &Track, end: usize) -> RegimeTable {
         .map(|&(a, b, kind)| {
             let (t0, t1) = (time[a], time[b]);
             let window = reading_window(kind, t0, t1);
-            let window = if kind == ContactKind::FullContact { index_range(time, window.0, window.1) } else { (a, b + 1) };
+            let window =
+                if kind == ContactKind::FullContact { index_range(time, window.0, window.1) } else { (a, b + 1) };
             // Contact entries after the regime's first sample, up to the one that ends its last interval.
             let impacts = track.entries[a + 1..=(b + 1).min(end - 1)].iter().sum();
             RegimeRow {
@@ -399,7 +417,15 @@ impl RegimeTable {
         let mut out = String::new();
         out.push_str(&format!(
             "{:<2} {:<10} {:<21} {:>16} {:>9} {:>8} {:>11} {:>9} {:>7}\n",
-            "#", "regime", "contact", "speed [rev/min]", "T̄pp", "impacts", column.label(), "measured", "Δ"
+            "#",
+            "regime",
+            "contact",
+            "speed [rev/min]",
+            "T̄pp",
+            "impacts",
+            column.label(),
+            "measured",
+            "Δ"
         ));
         for (i, r) in self.rows.iter().enumerate() {
             let label = if r.startup { "start-up" } else { r.paper.map_or("-", |p| p.label) };
@@ -463,11 +489,25 @@ mod tests {
                 if t < 1.0 {
                     0.0
                 } else if (5.0..8.0).contains(&t) || (tail && (double_end..double_end + 0.4).contains(&t)) {
-                    if phase < 0.2 { 0.0 } else { -0.02 }
+                    if phase < 0.2 {
+                        0.0
+                    } else {
+                        -0.02
+                    }
                 } else if (8.0..double_end).contains(&t) {
-                    if phase < 0.3 { 0.02 } else if phase < 0.5 { 0.0 } else { -0.02 }
+                    if phase < 0.3 {
+                        0.02
+                    } else if phase < 0.5 {
+                        0.0
+                    } else {
+                        -0.02
+                    }
                 } else if (16.0..18.0).contains(&t) {
-                    if phase < 0.1 { 0.0 } else { -0.02 }
+                    if phase < 0.1 {
+                        0.0
+                    } else {
+                        -0.02
+                    }
                 } else {
                     -0.02
                 }
@@ -484,7 +524,10 @@ mod tests {
         let table = regime_table(&time, &t_norm, &omega1, &delta, 0.007).unwrap();
         let kinds: Vec<ContactKind> = table.rows.iter().map(|r| r.kind).collect();
         use ContactKind::*;
-        assert_eq!(kinds, vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]);
+        assert_eq!(
+            kinds,
+            vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]
+        );
         assert!(table.rows[0].startup);
         assert!(table.matches_paper);
         assert!((table.rows[3].t_start - 8.0).abs() < 0.01);
@@ -499,7 +542,10 @@ mod tests {
         let table = regime_table(&time, &t_norm, &omega1, &delta, 0.007).unwrap();
         let kinds: Vec<ContactKind> = table.rows.iter().map(|r| r.kind).collect();
         use ContactKind::*;
-        assert_eq!(kinds, vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]);
+        assert_eq!(
+            kinds,
+            vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]
+        );
         let (single, double) = (&table.rows[2], &table.rows[3]);
         assert!(single.t_end < 8.0 && (double.t_start - 8.0).abs() < 0.01, "{single:?} {double:?}");
         assert!((double.t_end - 8.9).abs() < 0.06, "the flights after the +b contacts end it: {double:?}");
@@ -531,7 +577,10 @@ mod tests {
         }
         let [t, max, min, w, impacts, positive, free] = &columns;
         let steps = regime_table_of_steps(t, max, min, w, impacts, positive, free).unwrap();
-        assert_eq!(steps.rows.iter().map(|r| r.kind).collect::<Vec<_>>(), samples.rows.iter().map(|r| r.kind).collect::<Vec<_>>());
+        assert_eq!(
+            steps.rows.iter().map(|r| r.kind).collect::<Vec<_>>(),
+            samples.rows.iter().map(|r| r.kind).collect::<Vec<_>>()
+        );
         for (s, r) in steps.rows.iter().zip(&samples.rows).skip(1) {
             assert!((s.t_norm_pp - r.t_norm_pp).abs() < 0.02, "{s:?} vs {r:?}");
             // Boundaries move by up to two steps (32 ms).

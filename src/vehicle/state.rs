@@ -3,8 +3,8 @@
 //! checksum. Restoring gives a vehicle that continues bit-identically: parameters, options,
 //! input, integrator and the current step's dense output are all inside.
 
-use crate::sim::{SimError, SolverOptions};
 use crate::sim::StateError;
+use crate::sim::{SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
 use crate::solver::{Checkpoint, Control, Dense, Integrator, Stats, MAX_DEGREE};
 
@@ -31,7 +31,13 @@ impl QuarterVehicle {
         numbers.extend([self.options.rtol, self.options.max_step, self.options.max_steps_per_advance as f64]);
         numbers.extend([self.omega_w, self.time, it.t]);
         numbers.extend(it.y.iter().chain(it.f.iter()));
-        numbers.extend([it.h, it.last_error, it.stats.accepted as f64, it.stats.rejected as f64, it.stats.rhs_evals as f64]);
+        numbers.extend([
+            it.h,
+            it.last_error,
+            it.stats.accepted as f64,
+            it.stats.rejected as f64,
+            it.stats.rhs_evals as f64,
+        ]);
         match &self.step {
             None => numbers.push(0.0),
             Some(dense) => {
@@ -56,10 +62,12 @@ impl QuarterVehicle {
         if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
             return Err(StateError::Checksum.into());
         }
-        let mut numbers = body[MAGIC.len()..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
+        let mut numbers =
+            body[MAGIC.len()..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
         let mut next = || numbers.next().ok_or(StateError::Truncated);
         // A counter: a whole, non-negative number.
-        let whole = |v: f64, what| if v >= 0.0 && v.fract() == 0.0 { Ok(v as u64) } else { Err(StateError::Corrupt(what)) };
+        let whole =
+            |v: f64, what| if v >= 0.0 && v.fract() == 0.0 { Ok(v as u64) } else { Err(StateError::Corrupt(what)) };
         if whole(next()?, "vehicle state version")? != VEHICLE_STATE_VERSION {
             return Err(StateError::Corrupt("vehicle state version").into());
         }
@@ -73,7 +81,11 @@ impl QuarterVehicle {
         let y = VehicleState::new(next()?, next()?, next()?);
         let f = VehicleState::new(next()?, next()?, next()?);
         let (h, last_error) = (next()?, next()?);
-        let stats = Stats { accepted: whole(next()?, "counter")?, rejected: whole(next()?, "counter")?, rhs_evals: whole(next()?, "counter")? };
+        let stats = Stats {
+            accepted: whole(next()?, "counter")?,
+            rejected: whole(next()?, "counter")?,
+            rhs_evals: whole(next()?, "counter")?,
+        };
         let step = match next()? {
             0.0 => None,
             1.0 => {
