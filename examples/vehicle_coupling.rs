@@ -19,7 +19,8 @@
 //!         --h 2^-11 --reference FILE --check]
 //!
 //! `--scheme` and `--h` may repeat (default: all); `--check` exits with an error unless
-//! Gauss–Seidel at 2⁻¹¹ s is within 1 % of the reference in every regime and within 1e-3 m/s in v;
+//! Gauss–Seidel at 2⁻¹¹ s is within 1 % of the reference in every regime (over the reference's
+//! windows, and in its own regime table) and within 1e-3 m/s in v;
 //! `--figure FILE` draws the Gauss–Seidel stop at 2⁻¹¹ s (wheel and vehicle speed, T̄, Fx) as
 //! docs/fig_vehicle_stop.png is drawn.
 //!
@@ -261,26 +262,29 @@ fn windowed_errors(run: &Run, reference: &Reference) -> Option<Vec<f64>> {
         .collect()
 }
 
-/// The run's own regime table, against the reference's sequence.
-fn own_table(run: &Run, reference: &Reference, b: f64) -> String {
+/// The run's own regime table against the reference's: how it reads, and its worst T̄pp
+/// error when the regime sequence is the reference's.
+fn own_table(run: &Run, reference: &Reference, b: f64) -> (String, Option<f64>) {
     let Ok(table) = regime_table(&run.time, &run.t_norm, &run.omega1, &run.delta, b) else {
-        return "-".into();
+        return ("-".into(), None);
     };
     let rows: Vec<_> = table.rows.iter().filter(|r| !r.startup).collect();
     let same = rows.len() == reference.regimes.len() && rows.iter().zip(&reference.regimes).all(|(r, q)| r.kind == q.0);
     if same {
         let worst =
             rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
-        format!("same regimes, worst {:+.2} %", 100.0 * worst)
+        (format!("same regimes, worst {:+.2} %", 100.0 * worst), Some(worst))
     } else {
         let kinds: Vec<&str> = rows.iter().map(|r| r.kind.label().split(' ').next().unwrap_or("")).collect();
-        format!("other regimes: {}", kinds.join(", "))
+        (format!("other regimes: {}", kinds.join(", ")), None)
     }
 }
 
 struct Outcome {
     errors: Option<Vec<f64>>,
     dv: Option<f64>,
+    /// The worst T̄pp error of the run's own regime table (None: other regimes).
+    own_worst: Option<f64>,
 }
 
 fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) -> Result<Outcome, SimError> {
@@ -293,6 +297,7 @@ fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) ->
         Some(t) => format!("{t:>9.4} ({:+7.1} ms)", 1e3 * (t - reference.stop_time)),
         None => format!("{:>22}", "none"),
     };
+    let (own, own_worst) = own_table(&run, reference, b);
     let pp = match &errors {
         Some(e) => e.iter().map(|x| format!("{:>+8.2}", 100.0 * x)).collect::<Vec<_>>().join(""),
         None => format!("{:>8}", "-"),
@@ -301,13 +306,13 @@ fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) ->
         "{label:<7} {stop} {:>6} {:>9} {pp}   {}  [{:.1} s]",
         run.switches,
         dv.map_or("-".into(), |d| format!("{d:.1e}")),
-        own_table(&run, reference, b),
+        own,
         wall.elapsed().as_secs_f64()
     );
     if let Some(why) = &run.failure {
         println!("        unstable {why}");
     }
-    Ok(Outcome { errors, dv })
+    Ok(Outcome { errors, dv, own_worst })
 }
 
 struct Args {
@@ -400,6 +405,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if args.check && scheme == Scheme::GaussSeidel && label == "2^-11" {
                 if worst.is_none_or(|w| w >= CHECK_PP) {
                     check_failures.push(format!("Gauss–Seidel at 2^-11: T̄pp off by {worst:?} (limit {CHECK_PP})"));
+                }
+                if outcome.own_worst.is_none_or(|w| w >= CHECK_PP) {
+                    let off = outcome.own_worst;
+                    check_failures.push(format!(
+                        "Gauss–Seidel at 2^-11: its own regime table is off by {off:?} (limit {CHECK_PP})"
+                    ));
                 }
                 if outcome.dv.is_none_or(|d| d >= CHECK_V) {
                     check_failures
