@@ -353,15 +353,36 @@ fn table_of(track: &Track, end: usize) -> RegimeTable {
     if let Some(first) = rows.first_mut() {
         first.startup = first.kind != ContactKind::FullContact;
     }
-    let paper_rows: Vec<&mut RegimeRow> = rows.iter_mut().filter(|r| !r.startup).collect();
-    let matches_paper =
-        paper_rows.len() == TABLE_4.len() && paper_rows.iter().zip(TABLE_4).all(|(r, paper)| r.kind == paper.contact);
-    if matches_paper {
-        for (row, paper) in paper_rows.into_iter().zip(TABLE_4) {
-            row.paper = Some(paper);
+    let matches_paper = match paper_regimes_of(&rows) {
+        Some(matched) => {
+            for (i, paper) in matched.into_iter().zip(TABLE_4) {
+                rows[i].paper = Some(paper);
+            }
+            true
         }
-    }
+        None => false,
+    };
     RegimeTable { rows, matches_paper, t_end: time[end - 1], contact_switches: track.switches }
+}
+
+/// The rows that are the paper's six regimes, in order, or None when the sequence is not the
+/// paper's (docs/model.md §6a). Every row after the start-up is one of the six, except an
+/// impact regime right after a matched impact regime: the paper reads that stretch of impacts
+/// as one regime where the table splits it (e.g. a few +b contacts late in ΩF), and the extra
+/// row is shown without a paper value.
+fn paper_regimes_of(rows: &[RegimeRow]) -> Option<Vec<usize>> {
+    let mut matched = Vec::with_capacity(TABLE_4.len());
+    let mut previous_is_impact = false;
+    for (i, row) in rows.iter().enumerate().filter(|(_, r)| !r.startup) {
+        let impact = row.kind != ContactKind::FullContact;
+        if TABLE_4.get(matched.len()).is_some_and(|paper| paper.contact == row.kind) {
+            matched.push(i);
+        } else if !(impact && previous_is_impact) {
+            return None;
+        }
+        previous_is_impact = impact;
+    }
+    (matched.len() == TABLE_4.len()).then_some(matched)
 }
 
 /// Which of the paper's Table 4 columns a run is compared with.
@@ -402,9 +423,14 @@ impl PaperColumn {
 }
 
 impl RegimeTable {
+    /// The rows that are the paper's six regimes, in order (when the sequence matches).
+    pub fn paper_regime_rows(&self) -> Option<Vec<&RegimeRow>> {
+        self.matches_paper.then(|| self.rows.iter().filter(|r| r.paper.is_some()).collect())
+    }
+
     /// The paper's six regimes' peak-to-peak values, in order (when the sequence matches).
     pub fn paper_regime_pp(&self) -> Option<Vec<f64>> {
-        self.matches_paper.then(|| self.rows.iter().filter(|r| !r.startup).map(|r| r.t_norm_pp).collect())
+        self.paper_regime_rows().map(|rows| rows.iter().map(|r| r.t_norm_pp).collect())
     }
 
     /// The table as aligned text, compared with the paper's method-B column.
@@ -453,6 +479,16 @@ impl RegimeTable {
         }
         if !self.matches_paper {
             out.push_str("note: the regime sequence differs from the paper's six; no paper column\n");
+        }
+        for (i, r) in
+            self.rows.iter().enumerate().filter(|(_, r)| self.matches_paper && !r.startup && r.paper.is_none())
+        {
+            out.push_str(&format!(
+                "note: regime {i} ({}, {:.0} → {:.0} rev/min) has no paper row: the paper reads it as part of the regime before it, whose paper value is compared with that regime's own part only\n",
+                r.kind.label(),
+                r.rpm_start,
+                r.rpm_end
+            ));
         }
         out.push_str(&format!(
             "up to t = {:.4} s (rotor standstill or end of data): {} sampled contact switches\n",
@@ -594,5 +630,39 @@ mod tests {
         let e = regime_table(&[0.0, 1.0, 1.0], &[0.0; 3], &[1.0; 3], &[0.0; 3], 0.01).unwrap_err();
         assert!(matches!(e, AnalysisError::RegimeTimeNotIncreasing { index: 2, .. }), "{e:?}");
         assert!(e.to_string().contains("sample 2"));
+    }
+
+    /// Rows of the given kinds (the first a start-up bounce), for the paper matching alone.
+    fn rows_of(kinds: &[ContactKind]) -> Vec<RegimeRow> {
+        kinds
+            .iter()
+            .enumerate()
+            .map(|(i, &kind)| RegimeRow {
+                startup: i == 0,
+                kind,
+                t_start: i as f64,
+                t_end: i as f64 + 1.0,
+                rpm_start: 1000.0 - 100.0 * i as f64,
+                rpm_end: 900.0 - 100.0 * i as f64,
+                t_norm_pp: 1.0,
+                impacts: 0,
+                paper: None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn an_impact_regime_after_a_paper_impact_regime_keeps_the_labels() {
+        use ContactKind::{DoubleSided as D, FullContact as F, SingleSided as S};
+        assert_eq!(paper_regimes_of(&rows_of(&[S, F, S, D, F, S, F])), Some(vec![1, 2, 3, 4, 5, 6]));
+        // Method A at s = 100: ΩF split into single- then double-sided impacts.
+        assert_eq!(paper_regimes_of(&rows_of(&[S, F, S, D, F, S, D, F])), Some(vec![1, 2, 3, 4, 5, 7]));
+        // An extra full-contact regime, an extra impact regime after full contact, a missing
+        // regime or one more at the end are other sequences.
+        for kinds in
+            [&[S, F, S, D, F, F, S, F][..], &[S, F, D, S, D, F, S, F], &[S, F, S, D, F, S], &[S, F, S, D, F, S, F, S]]
+        {
+            assert_eq!(paper_regimes_of(&rows_of(kinds)), None, "{kinds:?}");
+        }
     }
 }

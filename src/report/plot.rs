@@ -110,11 +110,9 @@ impl RegimeBands {
             })
             .collect();
         let names = ["ΩA", "ΩB", "ΩC", "ΩD", "ΩE", "ΩF"];
-        let boundaries = if table.matches_paper {
-            names.iter().zip(table.rows.iter().filter(|r| !r.startup)).map(|(&n, r)| (n, r.rpm_start)).collect()
-        } else {
-            Vec::new()
-        };
+        let boundaries = table
+            .paper_regime_rows()
+            .map_or_else(Vec::new, |rows| names.iter().zip(rows).map(|(&n, r)| (n, r.rpm_start)).collect());
         RegimeBands { bands, boundaries }
     }
 

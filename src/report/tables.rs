@@ -106,7 +106,7 @@ pub struct MethodTable {
 impl MethodTable {
     /// The six paper regimes (after the start-up bounce), if the sequence is the paper's.
     pub fn paper_rows(&self) -> Option<Vec<&RegimeRow>> {
-        self.table.matches_paper.then(|| self.table.rows.iter().filter(|r| !r.startup).collect())
+        self.table.paper_regime_rows()
     }
 }
 
