@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use brake_corner::model::Params;
-use brake_corner::report::plot::{draw_axes, plot_error, register_font, text, tick_label};
+use brake_corner::report::plot::{colour_bar, draw_axes, plot_error, register_font, text};
 use brake_corner::sweep::results::REGIME_COLUMNS;
 use brake_corner::sweep::{run_sweep, Design, SweepOptions};
 use plotters::prelude::*;
@@ -84,28 +84,7 @@ fn main() -> Result<(), String> {
     );
     chart.draw_series(labels).map_err(plot_error)?;
 
-    let mut bar = ChartBuilder::on(&bar_area)
-        .margin_top(60)
-        .margin_bottom(60)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(plot_error)?;
-    bar.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc("T̄pp")
-        .y_label_formatter(&tick_label)
-        .label_style(text(14))
-        .axis_desc_style(text(15))
-        .draw()
-        .map_err(plot_error)?;
-    let step = (hi - lo) / 140.0;
-    bar.draw_series((0..140).map(|i| {
-        let v = lo + step * i as f64;
-        Rectangle::new([(0.0, v), (1.0, v + step)], ViridisRGB::get_color_normalized(v + 0.5 * step, lo, hi).filled())
-    }))
-    .map_err(plot_error)?;
+    colour_bar(&bar_area, (lo, hi), "T̄pp")?;
     root.present().map_err(plot_error)?;
     println!("wrote {}", out.display());
     Ok(())

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plot::{
-    draw_axes, draw_legend, padded_range, plot_error, slice_extremes, text, tick_label, RegimeBands, SIZE_WIDE,
+    colour_bar, draw_axes, draw_legend, padded_range, plot_error, slice_extremes, text, RegimeBands, SIZE_WIDE,
 };
 use super::tables::{tracks_of, Tables};
 use super::{Run, Runs};
@@ -271,33 +271,6 @@ fn stft_map(run: &Run, resonance_hz: f64, path: &Path) -> Result<(), String> {
         .map_err(plot_error)?;
     colour_bar(&bar_area, (db_lo, db_hi), "dB re 1.0")?;
     root.present().map_err(plot_error)
-}
-
-fn colour_bar(area: &Area, (lo, hi): (f64, f64), label: &str) -> Result<(), String> {
-    let mut bar = ChartBuilder::on(area)
-        .margin_top(60)
-        .margin_bottom(60)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(plot_error)?;
-    bar.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(label)
-        .y_label_formatter(&tick_label)
-        .label_style(text(14))
-        .axis_desc_style(text(15))
-        .draw()
-        .map_err(plot_error)?;
-    let steps = 140;
-    let step = (hi - lo) / steps as f64;
-    bar.draw_series((0..steps).map(|i| {
-        let v = lo + step * i as f64;
-        Rectangle::new([(0.0, v), (1.0, v + step)], ViridisRGB::get_color_normalized(v + 0.5 * step, lo, hi).filled())
-    }))
-    .map_err(plot_error)?;
-    Ok(())
 }
 
 /// Fig 9: the quasi-linear closed form θa1/b and its torque, with the envelope ±E, against speed.

@@ -4,6 +4,7 @@ use std::sync::OnceLock;
 
 use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -204,4 +205,33 @@ pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .label_font(text(16))
         .draw()
         .map_err(|e| plot_error(format!("{e:?}")))
+}
+
+/// A vertical viridis colour bar from `lo` to `hi` with its axis named `label`, in `area`
+/// (the strip beside a map whose cells are coloured with the same scale).
+pub fn colour_bar(area: &DrawingArea<BitMapBackend, Shift>, (lo, hi): (f64, f64), label: &str) -> Result<(), String> {
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(60)
+        .margin_bottom(60)
+        .margin_right(10)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(plot_error)?;
+    bar.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(label)
+        .y_label_formatter(&tick_label)
+        .label_style(text(14))
+        .axis_desc_style(text(15))
+        .draw()
+        .map_err(plot_error)?;
+    let steps = 140;
+    let step = (hi - lo) / steps as f64;
+    bar.draw_series((0..steps).map(|i| {
+        let v = lo + step * i as f64;
+        Rectangle::new([(0.0, v), (1.0, v + step)], ViridisRGB::get_color_normalized(v + 0.5 * step, lo, hi).filled())
+    }))
+    .map_err(plot_error)?;
+    Ok(())
 }

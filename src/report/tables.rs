@@ -413,6 +413,26 @@ impl Tables {
             "Method A with s = 1e6 agrees with method B to {spread:.3} in T̄pp, as in the paper: its smoothing width \
              1/s = 1e-6 rad is far below b = 7e-3 rad. "
         );
+        // Impact rows between ΩF's and the last regime are ΩF's too (docs/model.md §6a): the band ends with them.
+        let extra: Vec<&RegimeRow> = t4
+            .method_a_smooth
+            .table
+            .rows
+            .iter()
+            .skip_while(|r| !std::ptr::eq(*r, smooth[4]))
+            .skip(1)
+            .take_while(|r| r.paper.is_none())
+            .collect();
+        let order_3_band_end = extra.last().map_or(smooth[4].rpm_end, |r| r.rpm_end);
+        let split_note = match extra.as_slice() {
+            [] => String::new(),
+            rows => format!(
+                " (single-sided to {:.0} rev/min, then {} with +b contacts, which the table lists as a regime \
+                 of its own beside ΩF)",
+                smooth[4].rpm_end,
+                rows.iter().map(|r| format!("{:.0} → {:.0}", r.rpm_start, r.rpm_end)).collect::<Vec<_>>().join(", ")
+            ),
+        };
         let raise = |i: usize| 100.0 * (smooth[i].t_norm_pp / b[i].t_norm_pp - 1.0);
         let paper_raise = |i: usize| 100.0 * (t4.method_a_smooth.paper[i] / t4.method_b.paper[i] - 1.0);
         let _ = write!(
@@ -420,7 +440,7 @@ impl Tables {
             "Method A with s = 100 (s·b ≈ 0.7: the smoothing is wider than the clearance) raises T̄pp after the \
              resonance against method B, as the paper's column does ({:+.0} %, {:+.0} %, {:+.0} % in the last three \
              regimes; the paper: {:+.0} %, {:+.0} %, {:+.0} %), and widens the order-3 impact band to {:.0} → {:.0} \
-             rev/min. \
+             rev/min{}. \
              It does **not** reproduce the paper's {:.2} for Ω1 < ΩF ({:.2} here): the paper's value comes from \
              contacts that barely graze zero torque (its Fig 10b), and how strongly the smoothing turns them into \
              impacts depends on the order-3 forcing and on b·K12/Trf, which here are calibrated values, not the \
@@ -432,7 +452,8 @@ impl Tables {
             paper_raise(4),
             paper_raise(5),
             smooth[4].rpm_start,
-            smooth[4].rpm_end,
+            order_3_band_end,
+            split_note,
             t4.method_a_smooth.paper[5],
             smooth[5].t_norm_pp
         );
