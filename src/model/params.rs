@@ -353,7 +353,17 @@ impl Params {
                 .ok_or_else(|| ParamError::new(name, ParamProblem::UnknownClearance(value)))?;
             return Ok(());
         }
-        // Set on a copy so that a rejected value leaves the parameters as they were.
+        self.set_checked(name, value)
+    }
+}
+
+/// A parameter set of named f64 slots, each checked on its own: `set_checked` sets a copy, so
+/// that a rejected value leaves the set as it was (the corner's and the vehicle's parameters).
+pub(crate) trait NamedSlots: Clone {
+    fn slot(&mut self, name: &str) -> Option<&mut f64>;
+    fn validate_one(&self, name: &str) -> Result<(), ParamError>;
+
+    fn set_checked(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
         let mut next = self.clone();
         match next.slot(name) {
             Some(slot) => *slot = value,
@@ -362,6 +372,12 @@ impl Params {
         next.validate_one(name)?;
         *self = next;
         Ok(())
+    }
+}
+
+impl NamedSlots for Params {
+    fn slot(&mut self, name: &str) -> Option<&mut f64> {
+        Params::slot(self, name)
     }
 
     fn validate_one(&self, name: &str) -> Result<(), ParamError> {
@@ -395,7 +411,9 @@ impl Params {
         }
         Ok(())
     }
+}
 
+impl Params {
     /// Checks every parameter; the first bad one is named.
     pub fn validate(&self) -> Result<(), ParamError> {
         for name in Params::names() {

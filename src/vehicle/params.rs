@@ -1,5 +1,6 @@
 //! The quarter vehicle's parameters under the names of docs/model.md §8 (and of its FMU).
 
+use crate::model::params::NamedSlots;
 use crate::model::{ParamError, ParamProblem, Params};
 
 /// Inertia of the wheel and hub [kg·m²]: the corner's I2 in the coupled run (docs/model.md §8).
@@ -83,14 +84,13 @@ impl VehicleParams {
 
     /// Sets one named parameter; a rejected value leaves the parameters as they were.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        let mut next = self.clone();
-        match next.slot(name) {
-            Some(slot) => *slot = value,
-            None => return Err(ParamError::new(name, ParamProblem::UnknownName)),
-        }
-        next.validate_one(name)?;
-        *self = next;
-        Ok(())
+        self.set_checked(name, value)
+    }
+}
+
+impl NamedSlots for VehicleParams {
+    fn slot(&mut self, name: &str) -> Option<&mut f64> {
+        VehicleParams::slot(self, name)
     }
 
     fn validate_one(&self, name: &str) -> Result<(), ParamError> {
@@ -107,7 +107,9 @@ impl VehicleParams {
         };
         problem.map_or(Ok(()), |problem| Err(ParamError::new(name, problem)))
     }
+}
 
+impl VehicleParams {
     /// Checks every parameter; the first bad one is named.
     pub fn validate(&self) -> Result<(), ParamError> {
         NAMES.iter().try_for_each(|name| self.validate_one(name))
