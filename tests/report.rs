@@ -126,6 +126,8 @@ fn report_command_writes_the_tables_and_every_figure() {
         "fig_order_tracks.png",
         "fig_twist_vs_speed.png",
         "fig_envelope.png",
+        "fig_order_spectra.png",
+        "fig_rpm_order_map.png",
     ];
     for name in figures {
         let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));

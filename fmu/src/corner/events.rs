@@ -8,29 +8,45 @@
 //! Neither changes the integrator's step sequence, so a run that stops at every event takes the
 //! same steps as one that does not: the outputs on the communication grid are the plain run's,
 //! bit for bit.
+//!
+//! The step outputs watch the piece of the step up to where it ends ([`StepOutputs::advance`]
+//! slices it by its end), so the end is found first, on a copy of the engine.
 
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, DiscreteUpdate, Rejection, Stop};
 
 use super::Corner;
+use crate::step_outputs::StepOutputs;
 
 impl Corner {
     /// `advance_to` with `Until::FirstEvent`: to `target`, or to the first event after the
     /// current time, stopping there before its switch. From an event it goes past it.
     pub(super) fn advance_to_first_event(&mut self, target: f64, log: &Logger) -> Result<Advance, Rejection> {
         let start = self.experiment.start_time;
-        let sim = self.simulation_with_inputs()?;
+        let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
-        let advanced = sim.advance_to_first_event(target - start);
+        let mut probe = sim.clone();
+        let (step, advanced, event) = match probe.advance_to_first_event(target - start) {
+            // The same steps as the probe's, to the event's own time.
+            Ok(Some(t)) => {
+                let (step, advanced) = StepOutputs::advance(sim, t);
+                (step, advanced, Some(t))
+            }
+            Ok(None) | Err(_) => {
+                let (step, advanced) = StepOutputs::advance(sim, target - start);
+                (step, advanced, None)
+            }
+        };
         let (time, events) = (start + sim.time(), sim.all_events() - events_before);
         self.outputs = None;
+        self.step = Some(step);
         if log.logs("logEvents") {
             self.log_new_events(log, events);
         }
-        let stop = match advanced {
-            Err(e) => Stop::Failed(e.to_string()),
-            Ok(Some(_)) => Stop::Event,
-            Ok(None) => Stop::Reached,
+        let stop = match (advanced, event) {
+            (Err(e), _) => Stop::Failed(e.to_string()),
+            (Ok(()), Some(_)) => Stop::Event,
+            (Ok(()), None) => Stop::Reached,
         };
         Ok(Advance { time, stop })
     }
@@ -38,8 +54,13 @@ impl Corner {
     /// Applies the switch of the event the engine stopped at, now; nothing where none is due.
     pub(super) fn apply_due_switch(&mut self) -> Result<DiscreteUpdate, Rejection> {
         let Some(sim) = self.sim.as_mut() else { return Ok(DiscreteUpdate::default()) };
+        let before = sim.all_events();
         if sim.apply_due_switch().map_err(|e| format!("cannot apply the event's switch: {e}"))? {
             self.outputs = None;
+            // The switch ends the step that stopped before it: its step outputs count it.
+            if let Some(step) = self.step.as_mut() {
+                step.include_switches_at_end(sim, sim.all_events() - before);
+            }
         }
         Ok(DiscreteUpdate::default())
     }
