@@ -320,6 +320,7 @@ impl<M: Method<4>> Simulation<M> {
     /// The state [θ1, δ, ω1, ω2] at the current time.
     pub fn state(&self) -> State {
         match &self.segment {
+            Some(Segment { dense: SegmentDense::Built(dense), .. }) => dense.at(self.time),
             Some(seg) => self.dense_of(seg).at(self.time),
             None => self.integrator.y(),
         }
