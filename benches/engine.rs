@@ -69,17 +69,23 @@ fn stop_states() -> (Model, Inputs, Vec<(Mode, State)>) {
     (sim.model().clone(), sim.inputs(), states)
 }
 
-/// Best time of one right-hand-side evaluation [s] over the stop's states.
+/// Best time of one right-hand-side evaluation [s] over the stop's states, as the integrator
+/// meets it: each evaluation waits for the one before (a Runge–Kutta stage needs the previous
+/// stage's derivative), so this is its latency, not the throughput of independent calls.
 fn time_per_rhs() -> f64 {
     let (model, inputs, states) = stop_states();
     let mut best = f64::INFINITY;
     for _ in 0..7 {
         let started = Instant::now();
+        let mut last = State::zeros();
         for _ in 0..20 {
             for (mode, y) in &states {
-                black_box(model.rhs(black_box(mode), &inputs, black_box(y)));
+                // + 0·f of the previous call: the same state, but only once that call is done.
+                let chained = y + last * 0.0;
+                last = model.rhs(mode, &inputs, black_box(&chained));
             }
         }
+        black_box(last);
         best = best.min(started.elapsed().as_secs_f64() / (20 * states.len()) as f64);
     }
     best
