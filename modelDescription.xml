@@ -9,7 +9,16 @@
   license="MIT"
   generationTool="hand-written; fmu/build.rs checks it against the engine"
   variableNamingConvention="structured"
-  numberOfEventIndicators="0">
+  numberOfEventIndicators="6">
+  <ModelExchange
+    modelIdentifier="BrakeCorner"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="false"
+    canSerializeFMUstate="false"
+    providesDirectionalDerivative="false"/>
   <CoSimulation
     modelIdentifier="BrakeCorner"
     canHandleVariableCommunicationStepSize="true"
@@ -23,6 +32,7 @@
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
     <Unit name="rad/s">
       <BaseUnit rad="1" s="-1"/>
       <DisplayUnit name="rpm" factor="9.549296585513721"/>
@@ -332,6 +342,22 @@
     <ScalarVariable name="free_step" valueReference="117" description="the last communication step held free flight in the clearance at some time" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
+    <!-- 72: Model Exchange, the derivatives of the continuous states [theta1, delta, omega1, omega2] -->
+    <ScalarVariable name="der(theta1)" valueReference="118" description="rotor speed (derivative of theta1)" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="55"/>
+    </ScalarVariable>
+    <!-- 73 -->
+    <ScalarVariable name="der(delta)" valueReference="119" description="twist rate omega1 - omega2 (derivative of delta)" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="59"/>
+    </ScalarVariable>
+    <!-- 74 -->
+    <ScalarVariable name="der(omega1)" valueReference="120" description="rotor acceleration (derivative of omega1)" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="56"/>
+    </ScalarVariable>
+    <!-- 75 -->
+    <ScalarVariable name="der(omega2)" valueReference="121" description="flywheel acceleration (derivative of omega2)" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="58"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -354,6 +380,12 @@
       <Unknown index="70"/>
       <Unknown index="71"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="72" dependencies="56"/>
+      <Unknown index="73" dependencies="56 58"/>
+      <Unknown index="74" dependencies="1 55 56 58 59"/>
+      <Unknown index="75" dependencies="2 56 58 59"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="42"/>
       <Unknown index="43"/>
@@ -384,6 +416,10 @@
       <Unknown index="69"/>
       <Unknown index="70"/>
       <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

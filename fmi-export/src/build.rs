@@ -45,8 +45,12 @@ pub(crate) struct ModelDescription {
     pub(crate) license: Option<String>,
     #[serde(rename = "@variableNamingConvention")]
     pub(crate) variable_naming_convention: Option<String>,
+    #[serde(rename = "@numberOfEventIndicators")]
+    pub(crate) number_of_event_indicators: Option<usize>,
     #[serde(rename = "CoSimulation")]
     pub(crate) co_simulation: Option<CoSimulation>,
+    #[serde(rename = "ModelExchange")]
+    pub(crate) model_exchange: Option<CoSimulation>,
     #[serde(rename = "LogCategories")]
     log_categories: Option<LogCategories>,
     #[serde(rename = "DefaultExperiment")]
@@ -57,6 +61,7 @@ pub(crate) struct ModelDescription {
     pub(crate) model_structure: ModelStructure,
 }
 
+/// `<CoSimulation>` or `<ModelExchange>`: the layer needs only the identifier of either.
 #[derive(Deserialize)]
 pub(crate) struct CoSimulation {
     #[serde(rename = "@modelIdentifier")]
@@ -142,6 +147,9 @@ pub(crate) struct TypeAttributes {
     pub(crate) nominal: Option<String>,
     #[serde(rename = "@unbounded")]
     pub(crate) unbounded: Option<String>,
+    /// The 1-based index of the state this Real variable is the derivative of.
+    #[serde(rename = "@derivative")]
+    pub(crate) derivative: Option<usize>,
 }
 
 #[derive(Deserialize)]
@@ -164,6 +172,9 @@ pub(crate) struct UnknownList {
 pub(crate) struct Unknown {
     #[serde(rename = "@index")]
     pub(crate) index: usize,
+    /// Space-separated 1-based indices (absent: depends on everything).
+    #[serde(rename = "@dependencies")]
+    pub(crate) dependencies: Option<String>,
 }
 
 /// One row of the generated table, as Rust source.
@@ -174,6 +185,8 @@ struct Row {
     causality: &'static str,
     variability: &'static str,
     start: Option<f64>,
+    /// The 1-based index of the state it is the derivative of.
+    derivative: Option<usize>,
 }
 
 fn kind_of(v: &ScalarVariable) -> Result<(&'static str, Option<&str>), String> {
@@ -213,6 +226,7 @@ fn parse_start(name: &str, kind: &str, text: &str) -> Result<f64, String> {
 
 fn row(v: &ScalarVariable) -> Result<Row, String> {
     let (kind, start_text) = kind_of(v)?;
+    let derivative = v.real.as_ref().and_then(|r| r.derivative);
     let causality = v.causality.as_deref().unwrap_or("local");
     let variability = v.variability.as_deref().unwrap_or("continuous");
     let causality = match causality {
@@ -220,6 +234,13 @@ fn row(v: &ScalarVariable) -> Result<Row, String> {
         "parameter" => "Parameter",
         "calculatedParameter" => "CalculatedParameter",
         "output" => "Output",
+        "local" if derivative.is_some() => "Local",
+        "local" => {
+            return Err(format!(
+                "`{}` has causality \"local\", which this FMU implements for state derivatives only",
+                v.name
+            ))
+        }
         other => return Err(format!("`{}` has causality \"{other}\", which this FMU does not implement", v.name)),
     };
     let variability = match variability {
@@ -241,33 +262,56 @@ fn row(v: &ScalarVariable) -> Result<Row, String> {
     if causality == "Parameter" && v.initial.as_deref().is_some_and(|i| i != "exact") {
         return Err(format!("parameter `{}` must have initial=\"exact\"", v.name));
     }
-    Ok(Row { name: v.name.clone(), vr: v.value_reference, kind, causality, variability, start })
+    Ok(Row { name: v.name.clone(), vr: v.value_reference, kind, causality, variability, start, derivative })
 }
 
 fn check_structure(md: &ModelDescription, rows: &[Row]) -> Result<(), String> {
     let indices = |list: &Option<UnknownList>| -> Vec<usize> {
         list.as_ref().map(|l| l.unknowns.iter().map(|u| u.index).collect()).unwrap_or_default()
     };
-    // ScalarVariable indices are 1-based; both lists are ordered by index.
-    let expected_outputs: Vec<usize> =
-        rows.iter().enumerate().filter(|(_, r)| r.causality == "Output").map(|(i, _)| i + 1).collect();
-    let expected_initial: Vec<usize> = rows
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| matches!(r.causality, "Output" | "CalculatedParameter"))
-        .map(|(i, _)| i + 1)
-        .collect();
+    // ScalarVariable indices are 1-based; the lists are ordered by index.
+    let indices_where =
+        |wanted: fn(&Row) -> bool| -> Vec<usize> { (1..=rows.len()).filter(|&i| wanted(&rows[i - 1])).collect() };
+    let expected_outputs = indices_where(|r| r.causality == "Output");
+    let expected_derivatives = indices_where(|r| r.derivative.is_some());
+    let expected_initial =
+        indices_where(|r| matches!(r.causality, "Output" | "CalculatedParameter") || r.derivative.is_some());
     let s = &md.model_structure;
     if indices(&s.outputs) != expected_outputs {
         return Err(format!("ModelStructure/Outputs must be {expected_outputs:?} (the outputs in order)"));
     }
     if indices(&s.initial_unknowns) != expected_initial {
         return Err(format!(
-            "ModelStructure/InitialUnknowns must be {expected_initial:?} (outputs and calculated parameters in order)"
+            "ModelStructure/InitialUnknowns must be {expected_initial:?} (outputs, calculated parameters and \
+             derivatives in order)"
         ));
     }
-    if !indices(&s.derivatives).is_empty() {
-        return Err("a Co-Simulation FMU without exposed states has no ModelStructure/Derivatives".into());
+    if md.model_exchange.is_none() && !expected_derivatives.is_empty() {
+        return Err("state derivatives without <ModelExchange>: a Co-Simulation FMU exposes no states".into());
+    }
+    if indices(&s.derivatives) != expected_derivatives {
+        return Err(format!("ModelStructure/Derivatives must be {expected_derivatives:?} (the derivatives in order)"));
+    }
+    let states: Vec<usize> = rows.iter().filter_map(|r| r.derivative).collect();
+    for (&state, row) in states.iter().zip(rows.iter().filter(|r| r.derivative.is_some())) {
+        match rows.get(state.wrapping_sub(1)) {
+            Some(r) if r.kind == "Real" && r.variability == "Continuous" && r.derivative.is_none() => {}
+            _ => return Err(format!("`{}`: derivative=\"{state}\" is not a continuous Real state", row.name)),
+        }
+    }
+    // A derivative depends on states and inputs only (FMI 2.0 §2.2.8).
+    for unknown in s.derivatives.iter().flat_map(|l| &l.unknowns) {
+        for dependency in unknown.dependencies.iter().flat_map(|d| d.split_whitespace()) {
+            let known = dependency.parse::<usize>().ok().filter(|&i| {
+                states.contains(&i) || rows.get(i.wrapping_sub(1)).is_some_and(|r| r.causality == "Input")
+            });
+            if known.is_none() {
+                return Err(format!(
+                    "ModelStructure/Derivatives: dependency {dependency} of index {} is not a state or an input",
+                    unknown.index
+                ));
+            }
+        }
     }
     Ok(())
 }
@@ -277,6 +321,11 @@ pub(crate) fn generate(md: &ModelDescription) -> Result<String, String> {
         return Err(format!("fmiVersion is \"{}\", this FMU implements \"2.0\"", md.fmi_version));
     }
     let cs = md.co_simulation.as_ref().ok_or("the FMU must declare <CoSimulation>")?;
+    if let Some(me) = &md.model_exchange {
+        if me.model_identifier != cs.model_identifier {
+            return Err("<ModelExchange> and <CoSimulation> must share the modelIdentifier (one library)".into());
+        }
+    }
     let rows: Vec<Row> = md.model_variables.variables.iter().map(row).collect::<Result<_, _>>()?;
     let mut names = BTreeSet::new();
     let mut by_vr = BTreeMap::new();
@@ -332,7 +381,11 @@ pub(crate) fn generate(md: &ModelDescription) -> Result<String, String> {
         w,
         "pub static DESCRIPTION: {t}::Description = {t}::Description {{ guid: GUID, model_identifier: MODEL_IDENTIFIER, \
          log_categories: &LOG_CATEGORIES, default_stop_time: DEFAULT_STOP_TIME, default_step_size: DEFAULT_STEP_SIZE, \
-         default_tolerance: DEFAULT_TOLERANCE, variables: &VARIABLES, row_of_vr: &ROW_OF_VR }};"
+         default_tolerance: DEFAULT_TOLERANCE, variables: &VARIABLES, row_of_vr: &ROW_OF_VR, \
+         model_exchange: {}, continuous_states: {}, event_indicators: {} }};",
+        md.model_exchange.is_some(),
+        rows.iter().filter(|r| r.derivative.is_some()).count(),
+        md.number_of_event_indicators.unwrap_or(0),
     )
     .unwrap();
     Ok(out)

@@ -10,10 +10,12 @@
 /// fmi_export::export_fmu!(crate::Oscillator, [Fmi2CoSimulation]);
 /// ```
 ///
-/// Interfaces: `Fmi2CoSimulation` (module `fmi2`) and `Fmi3CoSimulation` (module `fmi3`: every
-/// function of fmi3Functions.h; those of Model Exchange and Scheduled Execution refuse). The
-/// FMI 2.0 Model Exchange face comes with its issue. Function names are per version, so one
-/// library exports an FMI 2.0 and an FMI 3.0 set side by side.
+/// Interfaces: `Fmi2CoSimulation` (module `fmi2`: the common and co-simulation functions),
+/// `Fmi2ModelExchange` (module `fmi2_me`: the ten model-exchange functions; it comes with
+/// `Fmi2CoSimulation`, whose common functions serve both types: fmi2Instantiate picks the phase
+/// table by fmuType) and `Fmi3CoSimulation` (module `fmi3`: every function of fmi3Functions.h;
+/// those of Model Exchange and Scheduled Execution refuse). Function names are per version, so
+/// one library exports an FMI 2.0 and an FMI 3.0 set side by side.
 #[macro_export]
 macro_rules! export_fmu {
     (@Fmi2CoSimulation $model:ty) => {
@@ -272,6 +274,32 @@ macro_rules! export_fmu {
             const NO_CLOCKS: &str = "the FMU has no Clocks";
             const NO_DEPENDENCIES: &str = "not provided (the ModelStructure lists no dependencies)";
             const NOT_CS: &str = "a Model Exchange or Scheduled Execution function; this FMU implements Co-Simulation";
+        }
+    };
+    (@Fmi2ModelExchange $model:ty) => {
+        /// The FMI 2.0 Model Exchange functions of this FMU (the common ones are in `fmi2`).
+        #[allow(non_snake_case)]
+        pub mod fmi2_me {
+            #[allow(unused_imports)]
+            use super::*;
+            use $crate::fmi2::types::*;
+
+            $crate::export_fmu!(@forward fmi2 $model;
+            fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status = set_time;
+            fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status
+                = set_continuous_states;
+            fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status = get_derivatives;
+            fn fmi2GetEventIndicators(c: fmi2Component, indicators: *mut fmi2Real, ni: usize) -> fmi2Status
+                = get_event_indicators;
+            fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status = get_continuous_states;
+            fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status
+                = get_nominals_of_continuous_states;
+            fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status = enter_event_mode;
+            fn fmi2NewDiscreteStates(c: fmi2Component, event_info: *mut fmi2EventInfo) -> fmi2Status = new_discrete_states;
+            fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status = enter_continuous_time_mode;
+            fn fmi2CompletedIntegratorStep(c: fmi2Component, no_set_prior: fmi2Boolean, enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean) -> fmi2Status = completed_integrator_step;
+            );
         }
     };
     // One symbol per line, calling the layer's function `$target` in `$module` for the model

@@ -35,6 +35,9 @@ pub struct Instantiation<'a> {
     pub instance_name: &'a str,
     /// The URI of the FMU's resources directory, if the importer gave one.
     pub resource_location: Option<&'a str>,
+    /// The importer instantiated Model Exchange: it integrates the continuous states itself
+    /// through the hooks below, and the layer never calls [`Model::advance_to`].
+    pub model_exchange: bool,
 }
 
 /// When values are set: during setup (instantiated, initialization mode: start values the
@@ -179,6 +182,11 @@ pub trait Model: Sized + Send + 'static {
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Self, Rejection>;
 
     // ---- Model Exchange (the ME faces call these; the defaults make a CS-only model) -----
+    //
+    // The layer has checked the phase and that every slice has the length the description
+    // declares (continuous_states, event_indicators). Discrete states change only in
+    // `update_discrete_states` (Event Mode); in Continuous-Time Mode a model evaluates the
+    // equations of its current mode, wherever the importer puts the states.
 
     /// The number of continuous states.
     fn continuous_state_count(&self) -> usize {
@@ -216,7 +224,14 @@ pub trait Model: Sized + Send + 'static {
         Fmi3Capabilities::NONE
     }
 
-    /// The discrete update at an event. In Co-Simulation (FMI 3.0 Event Mode, and the layer
+    /// Model Exchange: the importer completed an integrator step at the current time; `true`
+    /// asks it to enter Event Mode now (a step event).
+    fn completed_integrator_step(&mut self) -> Result<bool, Rejection> {
+        Ok(false)
+    }
+
+    /// The discrete update at an event. In Model Exchange: one step of the event iteration at
+    /// the current time and states (`needs_another` while a further switch is due). In Co-Simulation (FMI 3.0 Event Mode, and the layer
     /// itself where the importer uses no Event Mode) it handles the event that
     /// [`Model::advance_to`] stopped at, and nothing where there is none.
     fn update_discrete_states(&mut self) -> Result<DiscreteUpdate, Rejection> {

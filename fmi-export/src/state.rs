@@ -173,6 +173,9 @@ mod tests {
         default_tolerance: None,
         variables: &[],
         row_of_vr: &[],
+        model_exchange: false,
+        continuous_states: 0,
+        event_indicators: 0,
     };
 
     fn sample() -> Meta {

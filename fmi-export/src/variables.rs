@@ -18,6 +18,8 @@ pub enum Causality {
     Parameter,
     CalculatedParameter,
     Output,
+    /// Model Exchange: the derivative of a continuous state (the only local variables).
+    Local,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,6 +62,12 @@ pub struct Description {
     pub variables: &'static [Variable],
     /// A dense table from value reference to row of `variables` (`u16::MAX`: no variable).
     pub row_of_vr: &'static [u16],
+    /// The XML declares `<ModelExchange>` (the layer then instantiates that type too).
+    pub model_exchange: bool,
+    /// Model Exchange: the number of continuous states (of derivatives in the ModelStructure).
+    pub continuous_states: usize,
+    /// Model Exchange: numberOfEventIndicators.
+    pub event_indicators: usize,
 }
 
 impl Description {

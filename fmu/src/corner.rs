@@ -10,6 +10,8 @@
 //!   extrapolation from the last two communication points (`brake_corner::vehicle::coupling`;
 //!   a pressure extrapolated below zero holds at zero): for masters that step every FMU at
 //!   once. Results then depend on the communication step, by definition.
+//! - Model Exchange (`exchange.rs`): the engine builds the start at the end of initialization,
+//!   then the importer integrates the state; outputs are read from it in the current mode.
 //! - The state bytes are the engine's own (versioned, checksummed) behind the adapter's
 //!   (extrapolation, input history); the layer keeps the inputs and the experiment around them.
 
@@ -25,8 +27,10 @@ use fmi_export::variables::Description;
 
 use crate::step_outputs::{self, StepOutputs};
 use crate::variables::{self, Binding};
+use exchange::{exactly, Exchange};
 
 mod events;
+pub mod exchange;
 
 pub struct Corner {
     params: Params,
@@ -45,13 +49,17 @@ pub struct Corner {
     history: InputHistory<2>,
     /// What the last step did (None before the first: then they describe the start).
     step: Option<StepOutputs>,
+    /// Instantiated for Model Exchange.
+    model_exchange: bool,
+    /// Model Exchange after initialization: the importer's state and the mode.
+    exchange: Option<Exchange>,
 }
 
 /// The adapter's part of a state: the extrapolation code, the input history, the step outputs.
 const STATE: AdapterState = AdapterState { magic: b"CORNRFMU", version: 1, count: 5 + step_outputs::NUMBERS };
 
 impl Corner {
-    fn new() -> Corner {
+    fn new(model_exchange: bool) -> Corner {
         Corner {
             params: Params::paper(),
             inputs: variables::start_inputs(),
@@ -62,10 +70,22 @@ impl Corner {
             extrapolation: Extrapolation::Hold,
             history: InputHistory::default(),
             step: None,
+            model_exchange,
+            exchange: None,
         }
     }
 
+    /// The Model Exchange state, which exists from the end of initialization on.
+    fn exchange(&mut self) -> Result<&mut Exchange, Rejection> {
+        self.outputs = None;
+        self.exchange.as_mut().ok_or_else(|| "the continuous states exist from the end of initialization on".into())
+    }
+
     fn step_outputs(&mut self) -> Result<StepOutputs, Rejection> {
+        if self.exchange.is_some() {
+            let t_norm = self.current_outputs()?.t_norm;
+            return Ok(StepOutputs::instant(t_norm, self.exchange()?.mode().contact));
+        }
         match self.step {
             Some(step) => Ok(step),
             None => Ok(StepOutputs::at(self.simulation()?)),
@@ -114,6 +134,12 @@ impl Corner {
         if let Some(outputs) = self.outputs {
             return Ok(outputs);
         }
+        if let Some(exchange) = &self.exchange {
+            // Inputs act at once: the importer owns the time.
+            let outputs = exchange.outputs(&self.inputs);
+            self.outputs = Some(outputs);
+            return Ok(outputs);
+        }
         let (inputs, pending) = (self.inputs, self.inputs_pending);
         let sim = self.simulation()?;
         let outputs = if !pending || sim.inputs() == inputs {
@@ -134,14 +160,17 @@ impl Corner {
         // Outputs and derived parameters are computed once per call, and only if asked for
         // (without allocating: this runs after every step).
         let (mut needs_outputs, mut needs_derived, mut needs_step) = (false, false, false);
+        let mut needs_derivatives = false;
         for &vr in vrs {
             let (_, binding) = variables::by_vr(vr)?;
             needs_outputs |= matches!(binding, Binding::Output(_));
             needs_derived |= binding == Binding::Calculated;
             needs_step |= matches!(binding, Binding::Step(_));
+            needs_derivatives |= matches!(binding, Binding::Derivative(_));
         }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
         let step = if needs_step { Some(self.step_outputs()?) } else { None };
+        let derivatives = if needs_derivatives { Some(self.state_derivatives()?) } else { None };
         let derived = needs_derived.then(|| self.params.derived());
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let (v, binding) = variables::by_vr(vr)?;
@@ -154,10 +183,21 @@ impl Corner {
                 }
                 Binding::Output(i) => outputs.expect("read above")[i],
                 Binding::Step(slot) => slot.get(step.as_ref().expect("read above")),
+                Binding::Derivative(i) => derivatives.expect("read above")[i],
             };
             *slot = convert(value);
         }
         Ok(())
+    }
+
+    /// d/dt [θ1, δ, ω1, ω2] now: of the importer's state in Model Exchange, else of the engine's.
+    fn state_derivatives(&mut self) -> Result<brake_corner::model::State, Rejection> {
+        let inputs = self.inputs;
+        if let Some(exchange) = &self.exchange {
+            return Ok(exchange.derivatives(&inputs));
+        }
+        let sim = self.simulation()?;
+        Ok(sim.model().rhs(&sim.mode(), &inputs, &sim.state()))
     }
 
     /// Sets inputs and parameters, all or none.
@@ -186,6 +226,7 @@ impl Corner {
                 // Before initialization ends the simulation is rebuilt from the new values.
                 self.sim = None;
                 self.step = None;
+                self.exchange = None;
             }
         }
         self.params = params;
@@ -222,12 +263,12 @@ impl Model for Corner {
         &variables::DESCRIPTION
     }
 
-    fn instantiate(_: &Instantiation) -> Result<Corner, Rejection> {
-        Ok(Corner::new())
+    fn instantiate(instantiation: &Instantiation) -> Result<Corner, Rejection> {
+        Ok(Corner::new(instantiation.model_exchange))
     }
 
     fn reset(&mut self) {
-        *self = Corner::new();
+        *self = Corner::new(self.model_exchange);
     }
 
     fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
@@ -240,14 +281,25 @@ impl Model for Corner {
         self.experiment = *experiment;
         self.sim = None;
         self.step = None;
+        self.exchange = None;
         Ok(())
     }
 
     fn exit_initialization_mode(&mut self) -> Result<(), Rejection> {
-        self.simulation().map(|_| ())
+        let (start, model_exchange) = (self.experiment.start_time, self.model_exchange);
+        let sim = self.simulation()?;
+        if model_exchange {
+            let exchange = Exchange::from_start(sim, start);
+            self.exchange = Some(exchange);
+            self.outputs = None;
+        }
+        Ok(())
     }
 
     fn time(&mut self) -> Result<f64, Rejection> {
+        if let Some(exchange) = &self.exchange {
+            return Ok(exchange.time());
+        }
         let start = self.experiment.start_time;
         Ok(start + self.simulation()?.time())
     }
@@ -322,12 +374,75 @@ impl Model for Corner {
         crate::FMI3_CAPABILITIES
     }
 
-    /// The switch of the event the step stopped at (FMI 3.0 Event Mode, `events.rs`).
+    /// Model Exchange: one step of the event iteration (`exchange.rs`). Co-Simulation: the
+    /// switch of the event the step stopped at (FMI 3.0 Event Mode, `events.rs`).
     fn update_discrete_states(&mut self) -> Result<DiscreteUpdate, Rejection> {
+        if self.exchange.is_some() {
+            let inputs = self.inputs;
+            return self.exchange()?.update(&inputs);
+        }
         self.apply_due_switch()
     }
 
+    // ---- Model Exchange (`exchange.rs`) -----------------------------------------------------
+
+    fn continuous_state_count(&self) -> usize {
+        4
+    }
+
+    fn event_indicator_count(&self) -> usize {
+        brake_corner::model::modes::INDICATORS
+    }
+
+    fn set_time(&mut self, time: f64) -> Result<(), Rejection> {
+        self.exchange()?.set_time(time);
+        Ok(())
+    }
+
+    fn continuous_states(&mut self, x: &mut [f64]) -> Result<(), Rejection> {
+        exactly(x, "states asked for")?;
+        x.copy_from_slice(self.exchange()?.states().as_slice());
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Rejection> {
+        self.exchange()?.set_states(x)
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), Rejection> {
+        let inputs = self.inputs;
+        exactly(dx, "derivatives asked for")?;
+        dx.copy_from_slice(self.exchange()?.derivatives(&inputs).as_slice());
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), Rejection> {
+        let inputs = self.inputs;
+        let indicators = self.exchange()?.event_indicators(&inputs);
+        if z.len() != indicators.len() {
+            return Err(format!("{} event indicators asked for, the corner has {}", z.len(), indicators.len()));
+        }
+        z.copy_from_slice(&indicators);
+        Ok(())
+    }
+
+    fn nominals(&mut self, nominals: &mut [f64]) -> Result<(), Rejection> {
+        exactly(nominals, "nominals asked for")?;
+        // Before initialization ends: those of the parameters as set.
+        let values = match &self.exchange {
+            Some(exchange) => exchange.nominals(),
+            None => brake_corner::model::Model::new(self.params.clone()).map_err(|e| e.to_string())?.state_nominals(),
+        };
+        nominals.copy_from_slice(values.as_slice());
+        Ok(())
+    }
+
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
+        if self.exchange.is_some() {
+            return Err(
+                "FMU states of a Model Exchange instance are not provided (canGetAndSetFMUstate=\"false\")".into()
+            );
+        }
         let mut numbers = vec![self.extrapolation.code() as f64];
         numbers.extend(self.history.to_numbers());
         numbers.extend(self.step_outputs()?.to_numbers());
@@ -354,6 +469,8 @@ impl Model for Corner {
             extrapolation,
             history,
             step: Some(step),
+            model_exchange: false,
+            exchange: None,
         })
     }
 }
@@ -365,7 +482,7 @@ mod tests {
     #[test]
     fn a_restored_state_continues_bit_identically() {
         for extrapolation in [0, 1] {
-            let mut corner = Corner::new();
+            let mut corner = Corner::new(false);
             corner.setup_experiment(&Experiment { start_time: 0.0, stop_time: Some(21.0), tolerance: None }).unwrap();
             corner.set_reals(&[0], &[1.5e5], Stage::Setup).unwrap();
             corner.set_integers(&[53], &[extrapolation], Stage::Setup).unwrap();

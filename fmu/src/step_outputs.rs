@@ -35,8 +35,12 @@ pub const NUMBERS: usize = 5;
 impl StepOutputs {
     /// Before the first step: the state at the start, nothing happened.
     pub fn at(sim: &Simulation) -> StepOutputs {
-        let t_norm = sim.outputs().t_norm;
-        let contact = sim.mode().contact;
+        StepOutputs::instant(sim.outputs().t_norm, sim.mode().contact)
+    }
+
+    /// An instant (a step of length zero) with this T_norm and contact side: what Model
+    /// Exchange reports, where there are no communication steps.
+    pub fn instant(t_norm: f64, contact: i8) -> StepOutputs {
         StepOutputs {
             t_norm_max: t_norm,
             t_norm_min: t_norm,

@@ -28,6 +28,18 @@ pub enum Binding {
     Output(usize),
     /// One of the step outputs (`crate::step_outputs`).
     Step(StepSlot),
+    /// Model Exchange: the derivative of the state component (`brake_corner::model::State`).
+    Derivative(usize),
+}
+
+/// The derivative variables, in the order of the engine's state [θ1, δ, ω1, ω2].
+const DERIVATIVE_NAMES: [&str; 4] = ["der(theta1)", "der(delta)", "der(omega1)", "der(omega2)"];
+
+const fn derivative_index(name: &str) -> usize {
+    match position(&DERIVATIVE_NAMES, name) {
+        Some(i) => i,
+        None => panic!("modelDescription.xml declares a local variable that is not a derivative of the state"),
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,6 +110,7 @@ const fn binding_of(v: &Variable) -> Binding {
             Some(slot) => Binding::Step(slot),
             None => Binding::Output(output_index(v.name)),
         },
+        Causality::Local => Binding::Derivative(derivative_index(v.name)),
     }
 }
 
@@ -231,6 +244,8 @@ mod tests {
             };
             assert_eq!(v.kind, expected, "type of `{}`", v.name);
         }
+        let derivatives: Vec<&str> = of(Causality::Local).map(|v| v.name).collect();
+        assert_eq!(derivatives, DERIVATIVE_NAMES, "the derivatives of the whole state, in the engine's order");
         let calculated: Vec<&str> = of(Causality::CalculatedParameter).map(|v| v.name).collect();
         assert_eq!(calculated, Derived::NAMES, "every derived quantity is exposed, in the order of Derived::NAMES");
     }

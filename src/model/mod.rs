@@ -4,6 +4,7 @@
 
 pub mod clearance;
 pub mod distortion;
+pub mod modes;
 pub mod params;
 
 pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError, ParamProblem, Params, N_ORDERS};

@@ -1,7 +1,7 @@
-//! One FMI 2.0 Co-Simulation instance over any [`Model`], in safe Rust. The C layer
-//! ([`super`]) converts pointers to slices and strings, checks the phase against the FMI 2.0 CS
-//! table of [`crate::phases`], takes the table's transition after each successful call and
-//! catches panics; everything here sees plain values.
+//! One FMI 2.0 instance over any [`Model`], Co-Simulation or Model Exchange (as fmi2Instantiate
+//! asked), in safe Rust. The C layer ([`super`]) converts pointers to slices and strings, checks
+//! the phase against the interface's table of [`crate::phases`], takes the table's transition
+//! after each successful call and catches panics; everything here sees plain values.
 //!
 //! Conventions (the documented behaviour of bad calls):
 //! - a call that is rejected (wrong phase, bad argument, unknown value reference, a value the
@@ -15,7 +15,7 @@
 use super::types::{fmi2Boolean, fmi2Integer, FMI2_FALSE, FMI2_TRUE};
 use crate::args::{FmuStates, Guarded};
 use crate::log::{LogSink, Logger};
-use crate::model::{Instantiation, Model, Rejection, Stage, Stop, Until};
+use crate::model::{DiscreteUpdate, Instantiation, Model, Rejection, Stage, Stop, Until};
 use crate::phases::{table, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
 use crate::shared::{Core, Face};
 use crate::variables::Kind;
@@ -58,6 +58,8 @@ fn ok(_: ()) -> Status {
 
 pub struct Instance<M: Model> {
     name: String,
+    /// Co-Simulation or Model Exchange: whose phase table the calls follow.
+    interface: Interface,
     logger: Logger,
     phase: Phase,
     /// The phase of the FMU state that fmi2SetFMUstate just restored, for its transition.
@@ -67,20 +69,22 @@ pub struct Instance<M: Model> {
     last_step_status: Status,
 }
 
-fn phase_table() -> &'static PhaseTable {
-    table(Interface::Fmi2CoSimulation)
-}
-
 impl<M: Model> Instance<M> {
     pub fn new(
         name: &str,
         sink: Box<dyn LogSink>,
         logging_on: bool,
         resource_location: Option<&str>,
+        interface: Interface,
     ) -> Result<Instance<M>, Rejection> {
-        let model = M::instantiate(&Instantiation { instance_name: name, resource_location })?;
+        let model = M::instantiate(&Instantiation {
+            instance_name: name,
+            resource_location,
+            model_exchange: interface == Interface::Fmi2ModelExchange,
+        })?;
         Ok(Instance {
             name: name.to_string(),
+            interface,
             logger: Logger::new(sink, M::description(), logging_on),
             phase: Phase::Instantiated,
             restored_phase: None,
@@ -96,6 +100,14 @@ impl<M: Model> Instance<M> {
 
     pub fn phase(&self) -> Phase {
         self.phase
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    fn phase_table(&self) -> &'static PhaseTable {
+        table(self.interface)
     }
 
     pub fn model(&self) -> &M {
@@ -192,6 +204,55 @@ impl<M: Model> Instance<M> {
         Ok(Status::Discard)
     }
 
+    // ---- Model Exchange ---------------------------------------------------------------------
+
+    /// fmi2SetTime: the time the next states and derivatives are at (finite, and not before the
+    /// experiment's start).
+    pub fn set_time(&mut self, time: f64) -> Outcome {
+        let start = self.core.experiment.start_time;
+        if !(time.is_finite() && time >= start) {
+            return Err(format!("time {time} must be a finite number >= startTime {start}"));
+        }
+        self.core.model.set_time(time).map(ok)
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        if let Some(bad) = x.iter().position(|v| !v.is_finite()) {
+            return Err(format!("x[{bad}] = {} is not a finite number", x[bad]));
+        }
+        self.core.model.set_continuous_states(x).map(ok)
+    }
+
+    pub fn continuous_states(&mut self, x: &mut [f64]) -> Outcome {
+        self.core.model.continuous_states(x).map(ok)
+    }
+
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> Outcome {
+        self.core.model.derivatives(dx).map(ok)
+    }
+
+    pub fn event_indicators(&mut self, z: &mut [f64]) -> Outcome {
+        self.core.model.event_indicators(z).map(ok)
+    }
+
+    pub fn nominals(&mut self, nominals: &mut [f64]) -> Outcome {
+        self.core.model.nominals(nominals).map(ok)
+    }
+
+    /// fmi2NewDiscreteStates: one step of the event iteration.
+    pub fn new_discrete_states(&mut self) -> Result<(Status, DiscreteUpdate), Rejection> {
+        let update = self.core.model.update_discrete_states()?;
+        if update.terminate {
+            self.terminated = true;
+        }
+        Ok((Status::Ok, update))
+    }
+
+    /// fmi2CompletedIntegratorStep: whether the model asks for Event Mode now.
+    pub fn completed_integrator_step(&mut self) -> Result<(Status, bool), Rejection> {
+        Ok((Status::Ok, self.core.model.completed_integrator_step()?))
+    }
+
     pub fn status(&self, kind: StatusKind) -> Result<Status, Rejection> {
         match kind {
             StatusKind::DoStepStatus => Ok(self.last_step_status),
@@ -232,7 +293,7 @@ impl<M: Model> FmuStates for Instance<M> {
     }
 
     fn set_state(&mut self, handle: usize) -> Outcome {
-        self.restored_phase = Some(self.core.set_state(phase_table(), handle, |_| Ok(()))?);
+        self.restored_phase = Some(self.core.set_state(self.phase_table(), handle, |_| Ok(()))?);
         self.terminated = false;
         self.last_step_status = Status::Ok;
         Ok(Status::Ok)
@@ -240,7 +301,7 @@ impl<M: Model> FmuStates for Instance<M> {
 
     /// A new handle for serialized bytes, checked completely first.
     fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
-        self.core.deserialize_state(phase_table(), bytes, existing, |_| Ok(()))
+        self.core.deserialize_state(self.phase_table(), bytes, existing, |_| Ok(()))
     }
 }
 
@@ -251,13 +312,13 @@ impl<M: Model> Guarded for Instance<M> {
 
     /// Checks the phase for `function`.
     fn check_phase(&self, function: Function) -> Result<(), Rejection> {
-        phase_table().check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))
+        self.phase_table().check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))
     }
 
     /// Takes the table's transition of `function` having returned `status` (fmi2Error, which
     /// only a caught panic returns here, leads to the error phase).
     fn transition(&mut self, function: Function, status: Status) {
         let context = TransitionContext { restored_phase: self.restored_phase.take(), ..TransitionContext::default() };
-        self.phase = phase_table().after(function, self.phase, status, &context);
+        self.phase = self.phase_table().after(function, self.phase, status, &context);
     }
 }

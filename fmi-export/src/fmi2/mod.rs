@@ -1,5 +1,5 @@
-//! FMI 2.0 Co-Simulation over any [`Model`]: every common and co-simulation function as a
-//! generic Rust function with the C arguments. [`crate::export_fmu!`] emits the `extern "C"`,
+//! FMI 2.0 Co-Simulation and Model Exchange over any [`Model`]: every common, co-simulation and
+//! model-exchange function as a generic Rust function with the C arguments. [`crate::export_fmu!`] emits the `extern "C"`,
 //! unmangled symbols that call them for one model type.
 //!
 //! This is the only layer that touches raw pointers: it turns them into references, slices
@@ -20,7 +20,7 @@ use types::*;
 use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, write_out, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
-use crate::phases::{Function, Status};
+use crate::phases::{Function, Interface, Status};
 
 /// The importer's logger. The message goes as the argument of a "%s" format, so a '%' in it
 /// is never read as a conversion.
@@ -132,9 +132,14 @@ pub unsafe fn instantiate<M: Model>(
             Some(name) if !name.is_empty() => name,
             _ => return refuse(sink, "instanceName must be a non-empty string".into()),
         };
-        if fmuType != FMI2_CO_SIMULATION {
-            return refuse(sink, format!("fmuType {fmuType}: this FMU implements Co-Simulation (1) only"));
-        }
+        let interface = match fmuType {
+            FMI2_CO_SIMULATION => Interface::Fmi2CoSimulation,
+            FMI2_MODEL_EXCHANGE if M::description().model_exchange => Interface::Fmi2ModelExchange,
+            _ if M::description().model_exchange => {
+                return refuse(sink, format!("fmuType {fmuType} is neither Model Exchange (0) nor Co-Simulation (1)"))
+            }
+            _ => return refuse(sink, format!("fmuType {fmuType}: this FMU implements Co-Simulation (1) only")),
+        };
         let guid = M::description().guid;
         match text(fmuGUID, "fmuGUID") {
             Ok(given) if given == guid => {}
@@ -145,7 +150,7 @@ pub unsafe fn instantiate<M: Model>(
         // The sink goes into the instance; a model that refuses to start is told through a
         // second one to the same logger.
         let fallback = sink.clone();
-        match Instance::<M>::new(&name, Box::new(sink), loggingOn != FMI2_FALSE, resources) {
+        match Instance::<M>::new(&name, Box::new(sink), loggingOn != FMI2_FALSE, resources, interface) {
             Ok(instance) => Some(Box::into_raw(Box::new(Component { tag: TAG, instance })) as fmi2Component),
             Err(why) => refuse(fallback, why),
         }
@@ -454,5 +459,109 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component, s: fmi2StatusKind, _
             "{:?}: there is no pending step to describe (fmi2DoStep never returns fmi2Pending)",
             status_kind(s)?
         ))
+    })
+}
+
+// ---- model exchange --------------------------------------------------------------------------
+
+/// `n` against the number the model description declares.
+fn check_count(n: usize, declared: usize, what: &str) -> Result<(), Rejection> {
+    if n == declared {
+        Ok(())
+    } else {
+        Err(format!("{what} = {n}, the model description declares {declared}"))
+    }
+}
+
+/// A call that fills `values[n]` (n checked against `declared`) through `read`.
+unsafe fn read_vector<M: Model>(
+    c: fmi2Component,
+    function: Function,
+    values: *mut fmi2Real,
+    n: usize,
+    (declared, what): (usize, &str),
+    read: fn(&mut Instance<M>, &mut [f64]) -> Outcome,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        check_count(n, declared, what)?;
+        read(inst, output_slice(values, n, "values[]")?)
+    })
+}
+
+fn states<M: Model>() -> (usize, &'static str) {
+    (M::description().continuous_states, "nx")
+}
+
+pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    with_instance::<M>(c, Function::Fmi2SetTime, |inst| inst.set_time(time))
+}
+
+pub unsafe fn set_continuous_states<M: Model>(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    with_instance::<M>(c, Function::Fmi2SetContinuousStates, |inst| {
+        check_count(nx, M::description().continuous_states, "nx")?;
+        inst.set_continuous_states(input_slice(x, nx, "x[]")?)
+    })
+}
+
+pub unsafe fn get_continuous_states<M: Model>(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    read_vector(c, Function::Fmi2GetContinuousStates, x, nx, states::<M>(), Instance::<M>::continuous_states)
+}
+
+pub unsafe fn get_derivatives<M: Model>(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
+    read_vector(c, Function::Fmi2GetDerivatives, derivatives, nx, states::<M>(), Instance::<M>::derivatives)
+}
+
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    read_vector(c, Function::Fmi2GetNominalsOfContinuousStates, x_nominal, nx, states::<M>(), Instance::<M>::nominals)
+}
+
+pub unsafe fn get_event_indicators<M: Model>(c: fmi2Component, indicators: *mut fmi2Real, ni: usize) -> fmi2Status {
+    let declared = (M::description().event_indicators, "ni");
+    read_vector(c, Function::Fmi2GetEventIndicators, indicators, ni, declared, Instance::<M>::event_indicators)
+}
+
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    with_instance::<M>(c, Function::Fmi2EnterEventMode, |_| Ok(Status::Ok))
+}
+
+pub unsafe fn new_discrete_states<M: Model>(c: fmi2Component, event_info: *mut fmi2EventInfo) -> fmi2Status {
+    with_instance::<M>(c, Function::Fmi2NewDiscreteStates, |inst| {
+        let slot = event_info.as_mut().ok_or("fmi2eventInfo is NULL")?;
+        let (status, update) = inst.new_discrete_states()?;
+        let flag = |b: bool| if b { FMI2_TRUE } else { FMI2_FALSE };
+        *slot = fmi2EventInfo {
+            newDiscreteStatesNeeded: flag(update.needs_another),
+            terminateSimulation: flag(update.terminate),
+            nominalsOfContinuousStatesChanged: flag(update.nominals_changed),
+            valuesOfContinuousStatesChanged: flag(update.values_changed),
+            nextEventTimeDefined: flag(update.next_event_time.is_some()),
+            nextEventTime: update.next_event_time.unwrap_or(0.0),
+        };
+        Ok(status)
+    })
+}
+
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    with_instance::<M>(c, Function::Fmi2EnterContinuousTimeMode, |_| Ok(Status::Ok))
+}
+
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    with_instance::<M>(c, Function::Fmi2CompletedIntegratorStep, |inst| {
+        // Both pointers first: a NULL one leaves the model untouched.
+        enterEventMode.as_mut().ok_or("enterEventMode is NULL")?;
+        terminateSimulation.as_mut().ok_or("terminateSimulation is NULL")?;
+        let (status, enter) = inst.completed_integrator_step()?;
+        write_out(enterEventMode, "enterEventMode", if enter { FMI2_TRUE } else { FMI2_FALSE })?;
+        write_out(terminateSimulation, "terminateSimulation", FMI2_FALSE)?;
+        Ok(status)
     })
 }

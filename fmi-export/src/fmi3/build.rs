@@ -51,7 +51,7 @@ fn empty_element_text<'a>(text: &'a str, name: &str) -> Option<&'a str> {
 }
 
 /// The FMI 3.0 element of a ScalarVariable.
-fn variable(v: &ScalarVariable) -> Result<String, String> {
+fn variable(v: &ScalarVariable, variables: &[ScalarVariable]) -> Result<String, String> {
     let typed = [("Float64", &v.real), ("Int32", &v.integer), ("Boolean", &v.boolean)];
     let Some((element, Some(t))) = typed.iter().find(|(_, t)| t.is_some()) else {
         return Err(format!("`{}` has a type that the FMI 3.0 generator does not translate", v.name));
@@ -67,11 +67,23 @@ fn variable(v: &ScalarVariable) -> Result<String, String> {
         max,
         nominal,
         unbounded,
+        derivative,
     } = t;
     if declared_type.is_some() {
         return Err(format!("`{}` has a declaredType: TypeDefinitions are not translated to FMI 3.0", v.name));
     }
     let vr = v.value_reference.to_string();
+    // FMI 2.0 names the state by its index, FMI 3.0 by its value reference.
+    let state_vr = match derivative {
+        Some(index) => Some(
+            variables
+                .get(index.wrapping_sub(1))
+                .ok_or_else(|| format!("`{}`: derivative=\"{index}\" is no variable", v.name))?
+                .value_reference
+                .to_string(),
+        ),
+        None => None,
+    };
     let text = attributes(&[
         ("name", Some(&v.name)),
         ("valueReference", Some(&vr)),
@@ -88,6 +100,7 @@ fn variable(v: &ScalarVariable) -> Result<String, String> {
         ("max", max.as_deref()),
         ("nominal", nominal.as_deref()),
         ("start", start.as_deref()),
+        ("derivative", state_vr.as_deref()),
     ]);
     Ok(format!("    <{element}{text}/>\n"))
 }
@@ -158,12 +171,15 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
     )
     .unwrap();
     for v in variables {
-        w.push_str(&variable(v)?);
+        w.push_str(&variable(v, variables)?);
     }
     writeln!(w, "  </ModelVariables>").unwrap();
     writeln!(w, "  <ModelStructure>").unwrap();
     for vr in listed(&md, &md.model_structure.outputs) {
         writeln!(w, "    <Output valueReference=\"{vr}\"/>").unwrap();
+    }
+    for vr in listed(&md, &md.model_structure.derivatives) {
+        writeln!(w, "    <ContinuousStateDerivative valueReference=\"{vr}\"/>").unwrap();
     }
     for vr in listed(&md, &md.model_structure.initial_unknowns) {
         writeln!(w, "    <InitialUnknown valueReference=\"{vr}\"/>").unwrap();

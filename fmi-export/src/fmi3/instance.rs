@@ -130,7 +130,7 @@ impl<M: Model> Instance<M> {
         if importer.event_mode_used && !M::fmi3_capabilities().has_event_mode {
             return Err("eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)".into());
         }
-        let model = M::instantiate(&Instantiation { instance_name: name, resource_location })?;
+        let model = M::instantiate(&Instantiation { instance_name: name, resource_location, model_exchange: false })?;
         Ok(Instance {
             name: name.to_string(),
             logger: Logger::new(sink, M::description(), logging_on),

@@ -149,7 +149,9 @@ impl LogSink for Silent {
 
 #[test]
 fn early_return_stops_at_each_zero_crossing_of_the_closed_form() {
-    let mut model = Model::instantiate(&Instantiation { instance_name: "early", resource_location: None }).unwrap();
+    let mut model =
+        Model::instantiate(&Instantiation { instance_name: "early", resource_location: None, model_exchange: false })
+            .unwrap();
     let log = Logger::new(Box::new(Silent), Model::description(), false);
     // x0 = 1, v0 = 0: x = 0 where the damped phase is pi/2 + atan(zeta / sqrt(1 - zeta^2)), then every half period.
     let (omega, zeta, _, _) = START;
