@@ -12,7 +12,7 @@ from ctypes import _Pointer, byref, c_char_p, c_double, c_int, c_uint, c_void_p
 
 import numpy as np
 import pytest
-from fmpy.fmi2 import fmi2CoSimulation, fmi2ModelExchange
+from fmpy.fmi2 import fmi2CoSimulation
 
 from fmu_helpers import FMI_DISCARD, FMI_ERROR, FMI_OK, Slave, slave
 
@@ -113,7 +113,8 @@ def test_instantiate_refuses_what_it_cannot_serve():
         uri = b"file:///nowhere"
         cases = {
             "a wrong GUID": (b"x", fmi2CoSimulation, b"{00000000-0000-0000-0000-000000000000}", uri, byref(s.callbacks), 0, 0),
-            "Model Exchange": (b"x", fmi2ModelExchange, guid, uri, byref(s.callbacks), 0, 0),
+            # Model Exchange (0) is served too (test_fmu_me.py); 2 is no fmi2Type.
+            "an unknown fmuType": (b"x", 2, guid, uri, byref(s.callbacks), 0, 0),
             "an empty name": (b"", fmi2CoSimulation, guid, uri, byref(s.callbacks), 0, 0),
             "a NULL name": (None, fmi2CoSimulation, guid, uri, byref(s.callbacks), 0, 0),
             "a NULL GUID": (b"x", fmi2CoSimulation, None, uri, byref(s.callbacks), 0, 0),
