@@ -81,6 +81,16 @@ impl Corner {
         self.exchange.as_mut().ok_or_else(|| "the continuous states exist from the end of initialization on".into())
     }
 
+    /// The Model Exchange state, or before initialization ends the start it will hand over
+    /// (the states and derivatives are initial unknowns).
+    fn exchange_or_start(&mut self) -> Result<std::borrow::Cow<'_, Exchange>, Rejection> {
+        if self.exchange.is_some() {
+            return Ok(std::borrow::Cow::Borrowed(self.exchange()?));
+        }
+        let start = self.experiment.start_time;
+        Ok(std::borrow::Cow::Owned(Exchange::from_start(self.simulation()?, start)))
+    }
+
     fn step_outputs(&mut self) -> Result<StepOutputs, Rejection> {
         if self.exchange.is_some() {
             let t_norm = self.current_outputs()?.t_norm;
@@ -401,7 +411,7 @@ impl Model for Corner {
 
     fn continuous_states(&mut self, x: &mut [f64]) -> Result<(), Rejection> {
         exactly(x, "states asked for")?;
-        x.copy_from_slice(self.exchange()?.states().as_slice());
+        x.copy_from_slice(self.exchange_or_start()?.states().as_slice());
         Ok(())
     }
 
@@ -418,7 +428,7 @@ impl Model for Corner {
 
     fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), Rejection> {
         let inputs = self.inputs;
-        let indicators = self.exchange()?.event_indicators(&inputs);
+        let indicators = self.exchange_or_start()?.event_indicators(&inputs);
         if z.len() != indicators.len() {
             return Err(format!("{} event indicators asked for, the corner has {}", z.len(), indicators.len()));
         }
@@ -428,12 +438,7 @@ impl Model for Corner {
 
     fn nominals(&mut self, nominals: &mut [f64]) -> Result<(), Rejection> {
         exactly(nominals, "nominals asked for")?;
-        // Before initialization ends: those of the parameters as set.
-        let values = match &self.exchange {
-            Some(exchange) => exchange.nominals(),
-            None => brake_corner::model::Model::new(self.params.clone()).map_err(|e| e.to_string())?.state_nominals(),
-        };
-        nominals.copy_from_slice(values.as_slice());
+        nominals.copy_from_slice(self.exchange_or_start()?.nominals().as_slice());
         Ok(())
     }
 
