@@ -14,7 +14,7 @@
 /// `Fmi2ModelExchange` (module `fmi2_me`: the ten model-exchange functions; it comes with
 /// `Fmi2CoSimulation`, whose common functions serve both types: fmi2Instantiate picks the phase
 /// table by fmuType) and `Fmi3CoSimulation` (module `fmi3`: every function of fmi3Functions.h;
-/// those of Model Exchange and Scheduled Execution refuse). Function names are per version, so
+/// Model Exchange where the model description declares it, Scheduled Execution refused). Function names are per version, so
 /// one library exports an FMI 2.0 and an FMI 3.0 set side by side.
 #[macro_export]
 macro_rules! export_fmu {
@@ -155,6 +155,24 @@ macro_rules! export_fmu {
                 -> fmi3Status = serialize_fmu_state;
             fn fmi3DeserializeFMUState(instance: fmi3Instance, bytes: *const fmi3Byte, size: usize, state: *mut fmi3FMUState)
                 -> fmi3Status = deserialize_fmu_state;
+            fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status = enter_continuous_time_mode;
+            fn fmi3CompletedIntegratorStep(instance: fmi3Instance, no_set_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean,
+                terminate: *mut fmi3Boolean) -> fmi3Status = completed_integrator_step;
+            fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status = set_time;
+            fn fmi3SetContinuousStates(instance: fmi3Instance, x: *const fmi3Float64, n: usize) -> fmi3Status
+                = set_continuous_states;
+            fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, dx: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_continuous_state_derivatives;
+            fn fmi3GetEventIndicators(instance: fmi3Instance, z: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_event_indicators;
+            fn fmi3GetContinuousStates(instance: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_continuous_states;
+            fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_nominals_of_continuous_states;
+            fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, n: *mut usize) -> fmi3Status
+                = get_number_of_event_indicators;
+            fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, n: *mut usize) -> fmi3Status
+                = get_number_of_continuous_states;
             fn fmi3DoStep(instance: fmi3Instance, point: fmi3Float64, h: fmi3Float64, no_set_prior: fmi3Boolean,
                 event_handling_needed: *mut fmi3Boolean, terminate: *mut fmi3Boolean, early_return: *mut fmi3Boolean,
                 last_successful_time: *mut fmi3Float64) -> fmi3Status = do_step;
@@ -246,34 +264,14 @@ macro_rules! export_fmu {
             fn fmi3GetOutputDerivatives(instance: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
                 _orders: *const fmi3Int32, _v: *mut fmi3Float64, _n: usize) -> fmi3Status
                 => not_provided(instance, F::Fmi3GetOutputDerivatives, "not provided (maxOutputDerivativeOrder = 0)");
-            // Model Exchange and Scheduled Execution: the phase check refuses them.
-            fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status
-                => not_provided(instance, F::Fmi3EnterContinuousTimeMode, NOT_CS);
-            fn fmi3CompletedIntegratorStep(instance: fmi3Instance, _no_set_prior: fmi3Boolean, _enter_event_mode: *mut fmi3Boolean,
-                _terminate: *mut fmi3Boolean) -> fmi3Status => not_provided(instance, F::Fmi3CompletedIntegratorStep, NOT_CS);
-            fn fmi3SetTime(instance: fmi3Instance, _time: fmi3Float64) -> fmi3Status
-                => not_provided(instance, F::Fmi3SetTime, NOT_CS);
-            fn fmi3SetContinuousStates(instance: fmi3Instance, _x: *const fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3SetContinuousStates, NOT_CS);
-            fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, _dx: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetContinuousStateDerivatives, NOT_CS);
-            fn fmi3GetEventIndicators(instance: fmi3Instance, _z: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetEventIndicators, NOT_CS);
-            fn fmi3GetContinuousStates(instance: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetContinuousStates, NOT_CS);
-            fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, _nominals: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetNominalsOfContinuousStates, NOT_CS);
-            fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, _n: *mut usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetNumberOfEventIndicators, NOT_CS);
-            fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, _n: *mut usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetNumberOfContinuousStates, NOT_CS);
+            // Scheduled Execution: the phase check refuses it.
             fn fmi3ActivateModelPartition(instance: fmi3Instance, _clock: fmi3ValueReference, _time: fmi3Float64) -> fmi3Status
                 => not_provided(instance, F::Fmi3ActivateModelPartition, NOT_CS);
             );
 
             const NO_CLOCKS: &str = "the FMU has no Clocks";
             const NO_DEPENDENCIES: &str = "not provided (the ModelStructure lists no dependencies)";
-            const NOT_CS: &str = "a Model Exchange or Scheduled Execution function; this FMU implements Co-Simulation";
+            const NOT_CS: &str = "a Scheduled Execution function; this FMU implements Co-Simulation and Model Exchange";
         }
     };
     (@Fmi2ModelExchange $model:ty) => {

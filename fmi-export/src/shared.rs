@@ -385,3 +385,53 @@ impl<M: Model> Core<M> {
         Ok(self.saved.keep(existing, bytes.to_vec()))
     }
 }
+
+// ---- Model Exchange: what the ME functions of both faces do ------------------------------------
+
+/// `n` values against the `declared` number of `what`.
+fn check_count(n: usize, declared: usize, what: &str) -> Result<(), Rejection> {
+    if n == declared {
+        Ok(())
+    } else {
+        Err(format!("{n} values for the {declared} {what} the model description declares"))
+    }
+}
+
+impl<M: Model> Core<M> {
+    /// fmi2SetTime / fmi3SetTime: finite, and not before the experiment's start.
+    pub fn set_time(&mut self, time: f64) -> Result<(), Rejection> {
+        let start = self.experiment.start_time;
+        if !(time.is_finite() && time >= start) {
+            return Err(format!("time {time} must be a finite number >= startTime {start}"));
+        }
+        self.model.set_time(time)
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Rejection> {
+        check_count(x.len(), M::description().continuous_states, "continuous states")?;
+        if let Some(bad) = x.iter().position(|v| !v.is_finite()) {
+            return Err(format!("x[{bad}] = {} is not a finite number", x[bad]));
+        }
+        self.model.set_continuous_states(x)
+    }
+
+    pub fn continuous_states(&mut self, x: &mut [f64]) -> Result<(), Rejection> {
+        check_count(x.len(), M::description().continuous_states, "continuous states")?;
+        self.model.continuous_states(x)
+    }
+
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), Rejection> {
+        check_count(dx.len(), M::description().continuous_states, "continuous states")?;
+        self.model.derivatives(dx)
+    }
+
+    pub fn nominals(&mut self, nominals: &mut [f64]) -> Result<(), Rejection> {
+        check_count(nominals.len(), M::description().continuous_states, "continuous states")?;
+        self.model.nominals(nominals)
+    }
+
+    pub fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), Rejection> {
+        check_count(z.len(), M::description().event_indicators, "event indicators")?;
+        self.model.event_indicators(z)
+    }
+}

@@ -89,7 +89,9 @@ fn the_model_description_parses_strictly_and_declares_the_capabilities() {
     assert_eq!(cs.can_return_early_after_intermediate_update, Some(true));
     assert_eq!(cs.can_get_and_set_fmu_state, Some(true));
     assert_eq!(cs.can_serialize_fmu_state, Some(true));
-    assert!(md.model_exchange.is_none() && md.scheduled_execution.is_none());
+    let me = md.model_exchange.as_ref().expect("Model Exchange (docs/model-exchange.md)");
+    assert_eq!(me.model_identifier, "BrakeCorner");
+    assert!(md.scheduled_execution.is_none());
     for name in ["time", "p_r", "T_ext", "b", "clearance_model", "K12", "T", "contact", "events", "stuck"] {
         vr(&import, name);
     }

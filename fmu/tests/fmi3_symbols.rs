@@ -532,8 +532,13 @@ fn refused_instantiations_return_null_and_say_why() {
         assert!(importer.logged(needle), "{needle}: {:?}", importer.log.borrow());
     }
     unsafe {
+        // Model Exchange is served (docs/model-exchange.md), with the same checks.
         let me =
+            fmi3InstantiateModelExchange(c"x".as_ptr(), c"{0}".as_ptr(), null(), false, false, env, Some(log_message));
+        let served =
             fmi3InstantiateModelExchange(c"x".as_ptr(), good.as_ptr(), null(), false, false, env, Some(log_message));
+        assert!(!served.is_null());
+        fmi3FreeInstance(served);
         let se = fmi3InstantiateScheduledExecution(
             c"x".as_ptr(),
             good.as_ptr(),

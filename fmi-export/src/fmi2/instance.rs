@@ -206,37 +206,9 @@ impl<M: Model> Instance<M> {
 
     // ---- Model Exchange ---------------------------------------------------------------------
 
-    /// fmi2SetTime: the time the next states and derivatives are at (finite, and not before the
-    /// experiment's start).
-    pub fn set_time(&mut self, time: f64) -> Outcome {
-        let start = self.core.experiment.start_time;
-        if !(time.is_finite() && time >= start) {
-            return Err(format!("time {time} must be a finite number >= startTime {start}"));
-        }
-        self.core.model.set_time(time).map(ok)
-    }
-
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
-        if let Some(bad) = x.iter().position(|v| !v.is_finite()) {
-            return Err(format!("x[{bad}] = {} is not a finite number", x[bad]));
-        }
-        self.core.model.set_continuous_states(x).map(ok)
-    }
-
-    pub fn continuous_states(&mut self, x: &mut [f64]) -> Outcome {
-        self.core.model.continuous_states(x).map(ok)
-    }
-
-    pub fn derivatives(&mut self, dx: &mut [f64]) -> Outcome {
-        self.core.model.derivatives(dx).map(ok)
-    }
-
-    pub fn event_indicators(&mut self, z: &mut [f64]) -> Outcome {
-        self.core.model.event_indicators(z).map(ok)
-    }
-
-    pub fn nominals(&mut self, nominals: &mut [f64]) -> Outcome {
-        self.core.model.nominals(nominals).map(ok)
+    /// The Model Exchange calls that both faces share (states, derivatives, indicators).
+    pub fn exchange(&mut self) -> &mut Core<M> {
+        &mut self.core
     }
 
     /// fmi2NewDiscreteStates: one step of the event iteration.

@@ -21,6 +21,7 @@ use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, t
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
 use crate::phases::{Function, Interface, Status};
+use crate::shared::Core;
 
 /// The importer's logger. The message goes as the argument of a "%s" format, so a '%' in it
 /// is never read as a conversion.
@@ -464,51 +465,35 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component, s: fmi2StatusKind, _
 
 // ---- model exchange --------------------------------------------------------------------------
 
-/// `n` against the number the model description declares.
-fn check_count(n: usize, declared: usize, what: &str) -> Result<(), Rejection> {
-    if n == declared {
-        Ok(())
-    } else {
-        Err(format!("{what} = {n}, the model description declares {declared}"))
-    }
-}
-
-/// A call that fills `values[n]` (n checked against `declared`) through `read`.
+/// A call that fills `values[n]` through `read` (which checks `n`).
 unsafe fn read_vector<M: Model>(
     c: fmi2Component,
     function: Function,
     values: *mut fmi2Real,
     n: usize,
-    (declared, what): (usize, &str),
-    read: fn(&mut Instance<M>, &mut [f64]) -> Outcome,
+    read: fn(&mut Core<M>, &mut [f64]) -> Result<(), Rejection>,
 ) -> fmi2Status {
     with_instance::<M>(c, function, |inst| {
-        check_count(n, declared, what)?;
-        read(inst, output_slice(values, n, "values[]")?)
+        read(inst.exchange(), output_slice(values, n, "values[]")?).map(|()| Status::Ok)
     })
 }
 
-fn states<M: Model>() -> (usize, &'static str) {
-    (M::description().continuous_states, "nx")
-}
-
 pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2SetTime, |inst| inst.set_time(time))
+    with_instance::<M>(c, Function::Fmi2SetTime, |inst| inst.exchange().set_time(time).map(|()| Status::Ok))
 }
 
 pub unsafe fn set_continuous_states<M: Model>(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SetContinuousStates, |inst| {
-        check_count(nx, M::description().continuous_states, "nx")?;
-        inst.set_continuous_states(input_slice(x, nx, "x[]")?)
+        inst.exchange().set_continuous_states(input_slice(x, nx, "x[]")?).map(|()| Status::Ok)
     })
 }
 
 pub unsafe fn get_continuous_states<M: Model>(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
-    read_vector(c, Function::Fmi2GetContinuousStates, x, nx, states::<M>(), Instance::<M>::continuous_states)
+    read_vector(c, Function::Fmi2GetContinuousStates, x, nx, Core::<M>::continuous_states)
 }
 
 pub unsafe fn get_derivatives<M: Model>(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
-    read_vector(c, Function::Fmi2GetDerivatives, derivatives, nx, states::<M>(), Instance::<M>::derivatives)
+    read_vector(c, Function::Fmi2GetDerivatives, derivatives, nx, Core::<M>::derivatives)
 }
 
 pub unsafe fn get_nominals_of_continuous_states<M: Model>(
@@ -516,12 +501,11 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     x_nominal: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    read_vector(c, Function::Fmi2GetNominalsOfContinuousStates, x_nominal, nx, states::<M>(), Instance::<M>::nominals)
+    read_vector(c, Function::Fmi2GetNominalsOfContinuousStates, x_nominal, nx, Core::<M>::nominals)
 }
 
 pub unsafe fn get_event_indicators<M: Model>(c: fmi2Component, indicators: *mut fmi2Real, ni: usize) -> fmi2Status {
-    let declared = (M::description().event_indicators, "ni");
-    read_vector(c, Function::Fmi2GetEventIndicators, indicators, ni, declared, Instance::<M>::event_indicators)
+    read_vector(c, Function::Fmi2GetEventIndicators, indicators, ni, Core::<M>::event_indicators)
 }
 
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {

@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use super::TIME_VR;
+use super::{event_indicator_vr, TIME_VR};
 use crate::build::{generate, ModelDescription, ScalarVariable, TypeAttributes, UnknownList};
 use crate::model::Fmi3Capabilities;
 
@@ -120,7 +120,9 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
     let cs = md.co_simulation.as_ref().ok_or("the FMU must declare <CoSimulation>")?;
     let variables = &md.model_variables.variables;
     if variables.iter().any(|v| v.value_reference >= TIME_VR) {
-        return Err(format!("value reference {TIME_VR} and above are the layer's (the independent variable `time`)"));
+        return Err(format!(
+            "value reference {TIME_VR} and above are the layer's (the independent variable `time`, the event indicators)"
+        ));
     }
     if variables.iter().any(|v| v.name == "time") {
         return Err("`time` is the FMI 3.0 independent variable the generator adds".into());
@@ -141,6 +143,19 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
         ("variableNamingConvention", md.variable_naming_convention.as_deref()),
     ]);
     writeln!(w, "<fmiModelDescription{root}>").unwrap();
+    if let Some(me) = &md.model_exchange {
+        let model_exchange = attributes(&[
+            ("modelIdentifier", Some(&me.model_identifier)),
+            ("needsCompletedIntegratorStep", flag(false)),
+            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+            ("canGetAndSetFMUState", flag(false)),
+            ("canSerializeFMUState", flag(false)),
+            ("providesDirectionalDerivatives", flag(false)),
+            ("providesAdjointDerivatives", flag(false)),
+            ("providesEvaluateDiscreteStates", flag(false)),
+        ]);
+        writeln!(w, "  <ModelExchange{model_exchange}/>").unwrap();
+    }
     let co_simulation = attributes(&[
         ("modelIdentifier", Some(&cs.model_identifier)),
         ("canHandleVariableCommunicationStepSize", flag(true)),
@@ -173,6 +188,19 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
     for v in variables {
         w.push_str(&variable(v, variables)?);
     }
+    // FMI 3.0 makes the event indicators variables: the layer's, after `time`.
+    let indicators = md.number_of_event_indicators.unwrap_or(0);
+    for i in 0..indicators {
+        writeln!(
+            w,
+            "    <Float64 name=\"eventIndicator[{}]\" valueReference=\"{}\" description=\"Model Exchange event \
+             indicator {}\" causality=\"local\" variability=\"continuous\"/>",
+            i + 1,
+            event_indicator_vr(i),
+            i + 1
+        )
+        .unwrap();
+    }
     writeln!(w, "  </ModelVariables>").unwrap();
     writeln!(w, "  <ModelStructure>").unwrap();
     for vr in listed(&md, &md.model_structure.outputs) {
@@ -183,6 +211,9 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
     }
     for vr in listed(&md, &md.model_structure.initial_unknowns) {
         writeln!(w, "    <InitialUnknown valueReference=\"{vr}\"/>").unwrap();
+    }
+    for i in 0..indicators {
+        writeln!(w, "    <EventIndicator valueReference=\"{}\"/>", event_indicator_vr(i)).unwrap();
     }
     writeln!(w, "  </ModelStructure>").unwrap();
     writeln!(w, "</fmiModelDescription>").unwrap();

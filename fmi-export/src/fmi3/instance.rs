@@ -11,7 +11,7 @@
 //!   was not completed due to an error"); outputs stay readable, an FMU state settable;
 //! - events: see [`Instance::continue_step`].
 
-use super::TIME_VR;
+use super::{event_indicator_index, TIME_VR};
 use crate::args::{FmuStates, Guarded};
 use crate::log::{LogSink, Logger};
 use crate::model::{Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until};
@@ -44,10 +44,6 @@ fn ok(_: ()) -> Status {
 
 /// How often an event's discrete update may ask for another before the step gives up.
 const MAX_DISCRETE_UPDATES: usize = 8;
-
-fn phase_table() -> &'static PhaseTable {
-    table(Interface::Fmi3CoSimulation)
-}
 
 /// What fmi3InstantiateCoSimulation said about the importer.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -110,6 +106,8 @@ struct Step {
 
 pub struct Instance<M: Model> {
     name: String,
+    /// Co-Simulation or Model Exchange: whose phase table the calls follow.
+    interface: Interface,
     logger: Logger,
     phase: Phase,
     /// The phase of the FMU state that fmi3SetFMUState just restored, for its transition.
@@ -126,13 +124,19 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
         resource_location: Option<&str>,
         importer: Importer,
+        interface: Interface,
     ) -> Result<Instance<M>, Rejection> {
         if importer.event_mode_used && !M::fmi3_capabilities().has_event_mode {
             return Err("eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)".into());
         }
-        let model = M::instantiate(&Instantiation { instance_name: name, resource_location, model_exchange: false })?;
+        let model = M::instantiate(&Instantiation {
+            instance_name: name,
+            resource_location,
+            model_exchange: interface == Interface::Fmi3ModelExchange,
+        })?;
         Ok(Instance {
             name: name.to_string(),
+            interface,
             logger: Logger::new(sink, M::description(), logging_on),
             phase: Phase::Instantiated,
             restored_phase: None,
@@ -150,6 +154,19 @@ impl<M: Model> Instance<M> {
         self.phase
     }
 
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    fn phase_table(&self) -> &'static PhaseTable {
+        table(self.interface)
+    }
+
+    /// The Model Exchange calls that both faces share (states, derivatives, indicators).
+    pub fn exchange(&mut self) -> &mut Core<M> {
+        &mut self.core
+    }
+
     pub fn model(&self) -> &M {
         &self.core.model
     }
@@ -159,7 +176,8 @@ impl<M: Model> Instance<M> {
     }
 
     fn internal_transition(&mut self, what: Internal) {
-        self.phase = phase_table().after_internal(self.phase, what).expect("a transition of the FMI 3.0 CS machine");
+        self.phase =
+            self.phase_table().after_internal(self.phase, what).expect("a transition of the FMI 3.0 CS machine");
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
@@ -208,15 +226,28 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        if !vrs.contains(&TIME_VR) {
+        if !vrs.iter().any(|&vr| vr >= TIME_VR) {
             return self.core.get_reals(vrs, out).map(ok);
         }
-        // The independent variable among the others: one by one.
-        let model_vrs: Vec<u32> = vrs.iter().copied().filter(|&vr| vr != TIME_VR).collect();
+        // The layer's variables (time, the event indicators) among the others: one by one.
+        let model_vrs: Vec<u32> = vrs.iter().copied().filter(|&vr| vr < TIME_VR).collect();
         shared::check_readable::<M>(&FACE, &model_vrs, Kind::Real)?;
+        let indicators = M::description().event_indicators;
+        let mut z = Vec::new();
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             if vr == TIME_VR {
                 *slot = self.core.model.time()?;
+            } else if let Some(i) = event_indicator_index(vr).filter(|&i| i < indicators) {
+                if self.interface != Interface::Fmi3ModelExchange {
+                    return Err(format!("value reference {vr} is an event indicator: Model Exchange only"));
+                }
+                if z.is_empty() {
+                    z = vec![0.0; indicators];
+                    self.core.event_indicators(&mut z)?;
+                }
+                *slot = z[i];
+            } else if vr > TIME_VR {
+                return Err(format!("unknown value reference {vr}"));
             } else {
                 self.core.model.get_reals(&[vr], std::slice::from_mut(slot))?;
             }
@@ -448,14 +479,14 @@ impl<M: Model> FmuStates for Instance<M> {
 
     fn set_state(&mut self, handle: usize) -> Outcome {
         let importer = self.importer;
-        self.restored_phase = Some(self.core.set_state(phase_table(), handle, |meta| importer.accepts(meta))?);
+        self.restored_phase = Some(self.core.set_state(self.phase_table(), handle, |meta| importer.accepts(meta))?);
         Ok(Status::Ok)
     }
 
     /// A new handle for serialized bytes, checked completely first.
     fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Rejection> {
         let importer = self.importer;
-        self.core.deserialize_state(phase_table(), bytes, existing, |meta| importer.accepts(meta))
+        self.core.deserialize_state(self.phase_table(), bytes, existing, |meta| importer.accepts(meta))
     }
 }
 
@@ -467,7 +498,7 @@ impl<M: Model> Guarded for Instance<M> {
     /// Checks the phase for `function` and the condition of the table's cell, where the
     /// standard allows the call only for some FMUs or importers.
     fn check_phase(&self, function: Function) -> Result<(), Rejection> {
-        let table = phase_table();
+        let table = self.phase_table();
         table.check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))?;
         let refused = match table.condition(function, self.phase) {
             Some(Condition::EventModeUsed) if !self.importer.event_mode_used => {
@@ -493,6 +524,6 @@ impl<M: Model> Guarded for Instance<M> {
             event_mode_used: self.importer.event_mode_used,
             restored_phase: self.restored_phase.take(),
         };
-        self.phase = phase_table().after(function, self.phase, status, &context);
+        self.phase = self.phase_table().after(function, self.phase, status, &context);
     }
 }

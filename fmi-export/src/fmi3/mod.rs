@@ -1,9 +1,9 @@
-//! FMI 3.0 Co-Simulation over any [`Model`]: every function of fmi3Functions.h as a generic Rust
-//! function with the C arguments; [`crate::export_fmu!`] emits the unmangled symbols that call
-//! them for one model type. The Model Exchange and Scheduled Execution functions are there too:
-//! the phase table allows them in no phase of Co-Simulation, so they return fmi3Error with the
-//! reason logged (fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution return
-//! NULL and tell the logger they were given).
+//! FMI 3.0 Co-Simulation and Model Exchange over any [`Model`]: every function of fmi3Functions.h
+//! as a generic Rust function with the C arguments; [`crate::export_fmu!`] emits the unmangled
+//! symbols that call them for one model type. Model Exchange is instantiated where the model
+//! description declares it (each instance follows its interface's phase table); Scheduled
+//! Execution is not: fmi3InstantiateScheduledExecution returns NULL and tells the logger, and
+//! its functions are allowed in no phase.
 //!
 //! Like [`crate::fmi2`], this is the only part that touches raw pointers; [`Instance`] does the
 //! work in safe Rust. fmi3DoStep runs in pieces ([`instance::Progress`]): between them, with no
@@ -25,11 +25,23 @@ use types::*;
 use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
-use crate::phases::{Function, Status};
+use crate::phases::{Function, Interface, Status};
+use crate::shared::Core;
 
 /// The value reference of the independent variable `time` in every FMI 3.0 description the
 /// layer generates: the table's value references stay below it (`build`).
 pub const TIME_VR: u32 = 4096;
+
+/// The value reference of the event indicator `i` (from 0) of a Model Exchange FMU: the layer's
+/// variables after `time` (FMI 3.0 makes every event indicator a variable).
+pub const fn event_indicator_vr(i: usize) -> u32 {
+    TIME_VR + 1 + i as u32
+}
+
+/// The event indicator a value reference names, if it is one of the layer's.
+pub fn event_indicator_index(vr: u32) -> Option<usize> {
+    vr.checked_sub(TIME_VR + 1).map(|i| i as usize)
+}
 
 /// The importer's logger (FMI 3.0 passes the message as it is: no format string).
 #[derive(Clone)]
@@ -116,6 +128,51 @@ pub fn get_version() -> *const c_char {
     c"3.0".as_ptr()
 }
 
+/// What instantiating either interface checks and builds: the name, the token, then the
+/// interface's own arguments (`importer`), and the instance; NULL with the reason logged.
+unsafe fn instantiate<M: Model>(
+    function: Function,
+    interface: Interface,
+    (instanceName, instantiationToken, resourcePath, loggingOn): (fmi3String, fmi3String, fmi3String, fmi3Boolean),
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    importer: impl FnOnce() -> Result<(Importer, fmi3IntermediateUpdateCallback), Rejection>,
+) -> fmi3Instance {
+    catch_unwind(AssertUnwindSafe(|| {
+        let sink = CallbackSink { logger: logMessage, environment: instanceEnvironment };
+        let refuse = |why: String| {
+            sink.log(Status::Error, "logStatusError", &format!("{function}: {why}"));
+            None
+        };
+        let name = match text(instanceName, "instanceName") {
+            Ok(name) if !name.trim().is_empty() => name,
+            Ok(_) => return refuse("instanceName must be a non-empty string".into()),
+            Err(why) => return refuse(why),
+        };
+        let token = M::description().guid;
+        match text(instantiationToken, "instantiationToken") {
+            Ok(given) if given == token => {}
+            Ok(given) => return refuse(format!("instantiationToken {given} is not this FMU's {token}")),
+            Err(why) => return refuse(why),
+        }
+        let (importer, intermediate_update) = match importer() {
+            Ok(arguments) => arguments,
+            Err(why) => return refuse(why),
+        };
+        let resources = text(resourcePath, "resourcePath").ok();
+        match Instance::<M>::new(name, Box::new(sink.clone()), loggingOn, resources, importer, interface) {
+            Ok(instance) => {
+                let component = Component { tag: TAG, instance, intermediate_update, environment: instanceEnvironment };
+                Some(Box::into_raw(Box::new(component)) as fmi3Instance)
+            }
+            Err(why) => refuse(why),
+        }
+    }))
+    .ok()
+    .flatten()
+    .unwrap_or(std::ptr::null_mut())
+}
+
 pub unsafe fn instantiate_co_simulation<M: Model>(
     instanceName: fmi3String,
     instantiationToken: fmi3String,
@@ -130,58 +187,32 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     logMessage: fmi3LogMessageCallback,
     intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    catch_unwind(|| {
-        let sink = CallbackSink { logger: logMessage, environment: instanceEnvironment };
-        let refuse = |why: String| {
-            sink.log(Status::Error, "logStatusError", &format!("fmi3InstantiateCoSimulation: {why}"));
-            None
-        };
-        let name = match text(instanceName, "instanceName") {
-            Ok(name) if !name.trim().is_empty() => name,
-            Ok(_) => return refuse("instanceName must be a non-empty string".into()),
-            Err(why) => return refuse(why),
-        };
-        let token = M::description().guid;
-        match text(instantiationToken, "instantiationToken") {
-            Ok(given) if given == token => {}
-            Ok(given) => return refuse(format!("instantiationToken {given} is not this FMU's {token}")),
-            Err(why) => return refuse(why),
-        }
-        match input_slice(
-            requiredIntermediateVariables,
-            nRequiredIntermediateVariables,
-            "requiredIntermediateVariables",
-        ) {
-            Ok([]) => {}
-            Ok(vrs) => {
-                return refuse(format!(
-                    "requiredIntermediateVariables {vrs:?}: no variable of this FMU has intermediateUpdate = \"true\""
-                ))
+    let common = (instanceName, instantiationToken, resourcePath, loggingOn);
+    instantiate::<M>(
+        Function::Fmi3InstantiateCoSimulation,
+        Interface::Fmi3CoSimulation,
+        common,
+        instanceEnvironment,
+        logMessage,
+        || {
+            let required = input_slice(
+                requiredIntermediateVariables,
+                nRequiredIntermediateVariables,
+                "requiredIntermediateVariables",
+            )?;
+            if !required.is_empty() {
+                return Err(format!(
+                    "requiredIntermediateVariables {required:?}: no variable of this FMU has intermediateUpdate = \"true\""
+                ));
             }
-            Err(why) => return refuse(why),
-        }
-        let importer = Importer {
-            event_mode_used: eventModeUsed,
-            early_return_allowed: earlyReturnAllowed,
-            intermediate_update: intermediateUpdate.is_some(),
-        };
-        let resources = text(resourcePath, "resourcePath").ok();
-        match Instance::<M>::new(name, Box::new(sink.clone()), loggingOn, resources, importer) {
-            Ok(instance) => {
-                let component = Component {
-                    tag: TAG,
-                    instance,
-                    intermediate_update: intermediateUpdate,
-                    environment: instanceEnvironment,
-                };
-                Some(Box::into_raw(Box::new(component)) as fmi3Instance)
-            }
-            Err(why) => refuse(why),
-        }
-    })
-    .ok()
-    .flatten()
-    .unwrap_or(std::ptr::null_mut())
+            let importer = Importer {
+                event_mode_used: eventModeUsed,
+                early_return_allowed: earlyReturnAllowed,
+                intermediate_update: intermediateUpdate.is_some(),
+            };
+            Ok((importer, intermediateUpdate))
+        },
+    )
 }
 
 /// The instantiation functions of the interfaces this FMU does not implement: NULL, and the
@@ -192,23 +223,32 @@ unsafe fn refuse_instantiation(
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     let sink = CallbackSink { logger: logMessage, environment: instanceEnvironment };
-    let why = format!(
-        "{function}: this FMU implements FMI 3.0 Co-Simulation only (see <CoSimulation> in modelDescription.xml)"
-    );
+    let why = format!("{function}: this FMU does not implement the interface (see modelDescription.xml)");
     let _ = catch_unwind(AssertUnwindSafe(|| sink.log(Status::Error, "logStatusError", &why)));
     std::ptr::null_mut()
 }
 
 pub unsafe fn instantiate_model_exchange<M: Model>(
-    _instanceName: fmi3String,
-    _instantiationToken: fmi3String,
-    _resourcePath: fmi3String,
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
     _visible: fmi3Boolean,
-    _loggingOn: fmi3Boolean,
+    loggingOn: fmi3Boolean,
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    refuse_instantiation(Function::Fmi3InstantiateModelExchange, instanceEnvironment, logMessage)
+    if !M::description().model_exchange {
+        return refuse_instantiation(Function::Fmi3InstantiateModelExchange, instanceEnvironment, logMessage);
+    }
+    let common = (instanceName, instantiationToken, resourcePath, loggingOn);
+    instantiate::<M>(
+        Function::Fmi3InstantiateModelExchange,
+        Interface::Fmi3ModelExchange,
+        common,
+        instanceEnvironment,
+        logMessage,
+        || Ok((Importer::default(), None)),
+    )
 }
 
 pub unsafe fn instantiate_scheduled_execution<M: Model>(
@@ -641,4 +681,95 @@ pub unsafe fn do_step<M: Model>(
             }
         }
     }
+}
+
+// ---- model exchange --------------------------------------------------------------------------
+
+/// A call that fills `values[n]` through `read` (which checks `n`).
+unsafe fn read_vector<M: Model>(
+    instance: fmi3Instance,
+    function: Function,
+    values: *mut fmi3Float64,
+    n: usize,
+    read: fn(&mut Core<M>, &mut [f64]) -> Result<(), Rejection>,
+) -> fmi3Status {
+    with_instance::<M>(instance, function, |inst| {
+        read(inst.exchange(), output_slice(values, n, "values[]")?).map(|()| Status::Ok)
+    })
+}
+
+/// A count of the model description (`what` names the argument).
+unsafe fn write_count<M: Model>(
+    instance: fmi3Instance,
+    function: Function,
+    out: *mut usize,
+    count: usize,
+    what: &str,
+) -> fmi3Status {
+    with_instance::<M>(instance, function, |_| args::write_out(out, what, count).map(|()| Status::Ok))
+}
+
+pub unsafe fn enter_continuous_time_mode<M: Model>(instance: fmi3Instance) -> fmi3Status {
+    with_instance::<M>(instance, Function::Fmi3EnterContinuousTimeMode, |_| Ok(Status::Ok))
+}
+
+pub unsafe fn completed_integrator_step<M: Model>(
+    instance: fmi3Instance,
+    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    enterEventMode: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    with_instance::<M>(instance, Function::Fmi3CompletedIntegratorStep, |inst| {
+        // Both pointers first: a NULL one leaves the model untouched.
+        enterEventMode.as_mut().ok_or("enterEventMode is NULL")?;
+        terminateSimulation.as_mut().ok_or("terminateSimulation is NULL")?;
+        let enter = inst.exchange().model.completed_integrator_step()?;
+        args::write_out(enterEventMode, "enterEventMode", enter)?;
+        args::write_out(terminateSimulation, "terminateSimulation", false)?;
+        Ok(Status::Ok)
+    })
+}
+
+pub unsafe fn set_time<M: Model>(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+    with_instance::<M>(instance, Function::Fmi3SetTime, |inst| inst.exchange().set_time(time).map(|()| Status::Ok))
+}
+
+pub unsafe fn set_continuous_states<M: Model>(instance: fmi3Instance, x: *const fmi3Float64, n: usize) -> fmi3Status {
+    with_instance::<M>(instance, Function::Fmi3SetContinuousStates, |inst| {
+        inst.exchange().set_continuous_states(input_slice(x, n, "continuousStates[]")?).map(|()| Status::Ok)
+    })
+}
+
+pub unsafe fn get_continuous_state_derivatives<M: Model>(
+    instance: fmi3Instance,
+    dx: *mut fmi3Float64,
+    n: usize,
+) -> fmi3Status {
+    read_vector(instance, Function::Fmi3GetContinuousStateDerivatives, dx, n, Core::<M>::derivatives)
+}
+
+pub unsafe fn get_event_indicators<M: Model>(instance: fmi3Instance, z: *mut fmi3Float64, n: usize) -> fmi3Status {
+    read_vector(instance, Function::Fmi3GetEventIndicators, z, n, Core::<M>::event_indicators)
+}
+
+pub unsafe fn get_continuous_states<M: Model>(instance: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status {
+    read_vector(instance, Function::Fmi3GetContinuousStates, x, n, Core::<M>::continuous_states)
+}
+
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    instance: fmi3Instance,
+    nominals: *mut fmi3Float64,
+    n: usize,
+) -> fmi3Status {
+    read_vector(instance, Function::Fmi3GetNominalsOfContinuousStates, nominals, n, Core::<M>::nominals)
+}
+
+pub unsafe fn get_number_of_event_indicators<M: Model>(instance: fmi3Instance, n: *mut usize) -> fmi3Status {
+    let count = M::description().event_indicators;
+    write_count::<M>(instance, Function::Fmi3GetNumberOfEventIndicators, n, count, "nEventIndicators")
+}
+
+pub unsafe fn get_number_of_continuous_states<M: Model>(instance: fmi3Instance, n: *mut usize) -> fmi3Status {
+    let count = M::description().continuous_states;
+    write_count::<M>(instance, Function::Fmi3GetNumberOfContinuousStates, n, count, "nContinuousStates")
 }
