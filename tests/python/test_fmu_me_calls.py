@@ -140,10 +140,10 @@ def test_bad_arguments_are_fmi2_error_with_a_reason_and_change_nothing():
     with model() as m:
         in_continuous_time(m)
         before = m.states()
-        m.refused("fmi2SetContinuousStates", doubles(3), 3, needle="nx = 3, the model description declares 4")
+        m.refused("fmi2SetContinuousStates", doubles(3), 3, needle="3 values for the 4 continuous states the model description declares")
         m.refused("fmi2SetContinuousStates", None, NX, needle="x[] is NULL")
         m.refused("fmi2SetContinuousStates", doubles([0, float("nan"), 0, 0]), NX, needle="x[1] = NaN")
-        m.refused("fmi2GetEventIndicators", doubles(5), 5, needle="ni = 5, the model description declares 6")
+        m.refused("fmi2GetEventIndicators", doubles(5), 5, needle="5 values for the 6 event indicators")
         m.refused("fmi2GetDerivatives", None, NX, needle="values[] is NULL")
         m.refused("fmi2SetTime", c_double(float("inf")), needle="must be a finite number")
         m.refused("fmi2SetTime", c_double(-1.0), needle=">= startTime 0")
