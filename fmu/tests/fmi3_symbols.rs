@@ -294,18 +294,19 @@ fn instance_functions() -> impl Iterator<Item = Function> {
     })
 }
 
-#[test]
-fn every_function_in_every_reachable_phase_follows_the_fmi3_co_simulation_table() {
-    let machine = table(Interface::Fmi3CoSimulation);
-    let phases = [Phase::Instantiated, Phase::InitializationMode, Phase::EventMode, Phase::StepMode, Phase::Terminated];
+/// Calls every function in every phase of `phases` on a fresh instance (`in_phase`) and holds
+/// the outcome to `interface`'s table: refused where it does not allow the call (logged, no
+/// effect), else served with the table's transition or refused with a logged reason.
+fn follows_the_table(interface: Interface, phases: &[Phase], in_phase: fn(&Importer, Phase) -> fmi3Instance) -> usize {
+    let machine = table(interface);
     let mut served = 0;
-    for start in phases {
+    for &start in phases {
         for function in instance_functions() {
             let importer = Importer::default();
             let instance = in_phase(&importer, start);
             let status = invoke(function, instance, &mut Scratch::new());
             let after = phase(instance);
-            let what = format!("{function} in {start:?}");
+            let what = format!("{function} in {start:?} ({interface})");
             if !machine.allowed(function, start) {
                 assert_eq!(status, fmi3Error, "{what}");
                 assert_eq!(after, start, "{what}: a refused call changes nothing");
@@ -323,6 +324,57 @@ fn every_function_in_every_reachable_phase_follows_the_fmi3_co_simulation_table(
             unsafe { fmi3FreeInstance(instance) };
         }
     }
+    served
+}
+
+#[test]
+fn every_function_in_every_reachable_phase_follows_the_fmi3_co_simulation_table() {
+    let phases = [Phase::Instantiated, Phase::InitializationMode, Phase::EventMode, Phase::StepMode, Phase::Terminated];
+    let served = follows_the_table(Interface::Fmi3CoSimulation, &phases, in_phase);
+    assert!(served > 40, "{served} calls served");
+}
+
+/// A Model Exchange instance in `target`.
+fn in_model_exchange_phase(importer: &Importer, target: Phase) -> fmi3Instance {
+    let instance = unsafe {
+        fmi3InstantiateModelExchange(
+            c"harness".as_ptr(),
+            token().as_ptr(),
+            null(),
+            false,
+            false,
+            importer.environment(),
+            Some(log_message),
+        )
+    };
+    assert!(!instance.is_null());
+    unsafe {
+        if target != Phase::Instantiated {
+            assert_eq!(fmi3EnterInitializationMode(instance, false, 0.0, 0.0, true, 21.0), fmi3OK);
+        }
+        if !matches!(target, Phase::Instantiated | Phase::InitializationMode) {
+            assert_eq!(fmi3ExitInitializationMode(instance), fmi3OK);
+        }
+        match target {
+            Phase::ContinuousTimeMode => assert_eq!(fmi3EnterContinuousTimeMode(instance), fmi3OK),
+            Phase::Terminated => assert_eq!(fmi3Terminate(instance), fmi3OK),
+            _ => {}
+        }
+    }
+    assert_eq!(phase(instance), target);
+    instance
+}
+
+#[test]
+fn every_function_in_every_reachable_phase_follows_the_fmi3_model_exchange_table() {
+    let phases = [
+        Phase::Instantiated,
+        Phase::InitializationMode,
+        Phase::EventMode,
+        Phase::ContinuousTimeMode,
+        Phase::Terminated,
+    ];
+    let served = follows_the_table(Interface::Fmi3ModelExchange, &phases, in_model_exchange_phase);
     assert!(served > 40, "{served} calls served");
 }
 
