@@ -42,6 +42,9 @@ def test_one_table_describes_both_archives():
     kinds = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
     variables3 = {v.name: v for v in md3.modelVariables}
     assert variables3.pop("time").causality == "independent"
+    # Model Exchange's event indicators, which FMI 3.0 makes variables (docs/model-exchange.md).
+    for k in range(1, md2.numberOfEventIndicators + 1):
+        assert variables3.pop(f"eventIndicator[{k}]").causality == "local"
     assert list(variables3) == [v.name for v in md2.modelVariables]
     for v2 in md2.modelVariables:
         v3 = variables3[v2.name]
