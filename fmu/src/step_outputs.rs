@@ -13,7 +13,7 @@
 //!   apart at any step.
 
 use brake_corner::model::{EventKind, DELTA};
-use brake_corner::sim::{SimError, Simulation};
+use brake_corner::sim::{EventRecord, SimError, Simulation};
 
 /// The longest spacing of the T_norm samples inside a step [s]: 2⁻¹⁴ s reads the peaks of the
 /// shaft mode (≈ 160 rad/s) to ≈ (ωΔt)²/8 ≈ 1e-5 of their height.
@@ -50,6 +50,22 @@ impl StepOutputs {
         }
     }
 
+    /// The contact an event leaves (impacts, sides).
+    fn count(&mut self, e: &EventRecord) {
+        self.impacts += matches!(e.kind, EventKind::EnterNegativeContact | EventKind::EnterPositiveContact) as u64;
+        self.contact_positive |= e.mode.contact == 1;
+        self.free |= e.mode.contact == 0;
+    }
+
+    /// The switches `sim` made at the step's end after it (FMI 3.0: the update of an event a
+    /// step stopped at, before its switch): its last `new` events, and T_norm after them.
+    pub fn include_switches_at_end(&mut self, sim: &Simulation, new: u64) {
+        let log = sim.event_log();
+        let new = (new as usize).min(log.len());
+        log.iter().skip(log.len() - new).for_each(|e| self.count(e));
+        self.sample(sim.outputs().t_norm);
+    }
+
     fn sample(&mut self, t_norm: f64) {
         self.t_norm_max = self.t_norm_max.max(t_norm);
         self.t_norm_min = self.t_norm_min.min(t_norm);
@@ -73,10 +89,7 @@ impl StepOutputs {
             let log = sim.event_log();
             let new = ((sim.all_events() - events_before) as usize).min(log.len());
             for e in log.iter().skip(log.len() - new) {
-                step.impacts +=
-                    matches!(e.kind, EventKind::EnterNegativeContact | EventKind::EnterPositiveContact) as u64;
-                step.contact_positive |= e.mode.contact == 1;
-                step.free |= e.mode.contact == 0;
+                step.count(e);
                 // T_norm jumps at a contact switch (by C12·δ̇): both sides of the edge are extremes
                 // the samples would only come near. The speeds are continuous there and
                 // interpolate between the samples around it; δ is where the switch was located.

@@ -31,9 +31,9 @@ def built_fmu3():
     return FMU3
 
 
-def default_experiment(fmu, **mode):
-    """The default experiment on the 2^-11 s grid, every output recorded."""
-    return simulate_fmu(str(fmu), output_interval=H, output=OUTPUTS, **mode)
+def default_experiment(fmu, output=OUTPUTS, **mode):
+    """The default experiment on the 2^-11 s grid, the state's outputs recorded."""
+    return simulate_fmu(str(fmu), output_interval=H, output=output, **mode)
 
 
 def fmi2_result():

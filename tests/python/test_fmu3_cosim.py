@@ -163,3 +163,13 @@ def test_a_step_to_the_stop_time_from_an_early_return_ends_there():
         t, returns = t_new, returns + early
     assert t == 0.5 and returns > 0
     slave.free()
+
+
+def test_the_step_outputs_count_every_impact_with_early_return():
+    """impacts_step counts the entries into contact of each step; an early-returning step ends
+    at its impact and counts it (the switch the FMU applies there belongs to it)."""
+    names = ["impacts_step", "T_norm_max", "T_norm_min", "T_norm"]
+    plain = default_experiment(built_fmu3(), output=names)
+    early = default_experiment(built_fmu3(), early_return_allowed=True, output=names)
+    assert np.sum(early["impacts_step"]) == np.sum(plain["impacts_step"]) > SWITCHES_TO_STANDSTILL / 3
+    assert np.all(early["T_norm_max"] >= early["T_norm"]) and np.all(early["T_norm_min"] <= early["T_norm"])
