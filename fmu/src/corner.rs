@@ -425,7 +425,7 @@ impl Model for Corner {
     }
 
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        if self.exchange.is_some() {
+        if self.model_exchange {
             return Err(
                 "FMU states of a Model Exchange instance are not provided (canGetAndSetFMUstate=\"false\")".into()
             );

@@ -113,6 +113,7 @@ def test_the_state_machine_in_every_reachable_phase():
         m.refused("fmi2GetDerivatives", x, NX, needle="not allowed in phase instantiated")
         m.refused("fmi2EnterEventMode", needle="not allowed in phase instantiated")
         m.refused("fmi2DoStep", c_double(0.0), c_double(0.1), c_int(1), needle="not a function of FMI 2.0 Model Exchange")
+        m.refused("fmi2GetFMUstate", byref(c_void_p()), needle="FMU states of a Model Exchange instance are not provided")
         m.fmu.setupExperiment(startTime=0.0)
         m.fmu.enterInitializationMode()
         # initializationMode: states and derivatives are initial unknowns
