@@ -234,7 +234,7 @@ pub trait Model: Sized + Send + 'static {
     /// the current time and states (`needs_another` while a further switch is due). In Co-Simulation (FMI 3.0 Event Mode, and the layer
     /// itself where the importer uses no Event Mode) it handles the event that
     /// [`Model::advance_to`] stopped at, and nothing where there is none.
-    fn update_discrete_states(&mut self) -> Result<DiscreteUpdate, Rejection> {
+    fn update_discrete_states(&mut self, _log: &Logger) -> Result<DiscreteUpdate, Rejection> {
         Err("not a Model Exchange model".into())
     }
 

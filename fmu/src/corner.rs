@@ -368,10 +368,10 @@ impl Model for Corner {
 
     /// Model Exchange: one step of the event iteration (`exchange.rs`). Co-Simulation: the
     /// switch of the event the step stopped at (FMI 3.0 Event Mode, `events.rs`).
-    fn update_discrete_states(&mut self) -> Result<DiscreteUpdate, Rejection> {
+    fn update_discrete_states(&mut self, log: &Logger) -> Result<DiscreteUpdate, Rejection> {
         if self.exchange.is_some() {
             let inputs = self.inputs;
-            return self.exchange()?.update(&inputs);
+            return self.exchange()?.update(&inputs, log);
         }
         self.apply_due_switch()
     }

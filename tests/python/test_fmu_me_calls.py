@@ -25,7 +25,7 @@ def doubles(n_or_values):
 class Model:
     """One Model Exchange instance through fmpy's low-level FMU2Model, its log in `messages`."""
 
-    def __init__(self):
+    def __init__(self, logging_on=False):
         unzipdir, md = unzipped()
         self.vr = value_references()
         self.messages = []
@@ -36,7 +36,7 @@ class Model:
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = self._logger
         addLoggerProxy(byref(self.callbacks))
-        self.fmu.instantiate(callbacks=self.callbacks)
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
         self.c = self.fmu.component
 
     def raw(self, function, *args):
@@ -90,8 +90,8 @@ class Model:
 
 
 @contextmanager
-def model():
-    m = Model()
+def model(logging_on=False):
+    m = Model(logging_on)
     try:
         yield m
     finally:
@@ -157,7 +157,7 @@ def test_bad_arguments_are_fmi2_error_with_a_reason_and_change_nothing():
 
 
 def test_modes_change_only_in_event_mode_and_a_state_outside_its_region_keeps_its_mode_until_then():
-    with model() as m:
+    with model(logging_on=True) as m:
         in_continuous_time(m)
         b = m.real("b")
         x = m.states()
@@ -170,6 +170,7 @@ def test_modes_change_only_in_event_mode_and_a_state_outside_its_region_keeps_it
         m.fmu.enterEventMode()
         infos = m.event_iteration()
         assert m.integer("contact") == -1 and m.integer("events") == 1
+        assert any("EnterNegativeContact" in message for message in m.messages), "logEvents, as Co-Simulation"
         assert not infos[0].valuesOfContinuousStatesChanged, "a contact switch leaves δ where it is"
         assert np.array_equal(m.states(), x)
         assert np.all(m.indicators() >= HYSTERESIS)

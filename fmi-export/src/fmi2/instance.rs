@@ -213,7 +213,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2NewDiscreteStates: one step of the event iteration.
     pub fn new_discrete_states(&mut self) -> Result<(Status, DiscreteUpdate), Rejection> {
-        let update = self.core.model.update_discrete_states()?;
+        let update = self.core.model.update_discrete_states(&self.logger)?;
         if update.terminate {
             self.terminated = true;
         }

@@ -435,7 +435,7 @@ impl<M: Model> Instance<M> {
     /// The FMU handles an event itself (no Event Mode, or it steps on through it).
     fn handle_event(&mut self) -> Result<(), Rejection> {
         for _ in 0..MAX_DISCRETE_UPDATES {
-            if !self.core.model.update_discrete_states()?.needs_another {
+            if !self.core.model.update_discrete_states(&self.logger)?.needs_another {
                 return Ok(());
             }
         }
@@ -456,7 +456,7 @@ impl<M: Model> Instance<M> {
     /// fmi3UpdateDiscreteStates in Event Mode: the event the last step ended at (if any) is
     /// handled now.
     pub fn update_discrete_states(&mut self) -> Result<crate::model::DiscreteUpdate, Rejection> {
-        self.core.model.update_discrete_states()
+        self.core.model.update_discrete_states(&self.logger)
     }
 }
 

@@ -8,7 +8,9 @@
 
 use brake_corner::model::{modes, Inputs, Mode, Model, Motion, State, DELTA, OMEGA1, OMEGA2, THETA1};
 use brake_corner::sim::{Outputs, Simulation};
+use fmi_export::log::Logger;
 use fmi_export::model::{DiscreteUpdate, Rejection};
+use fmi_export::phases::Status;
 
 /// Switches allowed at one instant before the corner is declared chattering (the engine's
 /// limit for its own cascades).
@@ -76,7 +78,7 @@ impl Exchange {
     }
 
     /// One step of the event iteration: the first switch due at the current state, if any.
-    pub fn update(&mut self, inputs: &Inputs) -> Result<DiscreteUpdate, Rejection> {
+    pub fn update(&mut self, inputs: &Inputs, log: &Logger) -> Result<DiscreteUpdate, Rejection> {
         let Some(kind) = self.model.due_switch(&self.mode, inputs, &self.y) else {
             return Ok(DiscreteUpdate::default());
         };
@@ -91,6 +93,12 @@ impl Exchange {
         self.mode = self.model.switch_at(&self.mode, kind, inputs, &mut self.y);
         self.contact_switches += u64::from(kind.is_contact_switch());
         self.switches_here = (self.time, count);
+        if log.logs("logEvents") {
+            // As Co-Simulation logs its switches (δ as the importer located it).
+            let message =
+                format!("t = {:.9} s: {kind:?}, now {:?} (delta = {:.6e} rad)", self.time, self.mode, before[DELTA]);
+            log.log(Status::Ok, "logEvents", &message);
+        }
         let values_changed = self.y != before;
         Ok(DiscreteUpdate {
             needs_another: self.model.due_switch(&self.mode, inputs, &self.y).is_some(),
