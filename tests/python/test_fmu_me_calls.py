@@ -122,6 +122,7 @@ def test_the_state_machine_in_every_reachable_phase():
         m.fmu.exitInitializationMode()
         # eventMode
         m.refused("fmi2SetContinuousStates", x, NX, needle="not allowed in phase eventMode")
+        m.refused("fmi2SetTime", c_double(0.0), needle="only for an FMU without continuous states")
         m.refused("fmi2CompletedIntegratorStep", c_int(1), byref(c_int()), byref(c_int()), needle="eventMode")
         assert not m.event_iteration()[-1].newDiscreteStatesNeeded
         m.fmu.enterContinuousTimeMode()

@@ -16,7 +16,7 @@ use super::types::{fmi2Boolean, fmi2Integer, FMI2_FALSE, FMI2_TRUE};
 use crate::args::{FmuStates, Guarded};
 use crate::log::{LogSink, Logger};
 use crate::model::{DiscreteUpdate, Instantiation, Model, Rejection, Stage, Stop, Until};
-use crate::phases::{table, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
+use crate::phases::{table, Condition, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
 use crate::shared::{Core, Face};
 use crate::variables::Kind;
 
@@ -284,7 +284,18 @@ impl<M: Model> Guarded for Instance<M> {
 
     /// Checks the phase for `function`.
     fn check_phase(&self, function: Function) -> Result<(), Rejection> {
-        self.phase_table().check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))
+        let table = self.phase_table();
+        table.check(function, self.phase).map_err(|e| format!("illegal call sequence: {e}"))?;
+        // The one condition that concerns the FMU rather than a variable (note 8 of the ME table).
+        if table.condition(function, self.phase) == Some(Condition::PureDiscreteTime)
+            && M::description().continuous_states > 0
+        {
+            return Err(format!(
+                "{function} is allowed in {} only for an FMU without continuous states",
+                self.phase.name(table.interface())
+            ));
+        }
+        Ok(())
     }
 
     /// Takes the table's transition of `function` having returned `status` (fmi2Error, which
