@@ -65,3 +65,31 @@ def test_fmi_sim_model_exchange_runs_the_first_second_as_fmpy_does(archive, tmp_
         assert np.array_equal(rows[:, header.index(name)], reference[name].astype(float)), name
     assert reference["events"][-1] >= 9
     assert np.array_equal(euler(built_fmu())["omega1"], reference["omega1"]), "FMI 3.0 Euler is FMI 2.0 Euler"
+
+
+def test_the_event_indicators_are_readable_as_the_variables_fmi3_makes_them():
+    from ctypes import c_double
+
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Model
+
+    md = read_model_description(str(built_fmu3()))
+    fmu = FMU3Model(guid=md.guid, unzipDirectory=extract(str(built_fmu3())),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="me3")
+    fmu.instantiate()
+    try:
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.exitInitializationMode()
+        fmu.updateDiscreteStates()
+        # Event Mode: where the phase table allows the counts (and Instantiated).
+        assert (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()) == (4, 6)
+        fmu.enterContinuousTimeMode()
+        z = (c_double * 6)()
+        fmu.getEventIndicators(z, 6)
+        vrs = [v.valueReference for v in md.modelVariables if v.name.startswith("eventIndicator[")]
+        assert vrs == list(range(4097, 4103))
+        assert fmu.getFloat64(vrs) == list(z)
+        assert all(value > 0 for value in z), "the start is inside its mode"
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
