@@ -295,8 +295,10 @@ fn check_structure(md: &ModelDescription, rows: &[Row]) -> Result<(), String> {
     let states: Vec<usize> = rows.iter().filter_map(|r| r.derivative).collect();
     for (&state, row) in states.iter().zip(rows.iter().filter(|r| r.derivative.is_some())) {
         match rows.get(state.wrapping_sub(1)) {
-            Some(r) if r.kind == "Real" && r.variability == "Continuous" && r.derivative.is_none() => {}
-            _ => return Err(format!("`{}`: derivative=\"{state}\" is not a continuous Real state", row.name)),
+            Some(r) if r.kind == "Real" && r.variability == "Continuous" && r.causality == "Output" => {}
+            _ => {
+                return Err(format!("`{}`: derivative=\"{state}\" is not a continuous Real output (a state)", row.name))
+            }
         }
     }
     // A derivative depends on states and inputs only (FMI 2.0 §2.2.8).

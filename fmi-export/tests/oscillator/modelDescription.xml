@@ -10,6 +10,14 @@
   generationTool="hand-written; build.rs checks it with fmi_export::build"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
+  <ModelExchange
+    modelIdentifier="Oscillator"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="false"
+    canSerializeFMUstate="false"
+    providesDirectionalDerivative="false"/>
   <CoSimulation
     modelIdentifier="Oscillator"
     canHandleVariableCommunicationStepSize="true"
@@ -54,15 +62,29 @@
     <ScalarVariable name="v0" valueReference="6" description="initial velocity" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
+    <!-- 8: Model Exchange, the derivatives of the states x, v -->
+    <ScalarVariable name="der(x)" valueReference="7" description="velocity (derivative of x)" causality="local" variability="continuous">
+      <Real derivative="1"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="der(v)" valueReference="8" description="acceleration (derivative of v)" causality="local" variability="continuous">
+      <Real derivative="2"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="1"/>
       <Unknown index="2"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="8" dependencies="2"/>
+      <Unknown index="9" dependencies="1 2 3"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="1"/>
       <Unknown index="2"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,12 +1,12 @@
-//! A damped harmonic oscillator x'' + 2ζω x' + ω² x = F as an FMI 2.0 Co-Simulation FMU: the
-//! second model of the `fmi_export` layer, exported through the same macro as the corner and
-//! small enough to show everything a model provides. It integrates with classical Runge-Kutta
+//! A damped harmonic oscillator x'' + 2ζω x' + ω² x = F as an FMI 2.0 Co-Simulation and Model
+//! Exchange FMU: the second model of the `fmi_export` layer, exported through the same macro as
+//! the corner and small enough to show everything a model provides. It integrates with classical Runge-Kutta
 //! in substeps of at most 1 ms, so its outputs can be held against the closed-form solution.
 // The crate is named after the FMU's modelIdentifier, which the standard fixes as the file name.
 #![allow(non_snake_case)]
 
 use fmi_export::log::Logger;
-use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
+use fmi_export::model::{Advance, DiscreteUpdate, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
 use fmi_export::package::{Fmu, Platform};
 use fmi_export::variables::{same, Description};
 
@@ -17,7 +17,7 @@ pub mod description {
 
 use description::VARIABLES;
 
-fmi_export::export_fmu!(crate::Oscillator, [Fmi2CoSimulation]);
+fmi_export::export_fmu!(crate::Oscillator, [Fmi2CoSimulation, Fmi2ModelExchange]);
 
 /// What goes into Oscillator.fmu.
 pub const FMU: Fmu<'static> = Fmu {
@@ -45,6 +45,8 @@ const OMEGA: u32 = vr("omega");
 const ZETA: u32 = vr("zeta");
 const X0: u32 = vr("x0");
 const V0: u32 = vr("v0");
+const DER_X: u32 = vr("der(x)");
+const DER_V: u32 = vr("der(v)");
 
 /// The longest Runge-Kutta substep: its error (~h⁴ω⁴) stays far below 1e-6 over 10 periods.
 const MAX_SUBSTEP: f64 = 1e-3;
@@ -132,6 +134,8 @@ impl Oscillator {
             ZETA => self.params.zeta,
             X0 => self.params.x0,
             V0 => self.params.v0,
+            DER_X => self.v,
+            DER_V => self.acceleration(self.x, self.v),
             _ => return Err(format!("unknown value reference {vr}")),
         })
     }
@@ -253,6 +257,11 @@ impl Model for Oscillator {
 
     fn derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), Rejection> {
         fill(derivatives, [self.v, self.acceleration(self.x, self.v)])
+    }
+
+    /// No discrete state: an event (its zero crossings, in Co-Simulation) switches nothing.
+    fn update_discrete_states(&mut self, _: &Logger) -> Result<DiscreteUpdate, Rejection> {
+        Ok(DiscreteUpdate::default())
     }
 }
 

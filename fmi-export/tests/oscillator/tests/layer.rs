@@ -167,3 +167,54 @@ fn early_return_stops_at_each_zero_crossing_of_the_closed_form() {
     let through = model.advance_to(10.0, Until::Target, &log).unwrap();
     assert_eq!((through.time, through.stop), (10.0, Stop::Reached), "without early return it passes every crossing");
 }
+
+#[test]
+fn model_exchange_integrated_by_the_importer_follows_the_closed_form() {
+    use Oscillator::fmi2_me::*;
+    let callbacks = fmi2CallbackFunctions::default();
+    let guid = CString::new(GUID).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(c"me".as_ptr(), FMI2_MODEL_EXCHANGE, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0)
+    };
+    assert!(!c.is_null());
+    let derivatives = |t: f64, x: [f64; 2]| unsafe {
+        let mut dx = [0.0; 2];
+        assert_eq!(fmi2SetTime(c, t), OK);
+        assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), 2), OK);
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), 2), OK);
+        dx
+    };
+    let mut x = [0.0; 2];
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        let mut info = fmi2EventInfo::default();
+        assert_eq!(fmi2NewDiscreteStates(c, &mut info), OK);
+        assert_eq!(info.newDiscreteStatesNeeded, FMI2_FALSE);
+        assert_eq!(fmi2EnterContinuousTimeMode(c), OK);
+        assert_eq!(fmi2GetContinuousStates(c, x.as_mut_ptr(), 2), OK);
+        assert_eq!(phase(c), Phase::ContinuousTimeMode);
+        // A Co-Simulation call on a Model Exchange instance is refused.
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), ERROR);
+    }
+    // Classical Runge-Kutta by the importer, 1 ms steps for 10 s.
+    let h = 1e-3;
+    for k in 0..10_000 {
+        let t = f64::from(k) * h;
+        let along = |k: [f64; 2], a: f64| [x[0] + a * h * k[0], x[1] + a * h * k[1]];
+        let k1 = derivatives(t, x);
+        let k2 = derivatives(t + h / 2.0, along(k1, 0.5));
+        let k3 = derivatives(t + h / 2.0, along(k2, 0.5));
+        let k4 = derivatives(t + h, along(k3, 1.0));
+        x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        if (k + 1) % 1000 == 0 {
+            assert!((x[0] - closed_form(t + h)).abs() < 1e-6, "x at {} s", t + h);
+        }
+    }
+    unsafe {
+        assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), 2), OK);
+        assert!((x_at(c) - closed_form(10.0)).abs() < 1e-6, "the output is the state the importer set");
+        fmi2FreeInstance(c);
+    }
+}
