@@ -138,3 +138,17 @@ def test_forward_euler_at_1e_5_over_the_first_second():
     assert max(errors.values()) < 3e-2, errors
     assert errors["theta1"] < 1e-4 and errors["omega2"] < 1e-4, errors
     assert abs(int(result["events"][-1]) - int(reference["events"][-1])) <= 2
+
+
+def test_an_input_step_acts_as_in_co_simulation():
+    """p_r 1.7e5 → 0.5e5 Pa at 1 s: fmpy applies it at an input event; the difference to
+    Co-Simulation is CVode's (2e-5 of T's scale at rtol 1e-9, 6e-7 at 1e-11)."""
+    signal = np.array([(0.0, 1.7e5), (1.0, 1.7e5), (1.0, 0.5e5), (3.0, 0.5e5)], dtype=[("time", float), ("p_r", float)])
+    cs = simulate_fmu(str(built_fmu()), stop_time=3.0, output_interval=GRID, output=OUTPUTS, input=signal)
+    me = model_exchange(stop_time=3.0, input=signal, relative_tolerance=1e-11, record_events=False)
+    # At the input's instant fmpy records Co-Simulation before the step, Model Exchange after the
+    # event: p (which feeds through) differs there by the step itself.
+    away = cs["time"] != 1.0
+    for name in ["T", "omega1", "omega2", "delta", "p"]:
+        assert np.max(np.abs(me[name] - cs[name])[away]) < 2e-6 * np.max(np.abs(cs[name])), name
+    assert np.array_equal(me["events"], cs["events"]) and np.array_equal(me["contact"], cs["contact"])
