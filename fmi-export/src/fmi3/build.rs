@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use super::TIME_VR;
+use super::{event_indicator_vr, TIME_VR};
 use crate::build::{generate, ModelDescription, ScalarVariable, TypeAttributes, UnknownList};
 use crate::model::Fmi3Capabilities;
 
@@ -51,7 +51,7 @@ fn empty_element_text<'a>(text: &'a str, name: &str) -> Option<&'a str> {
 }
 
 /// The FMI 3.0 element of a ScalarVariable.
-fn variable(v: &ScalarVariable) -> Result<String, String> {
+fn variable(v: &ScalarVariable, variables: &[ScalarVariable]) -> Result<String, String> {
     let typed = [("Float64", &v.real), ("Int32", &v.integer), ("Boolean", &v.boolean)];
     let Some((element, Some(t))) = typed.iter().find(|(_, t)| t.is_some()) else {
         return Err(format!("`{}` has a type that the FMI 3.0 generator does not translate", v.name));
@@ -67,11 +67,23 @@ fn variable(v: &ScalarVariable) -> Result<String, String> {
         max,
         nominal,
         unbounded,
+        derivative,
     } = t;
     if declared_type.is_some() {
         return Err(format!("`{}` has a declaredType: TypeDefinitions are not translated to FMI 3.0", v.name));
     }
     let vr = v.value_reference.to_string();
+    // FMI 2.0 names the state by its index, FMI 3.0 by its value reference.
+    let state_vr = match derivative {
+        Some(index) => Some(
+            variables
+                .get(index.wrapping_sub(1))
+                .ok_or_else(|| format!("`{}`: derivative=\"{index}\" is no variable", v.name))?
+                .value_reference
+                .to_string(),
+        ),
+        None => None,
+    };
     let text = attributes(&[
         ("name", Some(&v.name)),
         ("valueReference", Some(&vr)),
@@ -88,6 +100,7 @@ fn variable(v: &ScalarVariable) -> Result<String, String> {
         ("max", max.as_deref()),
         ("nominal", nominal.as_deref()),
         ("start", start.as_deref()),
+        ("derivative", state_vr.as_deref()),
     ]);
     Ok(format!("    <{element}{text}/>\n"))
 }
@@ -107,7 +120,9 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
     let cs = md.co_simulation.as_ref().ok_or("the FMU must declare <CoSimulation>")?;
     let variables = &md.model_variables.variables;
     if variables.iter().any(|v| v.value_reference >= TIME_VR) {
-        return Err(format!("value reference {TIME_VR} and above are the layer's (the independent variable `time`)"));
+        return Err(format!(
+            "value reference {TIME_VR} and above are the layer's (the independent variable `time`, the event indicators)"
+        ));
     }
     if variables.iter().any(|v| v.name == "time") {
         return Err("`time` is the FMI 3.0 independent variable the generator adds".into());
@@ -128,6 +143,19 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
         ("variableNamingConvention", md.variable_naming_convention.as_deref()),
     ]);
     writeln!(w, "<fmiModelDescription{root}>").unwrap();
+    if let Some(me) = &md.model_exchange {
+        let model_exchange = attributes(&[
+            ("modelIdentifier", Some(&me.model_identifier)),
+            ("needsCompletedIntegratorStep", flag(false)),
+            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+            ("canGetAndSetFMUState", flag(false)),
+            ("canSerializeFMUState", flag(false)),
+            ("providesDirectionalDerivatives", flag(false)),
+            ("providesAdjointDerivatives", flag(false)),
+            ("providesEvaluateDiscreteStates", flag(false)),
+        ]);
+        writeln!(w, "  <ModelExchange{model_exchange}/>").unwrap();
+    }
     let co_simulation = attributes(&[
         ("modelIdentifier", Some(&cs.model_identifier)),
         ("canHandleVariableCommunicationStepSize", flag(true)),
@@ -158,15 +186,34 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
     )
     .unwrap();
     for v in variables {
-        w.push_str(&variable(v)?);
+        w.push_str(&variable(v, variables)?);
+    }
+    // FMI 3.0 makes the event indicators variables: the layer's, after `time`.
+    let indicators = md.number_of_event_indicators.unwrap_or(0);
+    for i in 0..indicators {
+        writeln!(
+            w,
+            "    <Float64 name=\"eventIndicator[{}]\" valueReference=\"{}\" description=\"Model Exchange event \
+             indicator {}\" causality=\"local\" variability=\"continuous\"/>",
+            i + 1,
+            event_indicator_vr(i),
+            i + 1
+        )
+        .unwrap();
     }
     writeln!(w, "  </ModelVariables>").unwrap();
     writeln!(w, "  <ModelStructure>").unwrap();
     for vr in listed(&md, &md.model_structure.outputs) {
         writeln!(w, "    <Output valueReference=\"{vr}\"/>").unwrap();
     }
+    for vr in listed(&md, &md.model_structure.derivatives) {
+        writeln!(w, "    <ContinuousStateDerivative valueReference=\"{vr}\"/>").unwrap();
+    }
     for vr in listed(&md, &md.model_structure.initial_unknowns) {
         writeln!(w, "    <InitialUnknown valueReference=\"{vr}\"/>").unwrap();
+    }
+    for i in 0..indicators {
+        writeln!(w, "    <EventIndicator valueReference=\"{}\"/>", event_indicator_vr(i)).unwrap();
     }
     writeln!(w, "  </ModelStructure>").unwrap();
     writeln!(w, "</fmiModelDescription>").unwrap();
