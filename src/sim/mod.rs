@@ -387,6 +387,29 @@ impl<M: Method<4>> Simulation<M> {
         self.advance(target, true)
     }
 
+    /// Where [`Simulation::advance_to_first_event`] would stop, without moving: the time of the
+    /// first event after now and before `target`, `None` if there is none. Steps a copy of the
+    /// engine without the event log (the log is what makes a whole copy expensive).
+    pub fn first_event_before(&self, target: f64) -> Result<Option<f64>, SimError> {
+        let mut probe = Simulation {
+            model: self.model.clone(),
+            options: self.options,
+            inputs: self.inputs,
+            mode: self.mode,
+            time: self.time,
+            integrator: self.integrator.clone(),
+            segment: self.segment,
+            contact_switches: self.contact_switches,
+            all_events: self.all_events,
+            standstill_time: self.standstill_time,
+            standstill_switches: self.standstill_switches,
+            log: VecDeque::new(),
+            past_stats: self.past_stats,
+            work_budget: self.work_budget,
+        };
+        probe.advance_to_first_event(target)
+    }
+
     fn advance(&mut self, target: f64, stop_at_events: bool) -> Result<Option<f64>, SimError> {
         check_advance_time(self.time, target)?;
         let now = self.time;

@@ -10,7 +10,8 @@
 //! bit for bit.
 //!
 //! The step outputs watch the piece of the step up to where it ends ([`StepOutputs::advance`]
-//! slices it by its end), so the end is found first, on a copy of the engine.
+//! slices it by its end), so the end is found first (`Simulation::first_event_before`, which
+//! steps a copy of the engine without its event log).
 
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, DiscreteUpdate, Rejection, Stop};
@@ -25,18 +26,9 @@ impl Corner {
         let start = self.experiment.start_time;
         let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
-        let mut probe = sim.clone();
-        let (step, advanced, event) = match probe.advance_to_first_event(target - start) {
-            // The same steps as the probe's, to the event's own time.
-            Ok(Some(t)) => {
-                let (step, advanced) = StepOutputs::advance(sim, t);
-                (step, advanced, Some(t))
-            }
-            Ok(None) | Err(_) => {
-                let (step, advanced) = StepOutputs::advance(sim, target - start);
-                (step, advanced, None)
-            }
-        };
+        // An engine that fails on the way fails the same way when the step runs to the target.
+        let event = sim.first_event_before(target - start).unwrap_or(None);
+        let (step, advanced) = StepOutputs::advance(sim, event.unwrap_or(target - start));
         let (time, events) = (start + sim.time(), sim.all_events() - events_before);
         self.outputs = None;
         self.step = Some(step);
