@@ -327,8 +327,8 @@ impl<M: Method<4>> Simulation<M> {
     }
 
     /// The dense output of the current step, built on a copy of the integrator where it was
-    /// deferred (the simulation builds it itself wherever it stops inside a step, so this is
-    /// for reading a simulation that an error left between steps, and for saving one).
+    /// deferred (advancing builds it wherever it stops inside a step; this serves reading after
+    /// `run_to_standstill`, which passes step ends without reading, after an error, and saving).
     fn dense_of(&self, seg: &Segment) -> Dense<4> {
         match &seg.dense {
             SegmentDense::Built(dense) => *dense,
@@ -615,25 +615,36 @@ fn first_crossing(model: &Model, mode: &Mode, inputs: &Inputs, f: &EventFn, dens
 }
 
 /// The cubic Hermite interpolant of an affine event function over an accepted step, from the
-/// step's ends and end slopes, as Bernstein coefficients, with the step's local-error
-/// tolerance of the function.
-fn hermite_bernstein(coef: &State, offset: f64, step: &Accepted<4>, tolerances: &Tolerances<4>) -> ([f64; 4], f64) {
+/// step's ends and end slopes.
+struct Hermite {
+    /// Bernstein coefficients on θ ∈ [0, 1] (the cubic lies within their range).
+    bernstein: [f64; 4],
+    /// |g1 − g0| + |h·g'0| + |h·g'1|: how much the function moves over the step.
+    variation: f64,
+    /// The step's local-error tolerance carried into the function.
+    tolerance: f64,
+}
+
+fn hermite(coef: &State, offset: f64, step: &Accepted<4>, tolerances: &Tolerances<4>) -> Hermite {
     let (y0, y1) = (&step.y0, &step.attempt.y1);
     let (g0, g1) = (coef.dot(y0) + offset, coef.dot(y1) + offset);
     let (d0, d1) = (step.h * coef.dot(&step.f0), step.h * coef.dot(&step.attempt.f1));
     let tolerance: f64 =
         (0..4).map(|i| coef[i].abs() * (tolerances.atol[i] + tolerances.rtol * y0[i].abs().max(y1[i].abs()))).sum();
-    ([g0, g0 + d0 / 3.0, g1 - d1 / 3.0, g1], tolerance)
+    Hermite {
+        bernstein: [g0, g0 + d0 / 3.0, g1 - d1 / 3.0, g1],
+        variation: (g1 - g0).abs() + d0.abs() + d1.abs(),
+        tolerance,
+    }
 }
 
 /// An affine event function that the step cannot cross: its Hermite cubic stays clear of zero
 /// by a wide margin (see [`EVENT_FREE_MARGIN`]). `false` means "search the dense output".
 fn clearly_event_free(f: &EventFn, step: &Accepted<4>, tolerances: &Tolerances<4>) -> bool {
     let Some((coef, offset)) = f.affine else { return false };
-    let (b, tolerance) = hermite_bernstein(&coef, offset, step, tolerances);
-    let lowest = b.iter().copied().fold(f64::INFINITY, f64::min);
-    let variation = (b[3] - b[0]).abs() + 3.0 * ((b[1] - b[0]).abs() + (b[3] - b[2]).abs());
-    lowest > EVENT_FREE_MARGIN * variation + EVENT_FREE_TOLERANCES * tolerance
+    let cubic = hermite(&coef, offset, step, tolerances);
+    let lowest = cubic.bernstein.iter().copied().fold(f64::INFINITY, f64::min);
+    lowest > EVENT_FREE_MARGIN * cubic.variation + EVENT_FREE_TOLERANCES * cubic.tolerance
 }
 
 #[cfg(test)]
@@ -658,8 +669,7 @@ mod tests {
                 let dense = probe.dense_output(&mut rhs, &step);
                 for (coef, offset) in model.event_set(mode, inputs, &step.y0).as_slice().iter().filter_map(|f| f.affine)
                 {
-                    let (b, _) = hermite_bernstein(&coef, offset, &step, &tolerances);
-                    let variation = (b[3] - b[0]).abs() + 3.0 * ((b[1] - b[0]).abs() + (b[3] - b[2]).abs());
+                    let Hermite { bernstein: b, variation, .. } = hermite(&coef, offset, &step, &tolerances);
                     for i in 0..=64 {
                         let (x, u) = (i as f64 / 64.0, 1.0 - i as f64 / 64.0);
                         let cubic =
