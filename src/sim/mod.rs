@@ -117,7 +117,7 @@ pub enum SimError {
     /// The whole run took more integration steps (attempts, rejected ones included) than the
     /// budget set with [`Simulation::set_work_budget`].
     #[error(
-        "work budget spent: {steps} integration steps by t = {t} s, the limit of one run (the parameters make the system too stiff for an explicit integrator)"
+        "work budget spent: {steps} integration steps by t = {t} s (the limit of one run; the parameters make the system too stiff for an explicit integrator)"
     )]
     WorkBudget { t: f64, steps: u64 },
     /// More than `max_steps_per_advance` steps in one call.
