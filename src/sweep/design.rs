@@ -19,12 +19,26 @@ pub struct Design {
     rows: Vec<Vec<f64>>,
     /// The file line of every row, when the rows were read rather than generated.
     lines: Option<Vec<usize>>,
+    /// The index of `rows[0]` in the whole design, when this is a part of it ([`Design::part`]).
+    first_row: usize,
 }
 
 impl Design {
     /// A design from columns and rows, every row checked as a stop.
     pub fn new(source: &str, columns: Vec<String>, rows: Vec<Vec<f64>>) -> Result<Design, SweepError> {
-        Design { source: source.to_string(), columns, rows, lines: None }.validated()
+        Design::part(source, columns, rows, 0)
+    }
+
+    /// Rows `first_row`, `first_row + 1`, … of a larger design, every row checked: results and
+    /// messages name the rows by their index in the whole design, so the parts of a sweep run
+    /// apart (the Python package's Dask tasks) give the whole sweep's lines.
+    pub fn part(
+        source: &str,
+        columns: Vec<String>,
+        rows: Vec<Vec<f64>>,
+        first_row: usize,
+    ) -> Result<Design, SweepError> {
+        Design { source: source.to_string(), columns, rows, lines: None, first_row }.validated()
     }
 
     /// Reads a design: TOML (`.toml`, see [`generate`]) or CSV (anything else: a header of
@@ -46,7 +60,7 @@ impl Design {
         let values: Vec<&[f64]> = columns.iter().map(|name| table.column(name).unwrap_or_default()).collect();
         let rows = (0..table.len()).map(|i| values.iter().map(|column| column[i]).collect()).collect();
         let lines = (0..table.len()).filter_map(|i| table.line_of_row(i)).collect();
-        Design { source: path.display().to_string(), columns, rows, lines: Some(lines) }.validated()
+        Design { source: path.display().to_string(), columns, rows, lines: Some(lines), first_row: 0 }.validated()
     }
 
     /// A design generated from TOML text ([`generate`]); `source` names it in messages.
@@ -68,6 +82,11 @@ impl Design {
     /// One row of values per stop, in the order of [`Design::columns`].
     pub fn rows(&self) -> &[Vec<f64>] {
         &self.rows
+    }
+
+    /// The index in the whole design of row 0 of [`Design::rows`] (0 unless a [`Design::part`]).
+    pub fn first_row(&self) -> usize {
+        self.first_row
     }
 
     fn validated(self) -> Result<Design, SweepError> {
@@ -123,6 +142,7 @@ impl Design {
             Some(line) => format!(" (line {line})"),
             None => String::new(),
         };
+        let row = self.first_row + row;
         SweepError::Design(format!("{} row {row}{line}, {message}", self.source))
     }
 }

@@ -32,7 +32,7 @@ mod runner;
 pub mod stop;
 
 pub use design::Design;
-pub use runner::{run_sweep, Progress, SweepOptions, SweepSummary};
+pub use runner::{run_rows, run_sweep, Progress, SweepOptions, SweepSummary};
 
 use std::fmt;
 

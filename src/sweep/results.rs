@@ -67,9 +67,9 @@ pub fn line(design: &Design, row: usize, summary: &StopSummary) -> String {
     fields.join(",") + "\n"
 }
 
-/// `row` and the design's values, as they start a result line.
+/// `row` (its index in the whole design) and the design's values, as they start a result line.
 fn design_fields(design: &Design, row: usize) -> Vec<String> {
-    let mut fields = vec![row.to_string()];
+    let mut fields = vec![(design.first_row() + row).to_string()];
     fields.extend(design.rows()[row].iter().map(|&v| number(v)));
     fields
 }

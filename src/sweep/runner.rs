@@ -101,6 +101,14 @@ pub fn run_sweep(
     })
 }
 
+/// Runs the stops `rows` of `design` on rayon's current pool and returns their result lines
+/// (with newlines) in the order of `rows`: a part of a sweep kept in memory, for a caller that
+/// ships the lines elsewhere (the Python package's Dask tasks) instead of writing a file.
+pub fn run_rows(design: &Design, rows: &[usize], stop_time: f64) -> Vec<String> {
+    use rayon::prelude::*;
+    rows.par_iter().map(|&row| results::line(design, row, &run_guarded(design, row, stop_time))).collect()
+}
+
 /// One stop; a panic in the engine is that stop's error, not the end of the sweep.
 fn run_guarded(design: &Design, row: usize, stop_time: f64) -> StopSummary {
     let (params, inputs) = match design.stop(row) {

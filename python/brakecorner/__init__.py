@@ -1,0 +1,37 @@
+"""BrakeCorner from Python: the brake-corner judder engine (Sen, Dreyer & Singh 2012) itself.
+
+- ``simulate(...)``: one stop, as `brake-corner simulate --csv` runs it (numpy arrays).
+- ``regimes(...)`` and ``order_tracks(...)``: the regime table and the order tracks of any
+  sampled stop (a rig's measurement, an fmpy result).
+- ``params()``: every parameter and input with its value, unit and description.
+- ``fmu_path()``: the FMUs shipped in the package, for fmpy and other FMI importers.
+- ``sweep(design, client=None)``: a sweep's stops on a Dask cluster (needs ``brakecorner[dask]``).
+"""
+
+from ._engine import (
+    COLUMNS,
+    OrderTracks,
+    Parameter,
+    RegimeTable,
+    Result,
+    fmu_path,
+    order_tracks,
+    params,
+    regimes,
+    simulate,
+)
+from ._sweep import sweep
+
+__all__ = [
+    "COLUMNS",
+    "OrderTracks",
+    "Parameter",
+    "RegimeTable",
+    "Result",
+    "fmu_path",
+    "order_tracks",
+    "params",
+    "regimes",
+    "simulate",
+    "sweep",
+]
