@@ -4,6 +4,7 @@ threads; the results in design order."""
 
 from __future__ import annotations
 
+import csv
 import io
 import math
 import os
@@ -113,7 +114,7 @@ def sweep(
     if client is None:
         from distributed import Client, LocalCluster
 
-        own_cluster = LocalCluster(threads_per_worker=1, dashboard_address=None)
+        own_cluster = LocalCluster(threads_per_worker=1, dashboard_address=":0")
         client = Client(own_cluster)
     try:
         lines = _run_on(client, columns, rows, float(stop_time), part_size, _Bar(len(rows), progress), on_part)
@@ -158,17 +159,19 @@ def _run_on(
 
 
 def results_frame(header: Sequence[str], lines: Sequence[str]) -> Any:
-    """A DataFrame of result lines (`brake-corner sweep`'s CSV): numbers parsed exactly, empty
-    text fields as "" and empty numbers as NaN."""
+    """A DataFrame of result lines (`brake-corner sweep`'s CSV): ``row`` as integers, ``error``
+    and the regimes' kinds as text ("" where empty), every other column as float64 parsed by
+    float() (correctly rounded, so the number the line was written from) with NaN where empty."""
     import pandas
 
-    text = ",".join(header) + "\n" + "".join(lines)
-    text_columns = [c for c in header if c in _TEXT_COLUMNS]
-    frame = pandas.read_csv(
-        io.StringIO(text),
-        float_precision="round_trip",
-        keep_default_na=False,
-        na_values={c: [""] for c in header if c not in _TEXT_COLUMNS},
-        dtype={c: str for c in text_columns},
-    )
-    return frame
+    records = list(csv.reader(io.StringIO("".join(lines))))
+    columns: Dict[str, Any] = {}
+    for index, name in enumerate(header):
+        fields = [record[index] for record in records]
+        if name == "row":
+            columns[name] = pandas.array([int(f) for f in fields], dtype="int64")
+        elif name in _TEXT_COLUMNS:
+            columns[name] = pandas.array(fields, dtype=object)
+        else:
+            columns[name] = pandas.array([float(f) if f else math.nan for f in fields], dtype="float64")
+    return pandas.DataFrame(columns)
