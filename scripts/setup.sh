@@ -2,7 +2,8 @@
 # Installs what building and testing need on a fresh machine: Debian packages (libclang for the
 # `fmi` crate's bindgen, tmux for the dashboard's terminal test, fonts for the report's
 # figures, TBB for the ecos co-simulation master) and a Python venv at .venv with the pinned
-# fmpy/numpy/scipy/pytest and the masters libcosimpy/ecospy.
+# fmpy/numpy/scipy/pytest, the masters libcosimpy/ecospy, and maturin/dask/pandas for the
+# Python package (python/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,7 +20,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-if ! .venv/bin/python -c "import fmpy, numpy, scipy, pytest, libcosimpy, ecospy" 2>/dev/null; then
+if ! .venv/bin/python -c "import fmpy, numpy, scipy, pytest, libcosimpy, ecospy, dask, distributed, pandas" 2>/dev/null \
+  || ! .venv/bin/maturin --version >/dev/null 2>&1; then
   echo "setup: creating .venv with tests/python/requirements.txt"
   python3 -m venv .venv
   .venv/bin/pip install -q --upgrade pip

@@ -18,3 +18,31 @@ cargo build --release --workspace --all-targets
 cargo run --release -p fmu
 cargo test --release --workspace
 .venv/bin/python -m pytest -q tests/python
+
+# The Python package (python/, README "From Python"): its own workspace, so linted here; its
+# wheel built on the workspace's target/ (the crates built above are reused) with the FMUs just
+# written, installed into a fresh venv outside the repository, and its tests run from there
+# with no cargo or rustc on PATH (they compare with target/release/brake-corner).
+cargo fmt --manifest-path python/Cargo.toml --check
+export CARGO_TARGET_DIR="$PWD/target" PYO3_PYTHON="$PWD/.venv/bin/python"
+cargo clippy --release --manifest-path python/Cargo.toml --all-targets -- -D warnings
+rm -f target/wheels/brakecorner-*.whl
+.venv/bin/maturin build --release -m python/Cargo.toml --out target/wheels -i .venv/bin/python
+wheel=$(ls target/wheels/brakecorner-*.whl)
+fresh=$(mktemp -d)
+trap 'rm -rf "$fresh"' EXIT
+python3 -m venv "$fresh/venv"
+"$fresh/venv/bin/pip" install -q -c tests/python/requirements.txt "$wheel[dask]" fmpy pytest
+no_rust_path=$(tr ':' '\n' <<<"$PATH" | while read -r dir; do
+  [ -x "$dir/cargo" ] || [ -x "$dir/rustc" ] || printf '%s:' "$dir"
+done)
+repo=$PWD
+(
+  cd "$fresh"
+  export PATH="$fresh/venv/bin:${no_rust_path%:}" BRAKE_CORNER_CLI="$repo/target/release/brake-corner"
+  if command -v cargo || command -v rustc; then
+    echo "test.sh: cargo or rustc still on PATH for the package's tests" >&2
+    exit 1
+  fi
+  python -m pytest -q -p no:cacheprovider "$repo/python/tests"
+)

@@ -118,33 +118,32 @@ def simulate(
             times, values = schedule
         except (TypeError, ValueError):
             raise ValueError(f"inputs[{name!r}]: expected a pair (times, values)") from None
-        schedules.append((str(name), _floats(f"inputs[{name!r}] times", times), _floats(f"inputs[{name!r}] values", values)))
+        schedules.append(
+            (
+                str(name),
+                _signal(f"inputs[{name!r}] times", times).tolist(),
+                _signal(f"inputs[{name!r}] values", values).tolist(),
+            )
+        )
     if stop_time is not None:
         stop_time = _number("stop_time", stop_time)
     return Result(_native.simulate(settings, schedules, stop_time, _number("rate", rate), _number("rtol", rtol)))
 
 
-def _floats(what: str, values: ArrayLike) -> List[float]:
+def _signal(what: str, values: ArrayLike) -> np.ndarray:
+    """`values` as a contiguous one-dimensional float64 array; a ValueError names `what`."""
     try:
-        array = np.asarray(values, dtype=np.float64)
+        array = np.ascontiguousarray(values, dtype=np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"{what}: not an array of numbers") from None
     if array.ndim != 1:
         raise ValueError(f"{what}: expected a one-dimensional array (got shape {array.shape})")
-    return array.tolist()
-
-
-def _signal(name: str, values: ArrayLike) -> np.ndarray:
-    try:
-        array = np.ascontiguousarray(values, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: not an array of numbers") from None
-    if array.ndim != 1:
-        raise ValueError(f"{name}: expected a one-dimensional array (got shape {array.shape})")
     return array
 
 
-def regimes(time: ArrayLike, T_norm: ArrayLike, omega1: ArrayLike, delta: ArrayLike, *, b: Optional[float] = None) -> RegimeTable:
+def regimes(
+    time: ArrayLike, T_norm: ArrayLike, omega1: ArrayLike, delta: ArrayLike, *, b: Optional[float] = None
+) -> RegimeTable:
     """The regime table (docs/model.md §6a) of any sampled stop — a rig's measurement, an fmpy
     result — exactly as `brake-corner regimes` computes it; ``b`` is the clearance [rad] the
     contact is judged with (default: the paper's)."""
@@ -202,7 +201,15 @@ def order_tracks(
         if count is not None and (not isinstance(count, (int, np.integer)) or count < 0):
             raise ValueError(f"{name}: must be a whole number >= 0 (got {count!r})")
     raw = _native.order_tracks_of(
-        _signal("signal", signal), _signal("speed", speed), _number("rate", rate), int(orders), hz, percent, int(window), hop, str(method)
+        _signal("signal", signal),
+        _signal("speed", speed),
+        _number("rate", rate),
+        int(orders),
+        hz,
+        percent,
+        int(window),
+        hop,
+        str(method),
     )
     return OrderTracks(raw["time"], raw["rpm"], np.array(raw["amplitude"]), np.array(raw["phase"]))
 
@@ -225,7 +232,9 @@ def params() -> List[Parameter]:
         real = variable.find("Real")
         unit = real.get("unit", "") if real is not None else ""
         described[variable.get("name")] = (unit, variable.get("description", ""), variable.get("causality", ""))
-    return [Parameter(name, value, *described.get(name, ("", "", "parameter"))) for name, value in _native.paper_values()]
+    return [
+        Parameter(name, value, *described.get(name, ("", "", "parameter"))) for name, value in _native.paper_values()
+    ]
 
 
 _FMU_DIR = Path(__file__).resolve().parent / "fmu"
@@ -239,6 +248,8 @@ def fmu_path(fmi_version: int = 2) -> Path:
         raise ValueError(f"fmi_version: {fmi_version!r} is not 2 or 3")
     path = _FMU_ARCHIVES[fmi_version]
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: this build of brakecorner has no FMI {fmi_version} FMU (the wheel is built after `cargo run --release -p fmu`)")
+        raise FileNotFoundError(
+            f"{path}: this build of brakecorner has no FMI {fmi_version} FMU"
+            " (build the wheel after `cargo run --release -p fmu`)"
+        )
     return path
-

@@ -74,7 +74,9 @@ class _Bar:
         rate = self.done / elapsed
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
         filled = int(30 * self.done / max(self.total, 1))
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total} stops {rate:.1f}/s ETA {eta:.0f} s ")
+        sys.stderr.write(
+            f"\r[{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total} stops {rate:.1f}/s ETA {eta:.0f} s "
+        )
         sys.stderr.flush()
 
     def close(self) -> None:
@@ -141,7 +143,9 @@ def _run_on(
     starts = range(0, len(rows), size)
     token = uuid.uuid4().hex[:12]
     futures = {
-        client.submit(_run_part, columns, rows[start : start + size], start, stop_time, key=f"brakecorner-part-{token}-{start}"): index
+        client.submit(
+            _run_part, columns, rows[start : start + size], start, stop_time, key=f"brakecorner-part-{token}-{start}"
+        ): index
         for index, start in enumerate(starts)
     }
     parts: Dict[int, List[str]] = {}

@@ -75,7 +75,17 @@ def test_python_m_brakecorner_sweep_writes_the_clis_file(client, lhs200, tmp_pat
     design, cli_out = lhs200
     out = tmp_path / "dask.csv"
     done = subprocess.run(
-        [sys.executable, "-m", "brakecorner", "sweep", str(design), "--scheduler", client.scheduler.address, "--out", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "brakecorner",
+            "sweep",
+            str(design),
+            "--scheduler",
+            client.scheduler.address,
+            "--out",
+            str(out),
+        ],
         capture_output=True,
         text=True,
     )
