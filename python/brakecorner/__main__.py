@@ -8,8 +8,7 @@ import sys
 import time
 from typing import List, Optional
 
-from . import _native
-from ._sweep import STOP_TIME, _design, sweep
+from ._sweep import STOP_TIME, check, run_checked
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -36,8 +35,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        source, columns, rows = _design(args.design)
-        header = _native.check_design(source, columns, rows)
+        checked = check(args.design, args.stop_time)
     except (OSError, ValueError) as error:
         print(f"python -m brakecorner sweep: {error}", file=sys.stderr)
         return 1
@@ -48,7 +46,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         client = Client(args.scheduler)
     started = time.monotonic()
     with open(args.out, "w", newline="") as out:
-        out.write(",".join(header) + "\n")
+        out.write(",".join(checked.header) + "\n")
         out.flush()
 
         def write(lines: List[str]) -> None:
@@ -56,10 +54,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             out.flush()
 
         try:
-            results = sweep(args.design, client, stop_time=args.stop_time, part_size=args.part_size, on_part=write)
-        except ValueError as error:
-            print(f"python -m brakecorner sweep: {error}", file=sys.stderr)
-            return 1
+            results = run_checked(checked, client, part_size=args.part_size, on_part=write)
         finally:
             if client is not None:
                 client.close()

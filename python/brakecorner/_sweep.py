@@ -11,7 +11,7 @@ import os
 import sys
 import time
 import uuid
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 from . import _native
 
@@ -108,10 +108,36 @@ def sweep(
     with the result lines of each part, in design order, as soon as the parts before it are in
     (the CLI writes them so). A stop that fails is a row with its ``error``.
     """
-    source, columns, rows = _design(design)
-    header = _native.check_design(source, columns, rows)
+    return run_checked(check(design, stop_time), client, part_size=part_size, progress=progress, on_part=on_part)
+
+
+class Checked(NamedTuple):
+    """A design checked as a whole, ready to run: its rows, the stop cap, the results' header."""
+
+    columns: List[str]
+    rows: List[List[float]]
+    stop_time: float
+    header: List[str]
+
+
+def check(design: Any, stop_time: float = STOP_TIME) -> Checked:
+    """Reads and checks a design (see `sweep`) before anything runs."""
     if not (isinstance(stop_time, (int, float)) and math.isfinite(stop_time) and stop_time > 0):
         raise ValueError(f"stop_time: must be a positive number (got {stop_time!r})")
+    source, columns, rows = _design(design)
+    return Checked(columns, rows, float(stop_time), _native.check_design(source, columns, rows))
+
+
+def run_checked(
+    checked: Checked,
+    client: Any = None,
+    *,
+    part_size: Optional[int] = None,
+    progress: Optional[bool] = None,
+    on_part: Optional[Callable[[List[str]], None]] = None,
+) -> Any:
+    """`sweep` of a design `check` has read."""
+    columns, rows, stop_time, header = checked
     own_cluster = None
     if client is None:
         from distributed import Client, LocalCluster
@@ -119,7 +145,7 @@ def sweep(
         own_cluster = LocalCluster(threads_per_worker=1, dashboard_address=":0")
         client = Client(own_cluster)
     try:
-        lines = _run_on(client, columns, rows, float(stop_time), part_size, _Bar(len(rows), progress), on_part)
+        lines = _run_on(client, columns, rows, stop_time, part_size, _Bar(len(rows), progress), on_part)
     finally:
         if own_cluster is not None:
             client.close()

@@ -149,6 +149,7 @@ def test_a_worker_killed_mid_task_loses_no_row_and_the_task_runs_again(tmp_path)
             target=lambda: outcome.update(frame=brakecorner.sweep(design, client, part_size=part, progress=False))
         )
         running.start()
+        pids = client.run(os.getpid)
         victim = None
         deadline = time.monotonic() + 120
         while victim is None and time.monotonic() < deadline:
@@ -159,8 +160,7 @@ def test_a_worker_killed_mid_task_loses_no_row_and_the_task_runs_again(tmp_path)
             time.sleep(0.2)
         assert victim is not None, "no task started"
         worker, key = victim
-        pid = client.run(os.getpid, workers=[worker])[worker]
-        os.kill(pid, signal.SIGKILL)
+        os.kill(pids[worker], signal.SIGKILL)
         running.join(timeout=300)
         assert not running.is_alive()
         story = client.run_on_scheduler(lambda dask_scheduler: [list(t[:3]) for t in dask_scheduler.story(key)])
@@ -178,3 +178,15 @@ def test_a_worker_killed_mid_task_loses_no_row_and_the_task_runs_again(tmp_path)
     ours = frame.iloc[first : first + part].reset_index(drop=True)
     for name in ("row", "standstill_time", "contact_switches", "order2_peak", "regime0_Tpp"):
         assert same_bits(ours[name].to_numpy(dtype=float), again[name].to_numpy(dtype=float)), name
+
+
+def test_the_command_refuses_a_bad_design_before_it_writes(tmp_path):
+    design = tmp_path / "bad.csv"
+    design.write_text("b,p_r\n0.004,1.5e5\n0.005,-2\n")
+    out = tmp_path / "out.csv"
+    done = subprocess.run(
+        [sys.executable, "-m", "brakecorner", "sweep", str(design), "--out", str(out)], capture_output=True, text=True
+    )
+    assert done.returncode == 1
+    assert "row 1" in done.stderr and "p_r" in done.stderr, done.stderr
+    assert not out.exists()
