@@ -19,13 +19,20 @@
 //!         --h 2^-11 --reference FILE --check]
 //!
 //! `--scheme` and `--h` may repeat (default: all); `--check` exits with an error unless
-//! Gauss–Seidel at 2⁻¹¹ s is within 1 % of the reference in every regime and within 1e-3 m/s in v.
+//! Gauss–Seidel at 2⁻¹¹ s is within 1 % of the reference in every regime (over the reference's
+//! windows, and in its own regime table) and within 1e-3 m/s in v;
+//! `--figure FILE` draws the Gauss–Seidel stop at 2⁻¹¹ s (wheel and vehicle speed, T̄, Fx) as
+//! docs/fig_vehicle_stop.png is drawn.
+//!
+//! The midpoint extrapolation is the FMUs' own (`brake_corner::vehicle::coupling`, their
+//! parameter input_extrapolation = 1): this study predicts what the masters do.
 
 use std::path::PathBuf;
 
 use brake_corner::analysis::regimes::{reading_window, regime_table, ContactKind};
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{SimError, Simulation, SolverOptions};
+use brake_corner::vehicle::coupling::{Extrapolation, InputHistory};
 use brake_corner::vehicle::{corner_as_wheel, QuarterVehicle, VehicleParams, WHEEL_INERTIA};
 use serde_json::Value;
 
@@ -131,7 +138,10 @@ struct Run {
     time: Vec<f64>,
     t_norm: Vec<f64>,
     omega1: Vec<f64>,
+    omega2: Vec<f64>,
     delta: Vec<f64>,
+    /// (t, v, Fx) of the vehicle at every communication point.
+    vehicle: Vec<(f64, f64, f64)>,
     /// The vehicle speed at the reference's speed times (as far as the run got).
     v: Vec<f64>,
     standstill: Option<f64>,
@@ -169,6 +179,7 @@ impl Coupled {
             run.time.push(sample_time);
             run.t_norm.push(out.t_norm);
             run.omega1.push(out.omega1);
+            run.omega2.push(out.omega2);
             run.delta.push(out.delta);
         }
         self.corner.advance_to(t)
@@ -180,16 +191,10 @@ impl Coupled {
             self.vehicle.advance_to(s)?;
             run.v.push(self.vehicle.outputs().v);
         }
-        self.vehicle.advance_to(t)
-    }
-}
-
-/// The input held over the next step: the last value, or the midpoint of the linear
-/// extrapolation from the last two.
-fn held(scheme: Scheme, now: f64, before: f64) -> f64 {
-    match scheme {
-        Scheme::JacobiMidpoint => now + 0.5 * (now - before),
-        _ => now,
+        self.vehicle.advance_to(t)?;
+        let out = self.vehicle.outputs();
+        run.vehicle.push((t, out.v, out.fx));
+        Ok(())
     }
 }
 
@@ -199,15 +204,18 @@ fn couple(scheme: Scheme, h: f64, reference: &Reference) -> Result<Run, SimError
     let rate = reference.sample_rate;
     // Run on a little past the standstill, so that a sample at rest ends the regime table.
     let mut t_end = T_MAX;
-    let (mut omega_before, mut torque_before) = (sys.corner.outputs().omega2, sys.vehicle.outputs().t_wheel);
+    let extrapolation = if scheme == Scheme::JacobiMidpoint { Extrapolation::Midpoint } else { Extrapolation::Hold };
+    let (mut torque_history, mut omega_history) = (InputHistory::<1>::default(), InputHistory::<1>::default());
     let mut k = 0u64;
     while (k as f64) * h < t_end {
-        let t_next = (k + 1) as f64 * h;
+        let (t_now, t_next) = (k as f64 * h, (k + 1) as f64 * h);
         let (omega_now, torque_now) = (sys.corner.outputs().omega2, sys.vehicle.outputs().t_wheel);
         let step = (|| {
-            sys.corner.set_inputs(Inputs { p_r: sys.p_r, t_ext: held(scheme, torque_now, torque_before) })?;
+            let [t_ext] = torque_history.held(extrapolation, t_now, h, [torque_now]);
+            sys.corner.set_inputs(Inputs { p_r: sys.p_r, t_ext })?;
             if scheme != Scheme::GaussSeidel {
-                sys.vehicle.set_omega_w(held(scheme, omega_now, omega_before))?;
+                let [omega_w] = omega_history.held(extrapolation, t_now, h, [omega_now]);
+                sys.vehicle.set_omega_w(omega_w)?;
             }
             sys.advance_corner(t_next, rate, &mut run)?;
             if scheme == Scheme::GaussSeidel {
@@ -230,7 +238,6 @@ fn couple(scheme: Scheme, h: f64, reference: &Reference) -> Result<Run, SimError
         if let (Some(stop), true) = (sys.corner.standstill_time(), t_end == T_MAX) {
             t_end = stop + 2.0 / rate;
         }
-        (omega_before, torque_before) = (omega_now, torque_now);
         k += 1;
     }
     run.standstill = sys.corner.standstill_time();
@@ -255,26 +262,29 @@ fn windowed_errors(run: &Run, reference: &Reference) -> Option<Vec<f64>> {
         .collect()
 }
 
-/// The run's own regime table, against the reference's sequence.
-fn own_table(run: &Run, reference: &Reference, b: f64) -> String {
+/// The run's own regime table against the reference's: how it reads, and its worst T̄pp
+/// error when the regime sequence is the reference's.
+fn own_table(run: &Run, reference: &Reference, b: f64) -> (String, Option<f64>) {
     let Ok(table) = regime_table(&run.time, &run.t_norm, &run.omega1, &run.delta, b) else {
-        return "-".into();
+        return ("-".into(), None);
     };
     let rows: Vec<_> = table.rows.iter().filter(|r| !r.startup).collect();
     let same = rows.len() == reference.regimes.len() && rows.iter().zip(&reference.regimes).all(|(r, q)| r.kind == q.0);
     if same {
         let worst =
             rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
-        format!("same regimes, worst {:+.2} %", 100.0 * worst)
+        (format!("same regimes, worst {:+.2} %", 100.0 * worst), Some(worst))
     } else {
         let kinds: Vec<&str> = rows.iter().map(|r| r.kind.label().split(' ').next().unwrap_or("")).collect();
-        format!("other regimes: {}", kinds.join(", "))
+        (format!("other regimes: {}", kinds.join(", ")), None)
     }
 }
 
 struct Outcome {
     errors: Option<Vec<f64>>,
     dv: Option<f64>,
+    /// The worst T̄pp error of the run's own regime table (None: other regimes).
+    own_worst: Option<f64>,
 }
 
 fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) -> Result<Outcome, SimError> {
@@ -287,6 +297,7 @@ fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) ->
         Some(t) => format!("{t:>9.4} ({:+7.1} ms)", 1e3 * (t - reference.stop_time)),
         None => format!("{:>22}", "none"),
     };
+    let (own, own_worst) = own_table(&run, reference, b);
     let pp = match &errors {
         Some(e) => e.iter().map(|x| format!("{:>+8.2}", 100.0 * x)).collect::<Vec<_>>().join(""),
         None => format!("{:>8}", "-"),
@@ -295,13 +306,13 @@ fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) ->
         "{label:<7} {stop} {:>6} {:>9} {pp}   {}  [{:.1} s]",
         run.switches,
         dv.map_or("-".into(), |d| format!("{d:.1e}")),
-        own_table(&run, reference, b),
+        own,
         wall.elapsed().as_secs_f64()
     );
     if let Some(why) = &run.failure {
         println!("        unstable {why}");
     }
-    Ok(Outcome { errors, dv })
+    Ok(Outcome { errors, dv, own_worst })
 }
 
 struct Args {
@@ -309,6 +320,7 @@ struct Args {
     schemes: Vec<Scheme>,
     steps: Vec<(String, f64)>,
     check: bool,
+    figure: Option<PathBuf>,
 }
 
 fn parse_step(s: &str) -> Result<(String, f64), String> {
@@ -328,6 +340,7 @@ fn parse_args() -> Result<Args, String> {
         schemes: Vec::new(),
         steps: Vec::new(),
         check: false,
+        figure: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -340,6 +353,7 @@ fn parse_args() -> Result<Args, String> {
             }
             "--h" => args.steps.push(parse_step(&value()?)?),
             "--check" => args.check = true,
+            "--figure" => args.figure = Some(PathBuf::from(value()?)),
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -364,6 +378,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         reference.v,
         regimes.join(" / ")
     );
+    if let Some(path) = &args.figure {
+        let run = couple(Scheme::GaussSeidel, 1.0 / 2048.0, &reference)?;
+        figure::draw(&run, b, path)?;
+        println!("drew the Gauss–Seidel stop at 2^-11 s into {}", path.display());
+        return Ok(());
+    }
     let mut check_failures = Vec::new();
     for &scheme in &args.schemes {
         println!("\n{}", scheme.title());
@@ -385,6 +405,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if args.check && scheme == Scheme::GaussSeidel && label == "2^-11" {
                 if worst.is_none_or(|w| w >= CHECK_PP) {
                     check_failures.push(format!("Gauss–Seidel at 2^-11: T̄pp off by {worst:?} (limit {CHECK_PP})"));
+                }
+                if outcome.own_worst.is_none_or(|w| w >= CHECK_PP) {
+                    let off = outcome.own_worst;
+                    check_failures.push(format!(
+                        "Gauss–Seidel at 2^-11: its own regime table is off by {off:?} (limit {CHECK_PP})"
+                    ));
                 }
                 if outcome.dv.is_none_or(|d| d >= CHECK_V) {
                     check_failures
@@ -408,4 +434,115 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("\ncheck passed: Gauss–Seidel at 2^-11 within {:.0} % per regime and {CHECK_V} m/s", 100.0 * CHECK_PP);
     }
     Ok(())
+}
+
+/// docs/fig_vehicle_stop.png: the coupled stop over time, three panels sharing the time axis
+/// with the run's regimes shaded.
+mod figure {
+    use std::path::Path;
+
+    use brake_corner::analysis::regimes::{regime_table, ContactKind};
+    use brake_corner::report::plot::{
+        draw_axes, draw_legend, kind_colour, padded_range, plot_error, register_font, slice_extremes, text,
+    };
+    use brake_corner::vehicle::VehicleParams;
+    use plotters::prelude::*;
+
+    use super::Run;
+
+    /// Time slices for the oscillating torque: ≈ 0.04 s each, about one period of the shaft mode.
+    const SLICES: usize = 500;
+    const WHEEL: RGBColor = RGBColor(31, 119, 180);
+    const VEHICLE: RGBColor = RGBColor(214, 39, 40);
+
+    /// The outline of the band a dense oscillating curve fills, slice by slice.
+    fn swing(points: impl IntoIterator<Item = (f64, f64)>, t_end: f64) -> Vec<(f64, f64)> {
+        let band = slice_extremes(points, (0.0, t_end), SLICES);
+        band.iter().map(|&(x, _, hi)| (x, hi)).chain(band.iter().rev().map(|&(x, lo, _)| (x, lo))).collect()
+    }
+
+    pub fn draw(run: &Run, b: f64, path: &Path) -> Result<(), String> {
+        register_font()?;
+        let table = regime_table(&run.time, &run.t_norm, &run.omega1, &run.delta, b).map_err(|e| e.to_string())?;
+        let t_end = run.standstill.unwrap_or(*run.time.last().unwrap_or(&1.0)) + 0.5;
+        let root = BitMapBackend::new(path, (1100, 960)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let root = root
+            .titled("The corner braking a quarter vehicle (Gauss–Seidel, h = 2⁻¹¹ s)", text(22))
+            .map_err(plot_error)?;
+        let panels = root.split_evenly((3, 1));
+        let shade = |chart: &mut ChartContext<
+            BitMapBackend,
+            Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+        >,
+                     (y0, y1): (f64, f64)|
+         -> Result<(), String> {
+            for kind in [ContactKind::SingleSided, ContactKind::DoubleSided] {
+                let spans = table.rows.iter().filter(|r| r.kind == kind && !r.startup);
+                chart
+                    .draw_series(
+                        spans.map(|r| Rectangle::new([(r.t_start, y0), (r.t_end, y1)], kind_colour(kind).filled())),
+                    )
+                    .map_err(plot_error)?
+                    .label(kind.label())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], kind_colour(kind).filled()));
+            }
+            Ok(())
+        };
+        let chart = |area, y_desc: &str, y_range: (f64, f64)| -> Result<_, String> {
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..t_end, y_range.0..y_range.1)
+                .map_err(plot_error)?;
+            draw_axes(&mut chart, "time [s]", y_desc, true)?;
+            Ok(chart)
+        };
+
+        // Wheel and vehicle speed: the wheel's rim r_w·ω2 against v, in km/h.
+        let r_w = VehicleParams::default().r_w;
+        let kmh = 3.6;
+        let mut speeds = chart(&panels[0], "speed [km/h]", (0.0, 130.0))?;
+        shade(&mut speeds, (0.0, 130.0))?;
+        let rim = run.time.iter().zip(&run.omega2).step_by(16).map(|(&t, &w)| (t, kmh * r_w * w));
+        speeds
+            .draw_series(LineSeries::new(rim, WHEEL.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("wheel rim r_w·ω2")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], WHEEL.stroke_width(2)));
+        let vehicle = run.vehicle.iter().step_by(16).map(|&(t, v, _)| (t, kmh * v));
+        speeds
+            .draw_series(LineSeries::new(vehicle, VEHICLE.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("vehicle v")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], VEHICLE.stroke_width(2)));
+        draw_legend(&mut speeds, SeriesLabelPosition::UpperRight)?;
+
+        // T̄ = T/Tr: its oscillation drawn as the band it fills in each slice.
+        let torque_range = padded_range(run.t_norm.iter().copied(), 0.06);
+        let mut torque = chart(&panels[1], "T / Tr [–]", torque_range)?;
+        shade(&mut torque, torque_range)?;
+        let outline = swing(run.time.iter().copied().zip(run.t_norm.iter().copied()), t_end);
+        torque
+            .draw_series(std::iter::once(Polygon::new(outline, WHEEL.mix(0.8).filled())))
+            .map_err(plot_error)?
+            .label("T / Tr (its swing)")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], WHEEL.mix(0.8).filled()));
+        draw_legend(&mut torque, SeriesLabelPosition::UpperRight)?;
+
+        // Fx, the tire's force on the vehicle (negative while braking).
+        let fx: Vec<(f64, f64)> = run.vehicle.iter().map(|&(t, _, fx)| (t, fx / 1000.0)).collect();
+        let fx_range = padded_range(fx.iter().map(|p| p.1), 0.08);
+        let mut force = chart(&panels[2], "Fx [kN]", fx_range)?;
+        shade(&mut force, fx_range)?;
+        let outline = swing(fx.iter().copied(), t_end);
+        force
+            .draw_series(std::iter::once(Polygon::new(outline, VEHICLE.mix(0.8).filled())))
+            .map_err(plot_error)?
+            .label("tire force Fx")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], VEHICLE.mix(0.8).filled()));
+        draw_legend(&mut force, SeriesLabelPosition::LowerRight)?;
+        root.present().map_err(plot_error)
+    }
 }
