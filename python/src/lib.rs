@@ -25,6 +25,10 @@ use pyo3::types::PyDict;
 /// `brake-corner simulate`'s cap on a stop that runs to the rotor's standstill [s].
 const STANDSTILL_CAP: f64 = 120.0;
 
+/// Most samples one `simulate` keeps (≈ 11 GB): `record` reserves the whole run's samples up
+/// front, and a reservation the machine cannot give aborts the process instead of raising.
+const MAX_SAMPLES: f64 = 1e8;
+
 /// The FMU's model description: the parameters' units and descriptions for `params()`.
 const MODEL_DESCRIPTION: &str = include_str!("../../modelDescription.xml");
 
@@ -171,6 +175,13 @@ fn simulate<'py>(
     }
     if let Some(t) = stop_time.filter(|t| !(t.is_finite() && *t > 0.0)) {
         return Err(value_error(format!("stop_time: must be a positive number (got {t})")));
+    }
+    let samples = stop_time.unwrap_or(STANDSTILL_CAP) * rate;
+    if samples > MAX_SAMPLES {
+        return Err(value_error(format!(
+            "rate: {rate} samples/s over {} s are {samples:.3e} samples, more than {MAX_SAMPLES:e} kept in memory",
+            stop_time.unwrap_or(STANDSTILL_CAP)
+        )));
     }
     let (params, inputs) = parameters_and_inputs(&settings)?;
     let schedules: Vec<Schedule> =

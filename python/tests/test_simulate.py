@@ -91,6 +91,7 @@ def test_a_pressure_schedule_is_piecewise_constant_and_event_exact():
         (lambda: brakecorner.simulate(b=0.004, params={"b": 0.005}), "`b`"),
         (lambda: brakecorner.simulate(rtol=0.5), "rtol"),
         (lambda: brakecorner.simulate(rate=0.0), "rate"),
+        (lambda: brakecorner.simulate(rate=1e13), "rate"),
         (lambda: brakecorner.simulate(stop_time=-1.0), "stop_time"),
         (lambda: brakecorner.simulate(inputs={"p_r": ([1.0, 0.5], [0.0, 1.0])}), "p_r"),
         (lambda: brakecorner.simulate(inputs={"p_r": ([1.0], [-1.0])}), "p_r"),
