@@ -29,6 +29,10 @@ const STANDSTILL_CAP: f64 = 120.0;
 /// front, and a reservation the machine cannot give aborts the process instead of raising.
 const MAX_SAMPLES: f64 = 1e8;
 
+/// Most orders `order_tracks` tracks: far beyond any signal's resolution, and a bound on the
+/// tracks it allocates (a failed allocation would abort the interpreter).
+const MAX_ORDERS: usize = 1000;
+
 /// The FMU's model description: the parameters' units and descriptions for `params()`.
 const MODEL_DESCRIPTION: &str = include_str!("../../modelDescription.xml");
 
@@ -260,8 +264,8 @@ fn order_tracks_of<'py>(
     hop: Option<usize>,
     method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if orders == 0 {
-        return Err(value_error("orders: track at least order 1"));
+    if !(1..=MAX_ORDERS).contains(&orders) {
+        return Err(value_error(format!("orders: track orders 1 to N with 1 <= N <= {MAX_ORDERS} (got {orders})")));
     }
     if !(rate.is_finite() && rate > 0.0) {
         return Err(value_error(format!("rate: must be a positive number (got {rate})")));

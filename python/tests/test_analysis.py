@@ -97,6 +97,7 @@ def test_order_tracks_of_simulate_and_of_fmpy_agree(fmpy_stop):
     "keywords, names",
     [
         ({"orders": 0}, "orders"),
+        ({"orders": 10**9}, "orders"),
         ({"bandwidth": -1.0}, "bandwidth"),
         ({"bandwidth": "x%"}, "bandwidth"),
         ({"method": "wavelet"}, "method"),
