@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Benchmark of the Python package (python/, README "From Python"), all in this one run:
 
-* the paper's stop (to standstill, 2048 samples/s) through ``brakecorner.simulate``, through
+* the paper's stop (to standstill, 2048 samples/s) through ``brakecorner.simulate`` (also two
+  at once from two threads), through
   fmpy on the packaged FMU at 2^-11 s steps, and through the scipy baseline
   (tests/python/scipy_stop.py, its integration only), with the ratios;
 * sweep throughput (stops/s) of a grid of about 200 stops (--stops) over b, p_r, X[2], X[3]
@@ -55,6 +56,16 @@ def best_of(repeat, run):
     return min(walls)
 
 
+def two_threads(run):
+    import threading
+
+    workers = [threading.Thread(target=run) for _ in range(2)]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join()
+
+
 def scipy_wall():
     script = ROOT / "tests" / "python" / "scipy_stop.py"
     done = subprocess.run([sys.executable, str(script), "--json"], capture_output=True, text=True, check=True)
@@ -89,9 +100,11 @@ def main():
         ),
     )
     scipy = scipy_wall()
+    threads = best_of(args.repeat, lambda: two_threads(brakecorner.simulate))
     print(f"one stop (to standstill at {stop.standstill_time:.4f} s, {len(stop.time)} samples):")
     print(f"  brakecorner.simulate   {engine * 1e3:9.1f} ms   {stop.standstill_time / engine:7.0f}x real time")
     print(f"  fmpy, FMU, 2^-11 s     {fmu * 1e3:9.1f} ms   {fmu / engine:7.0f}x brakecorner.simulate's time")
+    print(f"  two threads at once    {threads * 1e3:9.1f} ms   {threads / engine:7.2f}x one call's time (GIL released)")
     print(f"  scipy baseline         {scipy * 1e3:9.1f} ms   {scipy / engine:7.0f}x brakecorner.simulate's time")
 
     design = grid_design(args.stops)

@@ -1,7 +1,8 @@
 """simulate(): the CLI's stop bit for bit, inputs that change, errors as exceptions, the GIL
 released, params() and the FMUs of the package."""
 
-import os
+import subprocess
+import sys
 import threading
 import time
 
@@ -104,22 +105,9 @@ def test_bad_input_is_a_value_error_naming_it(call, names):
     assert names in str(error.value)
 
 
-def test_two_threads_run_at_once_while_the_gil_is_released():
-    def calls():
-        for _ in range(3):
-            brakecorner.simulate()
-
-    def wall(threads):
-        workers = [threading.Thread(target=calls) for _ in range(threads)]
-        started = time.perf_counter()
-        for worker in workers:
-            worker.start()
-        for worker in workers:
-            worker.join()
-        return time.perf_counter() - started
-
-    # The calls of two threads overlap in time: with the GIL held through a call, the other
-    # thread could not even enter its own. This holds however loaded the machine is.
+def test_the_calls_of_two_threads_overlap():
+    # With the GIL held through a call, the other thread could not even enter its own; this
+    # holds however loaded the machine is.
     spans = {}
 
     def timed(name):
@@ -136,13 +124,53 @@ def test_two_threads_run_at_once_while_the_gil_is_released():
     overlap = min(a1, b1) - max(a0, b0)
     assert overlap > 0.5 * min(a1 - a0, b1 - b0), spans
 
-    # And with a core free for each thread, two take well under twice one's time (best of
-    # three: the machine is shared). Another process's load leaves no core to show it on.
-    if os.getloadavg()[0] > (os.cpu_count() or 1) - 1.5:
-        pytest.skip(f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores: no free core for the timing")
-    one = min(wall(1) for _ in range(3))
-    two = min(wall(2) for _ in range(3))
-    assert two < 1.5 * one, f"two threads {two:.3f} s against one {one:.3f} s"
+
+def three_calls():
+    for _ in range(3):
+        brakecorner.simulate()
+
+
+def threads_wall(count):
+    workers = [threading.Thread(target=three_calls) for _ in range(count)]
+    started = time.perf_counter()
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join()
+    return time.perf_counter() - started
+
+
+def processes_wall(count):
+    """The same calls in `count` processes started together (no GIL between them)."""
+    start_at = time.time() + 0.6  # after both have imported the package
+    code = (
+        "import time, brakecorner\n"
+        f"while time.time() < {start_at}: time.sleep(0.001)\n"
+        "started = time.perf_counter()\n"
+        "for _ in range(3): brakecorner.simulate()\n"
+        "print(time.perf_counter() - started)\n"
+    )
+    runs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True) for _ in range(count)]
+    return max(float(run.communicate()[0]) for run in runs)
+
+
+def test_two_threads_take_well_under_twice_one_threads_time():
+    # Only a core free for each thread can show it, and the machine may be shared: each
+    # attempt measures two processes (which share nothing), two threads, and two processes
+    # again. An attempt where the processes found a free core before and after counts; the threads pass when, in one of
+    # those, they took under 1.5x one thread's time. A held GIL makes them 2x in every one.
+    counted = []
+    for _ in range(5):
+        before = processes_wall(2) / processes_wall(1)
+        threads = min(threads_wall(2) for _ in range(2)) / min(threads_wall(1) for _ in range(2))
+        after = processes_wall(2) / processes_wall(1)
+        if max(before, after) < 1.3:
+            counted.append(threads)
+            if threads < 1.5:
+                return
+    if not counted:
+        pytest.skip("no free core in 5 attempts: two processes took over 1.3x one's time in each")
+    pytest.fail(f"two threads took {', '.join(f'{t:.2f}x' for t in counted)} one thread's time with a core free")
 
 
 def test_params_lists_every_name_with_values_units_and_descriptions():
