@@ -179,3 +179,29 @@ impl InOrder {
         self.file.write_all(ready.as_bytes())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parts_run_apart_give_the_lines_of_the_whole_sweep() {
+        let toml = "design = \"grid\"\n[parameters]\nOmega0 = 20.0\np_r = [6e5, 9e5, 1.2e6]\n";
+        let whole = Design::from_toml(toml, "parts.toml").unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let out = scratch.path().join("whole.csv");
+        run_sweep(&whole, &out, &SweepOptions::default(), &|_| {}).unwrap();
+        let written = std::fs::read_to_string(&out).unwrap();
+        let expected: Vec<&str> = written.split_inclusive('\n').skip(1).collect();
+
+        let (columns, rows) = (whole.columns().to_vec(), whole.rows().to_vec());
+        let head = Design::part("parts", columns.clone(), rows[..1].to_vec(), 0).unwrap();
+        let tail = Design::part("parts", columns.clone(), rows[1..].to_vec(), 1).unwrap();
+        let mut lines = run_rows(&head, &[0], 60.0);
+        lines.extend(run_rows(&tail, &[0, 1], 60.0));
+        assert_eq!(lines, expected);
+
+        let bad = Design::part("parts", columns, vec![rows[0].clone(), vec![20.0, -1.0]], 7).unwrap_err();
+        assert!(bad.to_string().contains("row 8"), "{bad}");
+    }
+}
