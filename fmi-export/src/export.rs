@@ -10,10 +10,12 @@
 /// fmi_export::export_fmu!(crate::Oscillator, [Fmi2CoSimulation]);
 /// ```
 ///
-/// Interfaces: `Fmi2CoSimulation` (module `fmi2`) and `Fmi3CoSimulation` (module `fmi3`: every
-/// function of fmi3Functions.h; those of Model Exchange and Scheduled Execution refuse). The
-/// FMI 2.0 Model Exchange face comes with its issue. Function names are per version, so one
-/// library exports an FMI 2.0 and an FMI 3.0 set side by side.
+/// Interfaces: `Fmi2CoSimulation` (module `fmi2`: the common and co-simulation functions),
+/// `Fmi2ModelExchange` (module `fmi2_me`: the ten model-exchange functions; it comes with
+/// `Fmi2CoSimulation`, whose common functions serve both types: fmi2Instantiate picks the phase
+/// table by fmuType) and `Fmi3CoSimulation` (module `fmi3`: every function of fmi3Functions.h;
+/// Model Exchange where the model description declares it, Scheduled Execution refused). Function names are per version, so
+/// one library exports an FMI 2.0 and an FMI 3.0 set side by side.
 #[macro_export]
 macro_rules! export_fmu {
     (@Fmi2CoSimulation $model:ty) => {
@@ -153,6 +155,24 @@ macro_rules! export_fmu {
                 -> fmi3Status = serialize_fmu_state;
             fn fmi3DeserializeFMUState(instance: fmi3Instance, bytes: *const fmi3Byte, size: usize, state: *mut fmi3FMUState)
                 -> fmi3Status = deserialize_fmu_state;
+            fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status = enter_continuous_time_mode;
+            fn fmi3CompletedIntegratorStep(instance: fmi3Instance, no_set_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean,
+                terminate: *mut fmi3Boolean) -> fmi3Status = completed_integrator_step;
+            fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status = set_time;
+            fn fmi3SetContinuousStates(instance: fmi3Instance, x: *const fmi3Float64, n: usize) -> fmi3Status
+                = set_continuous_states;
+            fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, dx: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_continuous_state_derivatives;
+            fn fmi3GetEventIndicators(instance: fmi3Instance, z: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_event_indicators;
+            fn fmi3GetContinuousStates(instance: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_continuous_states;
+            fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, n: usize) -> fmi3Status
+                = get_nominals_of_continuous_states;
+            fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, n: *mut usize) -> fmi3Status
+                = get_number_of_event_indicators;
+            fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, n: *mut usize) -> fmi3Status
+                = get_number_of_continuous_states;
             fn fmi3DoStep(instance: fmi3Instance, point: fmi3Float64, h: fmi3Float64, no_set_prior: fmi3Boolean,
                 event_handling_needed: *mut fmi3Boolean, terminate: *mut fmi3Boolean, early_return: *mut fmi3Boolean,
                 last_successful_time: *mut fmi3Float64) -> fmi3Status = do_step;
@@ -244,34 +264,40 @@ macro_rules! export_fmu {
             fn fmi3GetOutputDerivatives(instance: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
                 _orders: *const fmi3Int32, _v: *mut fmi3Float64, _n: usize) -> fmi3Status
                 => not_provided(instance, F::Fmi3GetOutputDerivatives, "not provided (maxOutputDerivativeOrder = 0)");
-            // Model Exchange and Scheduled Execution: the phase check refuses them.
-            fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status
-                => not_provided(instance, F::Fmi3EnterContinuousTimeMode, NOT_CS);
-            fn fmi3CompletedIntegratorStep(instance: fmi3Instance, _no_set_prior: fmi3Boolean, _enter_event_mode: *mut fmi3Boolean,
-                _terminate: *mut fmi3Boolean) -> fmi3Status => not_provided(instance, F::Fmi3CompletedIntegratorStep, NOT_CS);
-            fn fmi3SetTime(instance: fmi3Instance, _time: fmi3Float64) -> fmi3Status
-                => not_provided(instance, F::Fmi3SetTime, NOT_CS);
-            fn fmi3SetContinuousStates(instance: fmi3Instance, _x: *const fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3SetContinuousStates, NOT_CS);
-            fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, _dx: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetContinuousStateDerivatives, NOT_CS);
-            fn fmi3GetEventIndicators(instance: fmi3Instance, _z: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetEventIndicators, NOT_CS);
-            fn fmi3GetContinuousStates(instance: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetContinuousStates, NOT_CS);
-            fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, _nominals: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetNominalsOfContinuousStates, NOT_CS);
-            fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, _n: *mut usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetNumberOfEventIndicators, NOT_CS);
-            fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, _n: *mut usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetNumberOfContinuousStates, NOT_CS);
+            // Scheduled Execution: the phase check refuses it.
             fn fmi3ActivateModelPartition(instance: fmi3Instance, _clock: fmi3ValueReference, _time: fmi3Float64) -> fmi3Status
                 => not_provided(instance, F::Fmi3ActivateModelPartition, NOT_CS);
             );
 
             const NO_CLOCKS: &str = "the FMU has no Clocks";
             const NO_DEPENDENCIES: &str = "not provided (the ModelStructure lists no dependencies)";
-            const NOT_CS: &str = "a Model Exchange or Scheduled Execution function; this FMU implements Co-Simulation";
+            const NOT_CS: &str = "a Scheduled Execution function; this FMU implements Co-Simulation and Model Exchange";
+        }
+    };
+    (@Fmi2ModelExchange $model:ty) => {
+        /// The FMI 2.0 Model Exchange functions of this FMU (the common ones are in `fmi2`).
+        #[allow(non_snake_case)]
+        pub mod fmi2_me {
+            #[allow(unused_imports)]
+            use super::*;
+            use $crate::fmi2::types::*;
+
+            $crate::export_fmu!(@forward fmi2 $model;
+            fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status = set_time;
+            fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status
+                = set_continuous_states;
+            fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status = get_derivatives;
+            fn fmi2GetEventIndicators(c: fmi2Component, indicators: *mut fmi2Real, ni: usize) -> fmi2Status
+                = get_event_indicators;
+            fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status = get_continuous_states;
+            fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status
+                = get_nominals_of_continuous_states;
+            fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status = enter_event_mode;
+            fn fmi2NewDiscreteStates(c: fmi2Component, event_info: *mut fmi2EventInfo) -> fmi2Status = new_discrete_states;
+            fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status = enter_continuous_time_mode;
+            fn fmi2CompletedIntegratorStep(c: fmi2Component, no_set_prior: fmi2Boolean, enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean) -> fmi2Status = completed_integrator_step;
+            );
         }
     };
     // One symbol per line, calling the layer's function `$target` in `$module` for the model
