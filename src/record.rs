@@ -69,6 +69,17 @@ impl Recording {
 
 /// Runs `sim` from its current state, sampling at k/rate (k = 0, 1, …) until `stop`.
 pub fn record(sim: &mut Simulation, rate: f64, stop: StopAt) -> Result<Recording, SimError> {
+    record_with(sim, rate, stop, |_, _| Ok(()))
+}
+
+/// `record`, with `before_sample(sim, t)` called before the engine advances to each sample
+/// time t (an input schedule applies its changes there; with constant inputs it does nothing).
+pub fn record_with(
+    sim: &mut Simulation,
+    rate: f64,
+    stop: StopAt,
+    mut before_sample: impl FnMut(&mut Simulation, f64) -> Result<(), SimError>,
+) -> Result<Recording, SimError> {
     if !(rate > 0.0 && rate.is_finite()) {
         return Err(SimError::BadSampleRate(rate));
     }
@@ -84,6 +95,7 @@ pub fn record(sim: &mut Simulation, rate: f64, stop: StopAt) -> Result<Recording
         if t > max_time * (1.0 + 1e-12) {
             break;
         }
+        before_sample(sim, t)?;
         sim.advance_to(t)?;
         samples.push(sim.outputs());
         if matches!(stop, StopAt::Standstill { .. }) && sim.standstill_time().is_some_and(|ts| t >= ts) {

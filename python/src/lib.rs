@@ -14,7 +14,7 @@ use brake_corner::analysis::stft::{check_signal, sample_rate_of, StftConfig};
 use brake_corner::analysis::vold_kalman::{vkf_order_tracks, VkfConfig, DEFAULT_BAND_HZ};
 use brake_corner::analysis::AnalysisError;
 use brake_corner::model::{Inputs, Params};
-use brake_corner::record::{record, Recording, StopAt};
+use brake_corner::record::{record, record_with, Recording, StopAt};
 use brake_corner::sim::{SimError, Simulation, SolverOptions, OUTPUT_NAMES};
 use brake_corner::sweep::{results, run_rows, Design};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
@@ -107,8 +107,8 @@ fn input_changes(schedules: &[Schedule]) -> PyResult<Vec<(f64, &str, f64)>> {
     Ok(changes)
 }
 
-/// `record`'s sampling (k/rate from t = 0 until `stop`) with the inputs changed on the way:
-/// each change is applied at its own time, before the sample at that time.
+/// `record` with the inputs changed on the way: each change is applied at its own time, before
+/// the sample at that time.
 fn record_scheduled(
     sim: &mut Simulation,
     rate: f64,
@@ -116,7 +116,7 @@ fn record_scheduled(
     changes: &[(f64, &str, f64)],
 ) -> Result<Recording, SimError> {
     let mut pending = changes.iter().peekable();
-    let mut apply_until = |sim: &mut Simulation, t: f64| -> Result<(), SimError> {
+    let apply_until = |sim: &mut Simulation, t: f64| -> Result<(), SimError> {
         while let Some(&(at, name, value)) = pending.next_if(|change| change.0 <= t) {
             sim.advance_to(at)?;
             let mut inputs = sim.inputs();
@@ -128,38 +128,8 @@ fn record_scheduled(
         }
         Ok(())
     };
-    apply_until(sim, 0.0)?;
-    let max_time = match stop {
-        StopAt::Standstill { max_time } => max_time,
-        StopAt::Time(t) => t,
-    };
-    // `record`'s loop with the changes in it (`record` itself samples from t = 0 and cannot
-    // be resumed after a change); constant inputs go through `record`.
-    let mut samples = Vec::new();
-    let mut k: u64 = 0;
-    loop {
-        let t = k as f64 / rate;
-        if t > max_time * (1.0 + 1e-12) {
-            break;
-        }
-        apply_until(sim, t)?;
-        sim.advance_to(t)?;
-        samples.push(sim.outputs());
-        if matches!(stop, StopAt::Standstill { .. }) && sim.standstill_time().is_some_and(|ts| t >= ts) {
-            break;
-        }
-        k += 1;
-    }
-    let stats = sim.stats();
-    Ok(Recording {
-        rate,
-        samples,
-        standstill_time: sim.standstill_time(),
-        contact_switches: sim.standstill_switches().unwrap_or(sim.contact_switches()),
-        steps: stats.accepted + stats.rejected,
-        rhs_evals: stats.rhs_evals,
-        b: sim.params().b,
-    })
+    // A change at t applies before the sample at t (those at t = 0 before the first sample).
+    record_with(sim, rate, stop, apply_until)
 }
 
 /// One stop: `brake-corner simulate` with `settings` as its `--set`s (constant inputs take

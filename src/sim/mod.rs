@@ -15,10 +15,7 @@ use std::collections::VecDeque;
 pub use outputs::{Outputs, OUTPUT_COUNT, OUTPUT_NAMES};
 pub use snapshot::{StateError, STATE_VERSION};
 
-use crate::model::{
-    EventFn, EventKind, InputError, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA, OMEGA1, OMEGA2,
-    THETA1,
-};
+use crate::model::{EventFn, EventKind, InputError, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA};
 use crate::solver::dop853::Dop853;
 use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
 use crate::solver::{Accepted, Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
@@ -352,24 +349,7 @@ impl<M: Method<4>> Simulation<M> {
     }
 
     pub fn outputs(&self) -> Outputs {
-        let y = self.state();
-        let obs = self.model.observables(&self.mode, &self.inputs, &y);
-        Outputs {
-            time: self.time,
-            t: obs.shaft_torque,
-            t_norm: obs.shaft_torque / self.model.derived.tr,
-            theta1: y[THETA1],
-            omega1: y[OMEGA1],
-            theta2: y[THETA1] - y[DELTA],
-            omega2: y[OMEGA2],
-            delta: y[DELTA],
-            contact: self.mode.contact as i32,
-            events: self.contact_switches,
-            tf: obs.friction_torque,
-            p: obs.pad_pressure,
-            dtv: obs.distortion,
-            stuck: self.mode.rotor == Motion::Stuck,
-        }
+        Outputs::of_state(&self.model, &self.mode, &self.inputs, self.time, &self.state(), self.contact_switches)
     }
 
     /// Advances to time `t` (≥ the current time), switching at every event on the way.

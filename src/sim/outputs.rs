@@ -1,5 +1,7 @@
 //! The simulation's outputs (the FMU's output variables and the CSV's columns) and their names.
 
+use crate::model::{Inputs, Mode, Model, Motion, State, DELTA, OMEGA1, OMEGA2, THETA1};
+
 /// The output variables, in CSV order, under the FMU's variable names.
 pub const OUTPUT_NAMES: &[&str] =
     &["T", "T_norm", "theta1", "omega1", "theta2", "omega2", "delta", "contact", "events", "Tf", "p", "dtv", "stuck"];
@@ -35,6 +37,28 @@ pub struct Outputs {
 }
 
 impl Outputs {
+    /// The outputs of `model` in `mode` at state `y` and `time`, after `events` contact switches
+    /// (the engine's samples and the Model Exchange face's reads are the same numbers).
+    pub fn of_state(model: &Model, mode: &Mode, inputs: &Inputs, time: f64, y: &State, events: u64) -> Outputs {
+        let obs = model.observables(mode, inputs, y);
+        Outputs {
+            time,
+            t: obs.shaft_torque,
+            t_norm: obs.shaft_torque / model.derived.tr,
+            theta1: y[THETA1],
+            omega1: y[OMEGA1],
+            theta2: y[THETA1] - y[DELTA],
+            omega2: y[OMEGA2],
+            delta: y[DELTA],
+            contact: mode.contact as i32,
+            events,
+            tf: obs.friction_torque,
+            p: obs.pad_pressure,
+            dtv: obs.distortion,
+            stuck: mode.rotor == Motion::Stuck,
+        }
+    }
+
     /// The outputs as numbers in [`OUTPUT_NAMES`] order.
     pub fn values(&self) -> [f64; OUTPUT_COUNT] {
         [

@@ -6,7 +6,7 @@
 //! mode wherever the importer puts the state (a state outside the mode's region makes an
 //! indicator negative, and the importer's next event switches).
 
-use brake_corner::model::{modes, Inputs, Mode, Model, Motion, State, DELTA, OMEGA1, OMEGA2, THETA1};
+use brake_corner::model::{modes, Inputs, Mode, Model, State, DELTA};
 use brake_corner::sim::{Outputs, Simulation};
 use fmi_export::log::Logger;
 use fmi_export::model::{DiscreteUpdate, Rejection};
@@ -109,24 +109,8 @@ impl Exchange {
 
     /// The outputs at the current time and state (those of `Simulation::outputs`).
     pub fn outputs(&self, inputs: &Inputs) -> Outputs {
-        let y = &self.y;
-        let obs = self.model.observables(&self.mode, inputs, y);
-        Outputs {
-            time: self.time - self.start_time,
-            t: obs.shaft_torque,
-            t_norm: obs.shaft_torque / self.model.derived.tr,
-            theta1: y[THETA1],
-            omega1: y[OMEGA1],
-            theta2: y[THETA1] - y[DELTA],
-            omega2: y[OMEGA2],
-            delta: y[DELTA],
-            contact: self.mode.contact as i32,
-            events: self.contact_switches,
-            tf: obs.friction_torque,
-            p: obs.pad_pressure,
-            dtv: obs.distortion,
-            stuck: self.mode.rotor == Motion::Stuck,
-        }
+        let time = self.time - self.start_time;
+        Outputs::of_state(&self.model, &self.mode, inputs, time, &self.y, self.contact_switches)
     }
 }
 
