@@ -191,6 +191,20 @@ fn a_stop_that_does_not_stand_still_is_a_row_with_its_error() {
 }
 
 #[test]
+fn a_stiff_row_ends_at_its_work_budget_as_a_row_with_its_error() {
+    let scratch = tempfile::tempdir().unwrap();
+    // Row 1's flywheel is a billion times lighter than the rotor: ≈ 350 000 steps per simulated
+    // millisecond, hours to a standstill without the budget.
+    let design = Design::new("stiff", vec!["inertia_ratio".into()], vec![vec![0.1], vec![1e-9], vec![0.1]]).unwrap();
+    let out = scratch.path().join("stiff.csv");
+    let summary = run_sweep(&design, &out, &SweepOptions::default(), &|_| {}).unwrap();
+    assert_eq!((summary.ran, summary.failed), (3, 1));
+    let rows = result_rows(&out);
+    assert!(rows[1]["error"].starts_with("work budget spent: 1000000 integration steps"), "{}", rows[1]["error"]);
+    assert!(rows[0]["error"].is_empty() && rows[2]["error"].is_empty());
+}
+
+#[test]
 fn a_bad_design_names_its_row_and_column() {
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();
