@@ -4,8 +4,8 @@
 //!
 //! | slot | guards | while the mode holds |
 //! |---|---|---|
-//! | 0 | the −b side: δ + b (free flight, +b contact), −(δ + b) (−b contact) | > 0 |
-//! | 1 | the +b side: b − δ (free flight, −b contact), δ − b (+b contact) | > 0 |
+//! | 0 | the −b side: δ + b (free flight), −(δ + b) (−b contact) | > 0 |
+//! | 1 | the +b side: b − δ (free flight), δ − b (+b contact) | > 0 |
 //! | 2 | the rotor: its speed along its sliding direction, or the forward break-away margin while stuck | > 0 |
 //! | 3 | the rotor's backward break-away margin while stuck | > 0 |
 //! | 4, 5 | the flywheel, as 2 and 3 | > 0 |
