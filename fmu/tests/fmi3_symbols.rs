@@ -516,6 +516,45 @@ fn null_arguments_are_refused_with_the_reason() {
 }
 
 #[test]
+fn bad_model_exchange_arguments_are_refused_with_the_reason_and_change_nothing() {
+    let importer = Importer::default();
+    let instance = in_model_exchange_phase(&importer, Phase::ContinuousTimeMode);
+    let mut x = [0.0; 6];
+    unsafe { assert_eq!(fmi3GetContinuousStates(instance, x.as_mut_ptr(), 4), fmi3OK) };
+    let before = x;
+    let cases: Vec<(&str, Box<Call<'_>>)> = vec![
+        ("continuousStates[] is NULL", Box::new(|| unsafe { fmi3SetContinuousStates(instance, null(), 4) })),
+        (
+            "3 values for the 4 continuous states",
+            Box::new(|| unsafe { fmi3SetContinuousStates(instance, [0.0; 3].as_ptr(), 3) }),
+        ),
+        (
+            "x[2] = inf is not a finite number",
+            Box::new(|| unsafe { fmi3SetContinuousStates(instance, [0.0, 0.0, f64::INFINITY, 0.0].as_ptr(), 4) }),
+        ),
+        (
+            "5 values for the 6 event indicators",
+            Box::new(|| unsafe { fmi3GetEventIndicators(instance, [0.0; 5].as_mut_ptr(), 5) }),
+        ),
+        ("values[] is NULL", Box::new(|| unsafe { fmi3GetContinuousStateDerivatives(instance, null_mut(), 4) })),
+        ("must be a finite number", Box::new(|| unsafe { fmi3SetTime(instance, f64::NAN) })),
+        (
+            "enterEventMode is NULL",
+            Box::new(|| unsafe { fmi3CompletedIntegratorStep(instance, true, null_mut(), &mut false) }),
+        ),
+    ];
+    for (needle, call) in cases {
+        importer.log.borrow_mut().clear();
+        assert_eq!(call(), fmi3Error, "{needle}");
+        assert!(importer.logged(needle), "{needle}: {:?}", importer.log.borrow());
+        assert_eq!(phase(instance), Phase::ContinuousTimeMode);
+    }
+    unsafe { assert_eq!(fmi3GetContinuousStates(instance, x.as_mut_ptr(), 4), fmi3OK) };
+    assert_eq!(x, before, "the refusals changed nothing");
+    unsafe { fmi3FreeInstance(instance) };
+}
+
+#[test]
 fn garbage_and_foreign_fmu_states_are_refused() {
     let importer = Importer::default();
     let instance = in_phase(&importer, Phase::StepMode);
