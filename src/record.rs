@@ -5,7 +5,9 @@ use crate::analysis::regimes::{regime_table, RegimeTable};
 use crate::analysis::signals::{CsvWriter, SignalError};
 use crate::analysis::AnalysisError;
 use crate::model::Params;
-use crate::sim::{Outputs, SimError, Simulation, SolverOptions, OUTPUT_COUNT, OUTPUT_NAMES};
+use crate::sim::{
+    Outputs, RegimeSample, RegimeSignals, SimError, Simulation, SolverOptions, OUTPUT_COUNT, OUTPUT_NAMES,
+};
 
 /// Where a recorded run ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,11 +18,12 @@ pub enum StopAt {
     Time(f64),
 }
 
-/// A run sampled at `rate` per second from t = 0.
+/// A run sampled at `rate` per second from t = 0: every output ([`Outputs`]), or only what
+/// the regime table reads ([`RegimeSample`], `record_for_regimes`).
 #[derive(Clone, Debug)]
-pub struct Recording {
+pub struct Recording<S = Outputs> {
     pub rate: f64,
-    pub samples: Vec<Outputs>,
+    pub samples: Vec<S>,
     /// Rotor standstill time, if reached.
     pub standstill_time: Option<f64>,
     /// Contact switches located by the engine up to standstill (or the end of the run).
@@ -30,6 +33,20 @@ pub struct Recording {
     pub rhs_evals: u64,
     /// The clearance, for finding the contact state of the samples again.
     pub b: f64,
+}
+
+impl<S: RegimeSignals> Recording<S> {
+    /// The regime table (docs/model.md §6a) of the samples.
+    pub fn regime_table(&self) -> Result<RegimeTable, AnalysisError> {
+        let samples: Vec<RegimeSample> = self.samples.iter().map(S::regime_sample).collect();
+        let column = |signal: fn(&RegimeSample) -> f64| samples.iter().map(signal).collect::<Vec<f64>>();
+        regime_table(&column(|s| s.time), &column(|s| s.t_norm), &column(|s| s.omega1), &column(|s| s.delta), self.b)
+    }
+
+    /// The time of the last sample (0 for none).
+    pub fn end_time(&self) -> f64 {
+        self.samples.last().map_or(0.0, |s| s.regime_sample().time)
+    }
 }
 
 impl Recording {
@@ -43,12 +60,6 @@ impl Recording {
 
     pub fn time(&self) -> Vec<f64> {
         self.column("time").unwrap_or_default()
-    }
-
-    /// The regime table (docs/model.md §6a) of the samples.
-    pub fn regime_table(&self) -> Result<RegimeTable, AnalysisError> {
-        let col = |n: &str| self.column(n).unwrap_or_default();
-        regime_table(&self.time(), &col("T_norm"), &col("omega1"), &col("delta"), self.b)
     }
 
     /// Writes `time,<every output>` as CSV (numbers round-trip exactly).
@@ -78,8 +89,26 @@ pub fn record_with(
     sim: &mut Simulation,
     rate: f64,
     stop: StopAt,
-    mut before_sample: impl FnMut(&mut Simulation, f64) -> Result<(), SimError>,
+    before_sample: impl FnMut(&mut Simulation, f64) -> Result<(), SimError>,
 ) -> Result<Recording, SimError> {
+    sample_run(sim, rate, stop, before_sample, Simulation::outputs)
+}
+
+/// `record` keeping only the regime table's four signals: the same table, standstill and
+/// counts without the pads' series and the whole outputs at every sample (`simulate` without
+/// a CSV).
+pub fn record_for_regimes(sim: &mut Simulation, rate: f64, stop: StopAt) -> Result<Recording<RegimeSample>, SimError> {
+    sample_run(sim, rate, stop, |_, _| Ok(()), Simulation::regime_sample)
+}
+
+/// The sampling loop of every recording: `before_sample`, then the engine to t, then `sample`.
+fn sample_run<S>(
+    sim: &mut Simulation,
+    rate: f64,
+    stop: StopAt,
+    mut before_sample: impl FnMut(&mut Simulation, f64) -> Result<(), SimError>,
+    sample: impl Fn(&Simulation) -> S,
+) -> Result<Recording<S>, SimError> {
     if !(rate > 0.0 && rate.is_finite()) {
         return Err(SimError::BadSampleRate(rate));
     }
@@ -97,7 +126,7 @@ pub fn record_with(
         }
         before_sample(sim, t)?;
         sim.advance_to(t)?;
-        samples.push(sim.outputs());
+        samples.push(sample(sim));
         if matches!(stop, StopAt::Standstill { .. }) && sim.standstill_time().is_some_and(|ts| t >= ts) {
             break;
         }

@@ -276,12 +276,12 @@ impl Model {
     }
 
     pub fn observables(&self, mode: &Mode, inputs: &Inputs, y: &State) -> Observables {
-        let (omega1, omega2) = (y[OMEGA1], y[OMEGA2]);
-        let shaft = self.shaft_torque_on_flywheel(mode.contact, y[DELTA], omega1 - omega2);
+        let omega1 = y[OMEGA1];
+        let shaft_torque = self.shaft_torque(mode, y);
         let distortions = self.pad_distortions(y[THETA1]);
         let friction_torque = match mode.rotor {
             // At rest the friction carries whatever the shaft applies.
-            Motion::Stuck => -shaft,
+            Motion::Stuck => shaft_torque,
             slide => slide.sign() * self.mu_r * self.pad_force_with(inputs, &distortions, omega1),
         };
         let PadDistortions { finger: (xf, dxf), piston: (xq, dxq) } = distortions;
@@ -289,11 +289,17 @@ impl Model {
         let rate = omega1 * (dxf + dxq);
         let area = self.derived.area;
         Observables {
-            shaft_torque: -shaft,
+            shaft_torque,
             friction_torque,
             distortion,
             pad_pressure: (inputs.p_r * area + self.derived.kp * distortion + self.derived.cp * rate) / area,
         }
+    }
+
+    /// The shaft torque [N·m] (positive while braking) in `mode` at `y`: `Observables::shaft_torque`
+    /// alone, without the pads' series.
+    pub fn shaft_torque(&self, mode: &Mode, y: &State) -> f64 {
+        -self.shaft_torque_on_flywheel(mode.contact, y[DELTA], y[OMEGA1] - y[OMEGA2])
     }
 
     /// Affine form of the shaft torque on the flywheel in a contact mode, where it is affine

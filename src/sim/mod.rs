@@ -12,7 +12,7 @@ mod snapshot;
 
 use std::collections::VecDeque;
 
-pub use outputs::{Outputs, OUTPUT_COUNT, OUTPUT_NAMES};
+pub use outputs::{Outputs, RegimeSample, RegimeSignals, OUTPUT_COUNT, OUTPUT_NAMES};
 pub use snapshot::{StateError, STATE_VERSION};
 
 use crate::model::{EventFn, EventKind, InputError, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA};
@@ -346,6 +346,11 @@ impl<M: Method<4>> Simulation<M> {
                 seg.dense = SegmentDense::Built(integrator.dense_output(&mut rhs, &step));
             }
         }
+    }
+
+    /// The four signals of the regime table now (the same numbers as in `outputs`).
+    pub fn regime_sample(&self) -> RegimeSample {
+        RegimeSample::of_state(&self.model, &self.mode, self.time, &self.state())
     }
 
     pub fn outputs(&self) -> Outputs {

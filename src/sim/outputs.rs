@@ -78,3 +78,42 @@ impl Outputs {
         ]
     }
 }
+
+/// The four signals the regime table reads (docs/model.md §6a), at one time: what a run sampled
+/// only for its table keeps instead of the whole [`Outputs`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RegimeSample {
+    pub time: f64,
+    /// T / Tr, the same number as [`Outputs::t_norm`].
+    pub t_norm: f64,
+    pub omega1: f64,
+    pub delta: f64,
+}
+
+impl RegimeSample {
+    pub fn of_state(model: &Model, mode: &Mode, time: f64, y: &State) -> RegimeSample {
+        RegimeSample {
+            time,
+            t_norm: model.shaft_torque(mode, y) / model.derived.tr,
+            omega1: y[OMEGA1],
+            delta: y[DELTA],
+        }
+    }
+}
+
+/// What the regime table reads of a sample, from the whole outputs or from the four signals.
+pub trait RegimeSignals {
+    fn regime_sample(&self) -> RegimeSample;
+}
+
+impl RegimeSignals for Outputs {
+    fn regime_sample(&self) -> RegimeSample {
+        RegimeSample { time: self.time, t_norm: self.t_norm, omega1: self.omega1, delta: self.delta }
+    }
+}
+
+impl RegimeSignals for RegimeSample {
+    fn regime_sample(&self) -> RegimeSample {
+        *self
+    }
+}

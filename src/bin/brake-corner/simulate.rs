@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use brake_corner::analysis::regimes::PaperColumn;
 use brake_corner::model::{Inputs, Params};
-use brake_corner::record::{record, StopAt};
+use brake_corner::record::{record, record_for_regimes, Recording, StopAt};
+use brake_corner::sim::RegimeSignals;
 use brake_corner::sim::{Simulation, SolverOptions};
 
 use crate::cli;
@@ -79,20 +80,25 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     let started = Instant::now();
     let mut sim: Simulation = Simulation::with_inputs(params, inputs, options).map_err(|e| e.to_string())?;
-    let recording = record(&mut sim, rate, stop).map_err(|e| e.to_string())?;
-    let wall = started.elapsed().as_secs_f64();
-    if let Some(path) = &args.csv {
-        recording.write_csv(path).map_err(|e| e.to_string())?;
-    }
-    let table = recording.regime_table()?;
+    // Without a CSV only the regime table's four signals are sampled: the same table and counts.
+    let (summary, table) = match &args.csv {
+        Some(path) => {
+            let recording = record(&mut sim, rate, stop).map_err(|e| e.to_string())?;
+            let summary = Summary::of(&recording, started)?;
+            recording.write_csv(path).map_err(|e| e.to_string())?;
+            summary
+        }
+        None => Summary::of(&record_for_regimes(&mut sim, rate, stop).map_err(|e| e.to_string())?, started)?,
+    };
+    let wall = summary.wall;
     if args.json {
         let json = serde_json::json!({
-            "standstill_time": recording.standstill_time,
-            "contact_switches": recording.contact_switches,
-            "samples": recording.samples.len(),
+            "standstill_time": summary.standstill_time,
+            "contact_switches": summary.contact_switches,
+            "samples": summary.samples,
             "rate": rate,
-            "steps": recording.steps,
-            "rhs_evals": recording.rhs_evals,
+            "steps": summary.steps,
+            "rhs_evals": summary.rhs_evals,
             "wall_s": wall,
             "table": table,
         });
@@ -106,25 +112,51 @@ pub fn run(args: &Args) -> Result<(), String> {
             p.b.to_degrees(),
             inputs.p_r
         );
-        match recording.standstill_time {
+        match summary.standstill_time {
             Some(t) => {
-                crate::outln!("rotor standstill at t = {t:.6} s after {} contact switches", recording.contact_switches)
+                crate::outln!("rotor standstill at t = {t:.6} s after {} contact switches", summary.contact_switches)
             }
             None => crate::outln!(
                 "no standstill up to t = {:.3} s ({} contact switches)",
-                recording.samples.last().map_or(0.0, |o| o.time),
-                recording.contact_switches
+                summary.end_time,
+                summary.contact_switches
             ),
         }
-        crate::outln!(
-            "{} samples at {rate} Hz, {} steps, {:.1} ms\n",
-            recording.samples.len(),
-            recording.steps,
-            wall * 1e3
-        );
+        crate::outln!("{} samples at {rate} Hz, {} steps, {:.1} ms\n", summary.samples, summary.steps, wall * 1e3);
         crate::cli::emit(&table.to_text_against(PaperColumn::for_model(p.clearance, p.s)));
     }
     Ok(())
+}
+
+/// What `simulate` prints of a recorded run, whichever samples it kept.
+struct Summary {
+    standstill_time: Option<f64>,
+    contact_switches: u64,
+    samples: usize,
+    end_time: f64,
+    steps: u64,
+    rhs_evals: u64,
+    /// Seconds from the start of the run to the end of its recording.
+    wall: f64,
+}
+
+impl Summary {
+    fn of<S: RegimeSignals>(
+        recording: &Recording<S>,
+        started: Instant,
+    ) -> Result<(Summary, brake_corner::analysis::regimes::RegimeTable), String> {
+        let wall = started.elapsed().as_secs_f64();
+        let summary = Summary {
+            standstill_time: recording.standstill_time,
+            contact_switches: recording.contact_switches,
+            samples: recording.samples.len(),
+            end_time: recording.end_time(),
+            steps: recording.steps,
+            rhs_evals: recording.rhs_evals,
+            wall,
+        };
+        Ok((summary, recording.regime_table()?))
+    }
 }
 
 pub fn list_params() -> Result<(), String> {
