@@ -13,23 +13,14 @@ use fmi::EventFlags;
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
-use fmi_export::package::build_cdylib;
 use BrakeCorner::FMU3;
+
+mod common;
 
 const H: f64 = 1.0 / 2048.0;
 
-/// The cdylib, freshly built (`cargo test` links against the rlib and leaves an older cdylib).
 fn library() -> PathBuf {
-    use std::sync::OnceLock;
-    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
-    LIBRARY
-        .get_or_init(|| {
-            let exe = std::env::current_exe().expect("test executable");
-            let profile_dir = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps");
-            build_cdylib("fmu", profile_dir, true).expect("build the FMU library");
-            FMU3.library_in(profile_dir)
-        })
-        .clone()
+    common::fresh_library(&FMU3)
 }
 
 /// The archive's model description as the `fmi` crate can read it: its FMI 3.0 schema (crate

@@ -11,23 +11,12 @@ use fmi::traits::FmiImport as _;
 
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
-use fmi_export::package::build_cdylib;
 use BrakeCorner::FMU;
 
-/// The cdylib, freshly built: `cargo test` links the tests against the rlib and leaves an
-/// older cdylib in place, which would then be compared with the current engine. Cargo's lock is
-/// free while tests run, so building it here is safe.
+mod common;
+
 fn library() -> PathBuf {
-    use std::sync::OnceLock;
-    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
-    LIBRARY
-        .get_or_init(|| {
-            let exe = std::env::current_exe().expect("test executable");
-            let profile_dir = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps");
-            build_cdylib("fmu", profile_dir, true).expect("build the FMU library");
-            FMU.library_in(profile_dir)
-        })
-        .clone()
+    common::fresh_library(&FMU)
 }
 
 /// The FMU packaged into a directory of its own (tests run in parallel) and imported; the
