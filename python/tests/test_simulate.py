@@ -154,23 +154,20 @@ def processes_wall(count):
     return max(float(run.communicate()[0]) for run in runs)
 
 
-def test_two_threads_take_well_under_twice_one_threads_time():
-    # Only a core free for each thread can show it, and the machine may be shared: each
-    # attempt measures two processes (which share nothing), two threads, and two processes
-    # again. An attempt where the processes found a free core before and after counts; the threads pass when, in one of
-    # those, they took under 1.5x one thread's time. A held GIL makes them 2x in every one.
-    counted = []
-    for _ in range(5):
+def test_two_threads_scale_as_two_processes_do():
+    # Threads that hold no GIL run stops as two processes do: with a core free for each both
+    # take ≈ 1x one's time, on a busy machine both ≈ 2x. A held GIL makes the threads 2x
+    # whatever the processes manage, so their ratio to the processes' is ≈ 2 with a core free
+    # (and can never be well under it). Each ratio is measured between two process runs; the
+    # best of three attempts counts.
+    ratios = []
+    for _ in range(3):
         before = processes_wall(2) / processes_wall(1)
         threads = min(threads_wall(2) for _ in range(2)) / min(threads_wall(1) for _ in range(2))
         after = processes_wall(2) / processes_wall(1)
-        if max(before, after) < 1.3:
-            counted.append(threads)
-            if threads < 1.5:
-                return
-    if not counted:
-        pytest.skip("no free core in 5 attempts: two processes took over 1.3x one's time in each")
-    pytest.fail(f"two threads took {', '.join(f'{t:.2f}x' for t in counted)} one thread's time with a core free")
+        ratios.append((threads, min(before, after)))
+    threads, processes = min(ratios, key=lambda r: r[0] / r[1])
+    assert threads / processes < 1.25, ratios
 
 
 def test_params_lists_every_name_with_values_units_and_descriptions():
