@@ -27,6 +27,8 @@
 
 pub mod analysis;
 pub mod analytic;
+#[cfg(feature = "fit")]
+pub mod fit;
 pub mod model;
 pub mod numeric;
 pub mod paper;

@@ -2,6 +2,7 @@
 
 pub mod angle_domain;
 mod banded;
+pub mod contact_from_torque;
 mod error;
 pub mod live_orders;
 pub mod orders;

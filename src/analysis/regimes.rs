@@ -207,6 +207,18 @@ pub fn regime_table(
 ) -> Result<RegimeTable, AnalysisError> {
     check_columns(time, [t_norm.len(), omega1.len(), delta.len()])?;
     let contact: Vec<i8> = delta.iter().map(|&d| contact_side(d, b)).collect();
+    regime_table_of_contact(time, t_norm, omega1, &contact)
+}
+
+/// The regime table from the contact state of every sample (−1, 0, +1), however it was found:
+/// from δ ([`regime_table`]) or from the torque alone (`contact_from_torque`).
+pub fn regime_table_of_contact(
+    time: &[f64],
+    t_norm: &[f64],
+    omega1: &[f64],
+    contact: &[i8],
+) -> Result<RegimeTable, AnalysisError> {
+    check_columns(time, [t_norm.len(), omega1.len(), contact.len()])?;
     let entries = (0..contact.len()).map(|i| usize::from(i > 0 && contact[i] != 0 && contact[i - 1] == 0)).collect();
     let end = standstill_end(omega1);
     let track = Track {

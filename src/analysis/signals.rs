@@ -335,13 +335,13 @@ impl RunDown {
 
 /// Standard normal deviates from splitmix64 and the Box–Muller transform: enough for a
 /// reproducible noise floor, no dependency.
-struct GaussianNoise {
+pub struct GaussianNoise {
     state: u64,
     spare: Option<f64>,
 }
 
 impl GaussianNoise {
-    fn new(seed: u64) -> Self {
+    pub fn new(seed: u64) -> Self {
         GaussianNoise { state: seed, spare: None }
     }
 
@@ -355,7 +355,7 @@ impl GaussianNoise {
         ((z >> 11) + 1) as f64 / (1u64 << 53) as f64
     }
 
-    fn next_value(&mut self) -> f64 {
+    pub fn next_value(&mut self) -> f64 {
         if let Some(v) = self.spare.take() {
             return v;
         }

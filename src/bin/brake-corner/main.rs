@@ -4,6 +4,8 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod cli;
+mod fit;
+mod fit_report;
 mod regimes;
 mod report;
 mod simulate;
@@ -28,6 +30,7 @@ enum Command {
     Params,
     Report(report::Args),
     Sweep(sweep::Args),
+    Fit(fit::Args),
 }
 
 fn main() {
@@ -38,6 +41,7 @@ fn main() {
         Command::Params => simulate::list_params(),
         Command::Report(args) => report::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Fit(args) => fit::run(&args),
     };
     // Usage errors exit 2 from clap; a failed run exits 2 as well.
     if let Err(message) = result {

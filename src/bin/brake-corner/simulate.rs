@@ -20,6 +20,9 @@ pub struct Args {
     /// Set a parameter (any name of `brake-corner params`) or an input (p_r, T_ext)
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = setting)]
     sets: Vec<Setting>,
+    /// Parameters from a JSON file (FITTED.json or a flat object of names); a --set wins over it
+    #[arg(long = "params", value_name = "FILE")]
+    params: Option<PathBuf>,
     /// Stop at this time [s] instead of at the rotor's standstill
     #[arg(long, value_name = "S", value_parser = cli::positive, allow_negative_numbers = true)]
     stop_time: Option<f64>,
@@ -39,14 +42,29 @@ pub struct Args {
 
 /// One `--set NAME=VALUE`.
 #[derive(Clone, Debug)]
-struct Setting {
-    name: String,
-    value: f64,
+pub(crate) struct Setting {
+    pub name: String,
+    pub value: f64,
 }
 
-fn setting(text: &str) -> Result<Setting, String> {
+pub(crate) fn setting(text: &str) -> Result<Setting, String> {
     let (name, value) = text.split_once('=').ok_or("expected NAME=VALUE")?;
     Ok(Setting { name: name.to_string(), value: cli::finite(value)? })
+}
+
+/// Parameters and inputs from a `--params FILE` (each of its names as a `--set`) and then the
+/// `--set NAME=VALUE` pairs (a `--set` after the file wins).
+pub(crate) fn apply_settings(file: Option<&std::path::Path>, sets: &[Setting]) -> Result<(Params, Inputs), String> {
+    let mut all: Vec<Setting> = match file {
+        Some(path) => brake_corner::fit::params_file::read(path)
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(|(name, value)| Setting { name, value })
+            .collect(),
+        None => Vec::new(),
+    };
+    all.extend_from_slice(sets);
+    apply_sets(&all)
 }
 
 /// Parameters and inputs from `--set NAME=VALUE` pairs.
@@ -68,7 +86,7 @@ fn apply_sets(sets: &[Setting]) -> Result<(Params, Inputs), String> {
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
-    let (params, inputs) = apply_sets(&args.sets)?;
+    let (params, inputs) = apply_settings(args.params.as_deref(), &args.sets)?;
     let rate = args.rate;
     let stop = match args.stop_time {
         Some(t) => StopAt::Time(t),
