@@ -3,6 +3,8 @@
 - ``simulate(...)``: one stop, as `brake-corner simulate --csv` runs it (numpy arrays).
 - ``regimes(...)`` and ``order_tracks(...)``: the regime table and the order tracks of any
   sampled stop (a rig's measurement, an fmpy result).
+- ``fit(time, torque, speed, free=..., set=...)``: the model calibrated to a rig's measured
+  stop (`brake-corner fit`); returns the FITTED record, which ``simulate(params=...)`` takes.
 - ``params()``: every parameter and input with its value, unit and description.
 - ``fmu_path()``: the FMUs shipped in the package, for fmpy and other FMI importers.
 - ``sweep(design, client=None)``: a sweep's stops on a Dask cluster (needs ``brakecorner[dask]``).
@@ -14,6 +16,7 @@ from ._engine import (
     Parameter,
     RegimeTable,
     Result,
+    fit,
     fmu_path,
     order_tracks,
     params,
@@ -28,6 +31,7 @@ __all__ = [
     "Parameter",
     "RegimeTable",
     "Result",
+    "fit",
     "fmu_path",
     "order_tracks",
     "params",

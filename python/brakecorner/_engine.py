@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import math
+import os
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union
@@ -99,14 +101,16 @@ def simulate(
     """One stop of the engine, as `brake-corner simulate --csv` runs it.
 
     Parameters are the paper's unless set: as keywords (``b=0.006``) or, for any name of
-    `brake-corner params` (also ``"X[2]"``), in ``params``. ``p_r`` and ``T_ext`` are inputs
+    `brake-corner params` (also ``"X[2]"``), in ``params`` — a mapping, a FITTED record
+    (``fit()``'s result: its ``"parameters"``) or the path of a JSON file of either, as
+    `brake-corner simulate --params FILE` reads it. ``p_r`` and ``T_ext`` are inputs
     and may be set the same way. ``inputs={"p_r": (times, values)}`` changes an input during the
     stop: piecewise constant, ``values[i]`` from ``times[i]`` on (each change is an event the
     engine restarts at); before ``times[0]`` the input has its set (or default) value. The stop
     runs to the rotor's standstill (at most 120 s) unless ``stop_time`` is given; it is sampled
     at ``rate`` per second. The GIL is released while the engine runs.
     """
-    named = dict(params or {})
+    named = _parameter_set(params)
     for name in scalars:
         if name in named:
             raise ValueError(f"parameter `{name}`: given both as a keyword and in params")
@@ -128,6 +132,62 @@ def simulate(
     if stop_time is not None:
         stop_time = _number("stop_time", stop_time)
     return Result(_native.simulate(settings, schedules, stop_time, _number("rate", rate), _number("rtol", rtol)))
+
+
+def _parameter_set(params: Any) -> Dict[str, Any]:
+    """A parameter mapping from a mapping, a FITTED record or a JSON file of either."""
+    if params is None:
+        return {}
+    if isinstance(params, (str, os.PathLike)):
+        with open(params) as file:
+            params = json.load(file)
+    if isinstance(params, Mapping) and isinstance(params.get("parameters"), Mapping):
+        params = params["parameters"]
+    if not isinstance(params, Mapping):
+        raise ValueError("params: expected a mapping of names to values, a FITTED record or a JSON file")
+    return dict(params)
+
+
+def fit(
+    time: ArrayLike,
+    torque: ArrayLike,
+    speed: ArrayLike,
+    free: Union[str, Sequence[str]],
+    set: Optional[Mapping[str, float]] = None,
+    *,
+    torque_is: str = "T",
+    speed_is: str = "omega1",
+    seed: int = 1,
+    particles: int = 0,
+    swarm_iterations: int = 22,
+    polish_iterations: int = 100,
+) -> Dict[str, Any]:
+    """`brake-corner fit` on arrays: the model calibrated to a measured stop.
+
+    ``time`` [s] uniform; ``torque`` the shaft torque T [N·m] (``torque_is="T_norm"``: T/Tr);
+    ``speed`` ω1 [rad/s] (``speed_is="theta1"``: the unwrapped rotor angle [rad]). ``free`` is
+    `--free`'s list (``"b,X[2]"`` or ``["b", "X[2]=1e-6:5e-6"]``), ``set`` the start's
+    parameters and inputs (as ``simulate``'s ``params``). Returns the FITTED record (the dict
+    of FITTED.json); ``simulate(params=record)`` runs the fitted stop. The GIL is released
+    while the stops run.
+    """
+    free_lists = [free] if isinstance(free, str) else [str(f) for f in free]
+    settings = [(str(name), _number(str(name), value)) for name, value in _parameter_set(set).items()]
+    return json.loads(
+        _native.fit(
+            _signal("time", time),
+            _signal("torque", torque),
+            _signal("speed", speed),
+            str(torque_is),
+            str(speed_is),
+            free_lists,
+            settings,
+            int(seed),
+            int(particles),
+            int(swarm_iterations),
+            int(polish_iterations),
+        )
+    )
 
 
 def _signal(what: str, values: ArrayLike) -> np.ndarray:

@@ -363,6 +363,51 @@ fn run_part(
     })
 }
 
+/// `brake-corner fit` on arrays: the measurement (`torque_kind` "T" or "T_norm", `speed_kind`
+/// "omega1" or "theta1"), the free list and the settings of the start; FITTED.json's text.
+#[pyfunction]
+#[pyo3(signature = (time, torque, speed, torque_kind, speed_kind, free, settings, seed, particles, swarm_iterations, polish_iterations))]
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    py: Python<'_>,
+    time: PyReadonlyArray1<f64>,
+    torque: PyReadonlyArray1<f64>,
+    speed: PyReadonlyArray1<f64>,
+    torque_kind: &str,
+    speed_kind: &str,
+    free: Vec<String>,
+    settings: Vec<(String, f64)>,
+    seed: u64,
+    particles: usize,
+    swarm_iterations: u64,
+    polish_iterations: u64,
+) -> PyResult<String> {
+    use brake_corner::fit::{self as calibration, FitOptions, FitRecord, Measurement, Speed, Target, Torque};
+    let (base, inputs) = parameters_and_inputs(&settings)?;
+    let (time, torque, speed) = (time.as_slice()?, torque.as_slice()?, speed.as_slice()?);
+    let torque = match torque_kind {
+        "T" => Torque::Absolute(torque),
+        "T_norm" => Torque::Normalized(torque),
+        other => return Err(value_error(format!("torque_is={other:?}: expected \"T\" or \"T_norm\""))),
+    };
+    let speed = match speed_kind {
+        "omega1" => Speed::Omega(speed),
+        "theta1" => Speed::Angle(speed),
+        other => return Err(value_error(format!("speed_is={other:?}: expected \"omega1\" or \"theta1\""))),
+    };
+    let free = calibration::parse_free(&free, &base).map_err(value_error)?;
+    let measurement = Measurement::from_columns("measurement", time, torque, speed, base.derived().tr).map_err(value_error)?;
+    let target = Target::new(measurement, inputs).map_err(value_error)?;
+    let base = target.start_params(&base);
+    let options = FitOptions { seed, particles, swarm_iterations, polish_iterations };
+    detached(py, || {
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let outcome = calibration::fit(&target, &base, &free, &options, &never, &|_| {}).map_err(value_error)?;
+        let record = FitRecord::of_measurement(&target, &outcome, &free).map_err(PyRuntimeError::new_err)?;
+        Ok(record.to_json())
+    })
+}
+
 #[pymodule]
 fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(simulate, module)?)?;
@@ -373,6 +418,7 @@ fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(load_design, module)?)?;
     module.add_function(wrap_pyfunction!(check_design, module)?)?;
     module.add_function(wrap_pyfunction!(run_part, module)?)?;
+    module.add_function(wrap_pyfunction!(fit, module)?)?;
     module.add("OUTPUT_NAMES", OUTPUT_NAMES.to_vec())?;
     Ok(())
 }

@@ -115,7 +115,7 @@ pub fn parse_free(lists: &[String], start: &Params) -> Result<Vec<FreeParam>, Fi
 pub struct FitOptions {
     /// The seed of the particle swarm.
     pub seed: u64,
-    /// Particles of the swarm (0: 4 per free parameter, at least 8).
+    /// Particles of the swarm (0: 8 per free parameter, at least 16).
     pub particles: usize,
     /// Iterations of the swarm.
     pub swarm_iterations: u64,
@@ -125,7 +125,7 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { seed: 1, particles: 0, swarm_iterations: 12, polish_iterations: 60 }
+        FitOptions { seed: 1, particles: 0, swarm_iterations: 22, polish_iterations: 100 }
     }
 }
 
@@ -185,6 +185,8 @@ struct Evaluator<'a> {
     free: &'a [FreeParam],
     evaluations: AtomicUsize,
     best: Mutex<(f64, Vec<f64>)>,
+    /// Every point evaluated (cost, u), for the polishes' starts.
+    evaluated: Mutex<Vec<(f64, Vec<f64>)>>,
     interrupt: &'a AtomicBool,
     progress: &'a (dyn Fn(FitProgress) + Sync),
     planned: usize,
@@ -205,10 +207,12 @@ impl Evaluator<'_> {
         let residuals = self.objective.residuals(&self.params_at(unit));
         let cost: f64 = residuals.iter().map(|r| r * r).sum();
         let evaluations = self.evaluations.fetch_add(1, Ordering::Relaxed) + 1;
+        let clamped: Vec<f64> = unit.iter().map(|u| u.clamp(0.0, 1.0)).collect();
+        self.evaluated.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push((cost, clamped.clone()));
         let best = {
             let mut best = self.best.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
             if cost < best.0 {
-                *best = (cost, unit.iter().map(|u| u.clamp(0.0, 1.0)).collect());
+                *best = (cost, clamped);
             }
             best.0
         };
@@ -263,7 +267,7 @@ pub fn fit(
 ) -> Result<FitOutcome, FitError> {
     let started = Instant::now();
     let dims = free.len();
-    let particles = if options.particles > 0 { options.particles } else { (4 * dims).max(8) };
+    let particles = if options.particles > 0 { options.particles } else { (8 * dims).max(16) };
     let start: Vec<f64> = free.iter().map(|f| to_unit(f, base.get(&f.name).unwrap_or(f.lo)).clamp(0.0, 1.0)).collect();
     let planned =
         particles * (options.swarm_iterations as usize + 1) + 2 * options.polish_iterations as usize + 2 * dims;
@@ -273,6 +277,7 @@ pub fn fit(
         free,
         evaluations: AtomicUsize::new(0),
         best: Mutex::new((f64::INFINITY, start.clone())),
+        evaluated: Mutex::new(Vec::new()),
         interrupt,
         progress,
         planned,
@@ -288,18 +293,30 @@ pub fn fit(
 
     if !interrupt.load(Ordering::Relaxed) {
         evaluator.set_stage("polish");
-        let best = evaluator.best.lock().unwrap_or_else(std::sync::PoisonError::into_inner).1.clone();
-        // A simplex of steps 0.03 in u (≈ 4 % of the value over a factor-4 range).
-        let mut simplex = vec![best.clone()];
-        for i in 0..dims {
-            let mut vertex = best.clone();
-            vertex[i] = if vertex[i] + 0.03 <= 1.0 { vertex[i] + 0.03 } else { vertex[i] - 0.03 };
-            simplex.push(vertex);
-        }
-        if let Ok(polish) = NelderMead::new(simplex).with_sd_tolerance(1e-7) {
-            let _ = Executor::new(Cost(&evaluator), polish)
-                .configure(|state| state.max_iters(options.polish_iterations))
-                .run();
+        // Two polishes side by side (Nelder–Mead is sequential: one per core), from the best
+        // point and from the best one in another basin, so that a swarm that settled in the
+        // wrong valley still has a second start.
+        let starts = polish_starts(&evaluator.evaluated.lock().unwrap_or_else(std::sync::PoisonError::into_inner));
+        let polish = |start: &Vec<f64>| {
+            // A simplex of steps 0.03 in u (≈ 4 % of the value over a factor-4 range).
+            let mut simplex = vec![start.clone()];
+            for i in 0..dims {
+                let mut vertex = start.clone();
+                vertex[i] = if vertex[i] + 0.03 <= 1.0 { vertex[i] + 0.03 } else { vertex[i] - 0.03 };
+                simplex.push(vertex);
+            }
+            if let Ok(solver) = NelderMead::new(simplex).with_sd_tolerance(1e-7) {
+                let _ = Executor::new(Cost(&evaluator), solver)
+                    .configure(|state| state.max_iters(options.polish_iterations))
+                    .run();
+            }
+        };
+        match starts.as_slice() {
+            [first, second, ..] => {
+                rayon::join(|| polish(first), || polish(second));
+            }
+            [first] => polish(first),
+            [] => {}
         }
     }
 
@@ -322,6 +339,20 @@ pub fn fit(
         wall_s: started.elapsed().as_secs_f64(),
         interrupted,
     })
+}
+
+/// A second polish starts at least this far (the largest coordinate difference in u, ≈ 15 %
+/// of the value over a factor-4 range) from the first.
+const OTHER_BASIN: f64 = 0.1;
+
+/// The polishes' starts: the best point evaluated, and the best at least `OTHER_BASIN` from it.
+fn polish_starts(evaluated: &[(f64, Vec<f64>)]) -> Vec<Vec<f64>> {
+    let by_cost = |a: &&(f64, Vec<f64>), b: &&(f64, Vec<f64>)| a.0.total_cmp(&b.0);
+    let Some(best) = evaluated.iter().filter(|e| e.0.is_finite()).min_by(by_cost) else { return Vec::new() };
+    let far =
+        |e: &&(f64, Vec<f64>)| e.1.iter().zip(&best.1).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) >= OTHER_BASIN;
+    let other = evaluated.iter().filter(|e| e.0.is_finite()).filter(far).min_by(by_cost);
+    std::iter::once(best).chain(other).map(|e| e.1.clone()).collect()
 }
 
 /// Relative step of the central differences of the intervals: large enough to step over the
@@ -371,4 +402,20 @@ fn intervals_at(evaluator: &Evaluator, values: &[f64], objective: f64) -> Vec<[f
             _ => [f64::NEG_INFINITY, f64::INFINITY],
         })
         .collect()
+}
+
+/// A stop's own regime table: noise-free, contact from δ, sampled at `rate` to standstill (the
+/// record's "clean" T̄pp, and the checks against a truth).
+pub fn clean_table(
+    params: &Params,
+    inputs: crate::model::Inputs,
+    rate: f64,
+) -> Result<crate::analysis::regimes::RegimeTable, String> {
+    use crate::record::{record_for_regimes, StopAt};
+    use crate::sim::{Simulation, SolverOptions};
+    let mut sim: Simulation =
+        Simulation::with_inputs(params.clone(), inputs, SolverOptions::default()).map_err(|e| e.to_string())?;
+    let recording =
+        record_for_regimes(&mut sim, rate, StopAt::Standstill { max_time: 120.0 }).map_err(|e| e.to_string())?;
+    recording.regime_table().map_err(|e| e.to_string())
 }

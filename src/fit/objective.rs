@@ -16,6 +16,11 @@ use super::measurement::Measurement;
 /// Integration steps one stop of the fit may take (a sweep's budget: 150 times the paper's stop).
 pub const WORK_BUDGET_STEPS: u64 = crate::sweep::stop::WORK_BUDGET_STEPS;
 
+/// The fit's order tracks step 4 times the paper's hop (392 samples, still ≈ 10 frames per
+/// 4096-sample window): on the synthetic measurement the objective moves by under 4 % and a
+/// stop's analysis takes ≈ 15 % less.
+pub const TRACK_HOP_FACTOR: usize = 4;
+
 /// The floor added to order amplitudes before their logarithms are compared [T̄]: below it a
 /// track is noise and leakage, and its ratio says nothing.
 pub const TRACK_FLOOR: f64 = 0.01;
@@ -24,6 +29,8 @@ pub const TRACK_FLOOR: f64 = 0.01;
 pub const EDGE_SCALE_RPM: f64 = 10.0;
 /// Weight of one regime's squared log T̄pp ratio against one order track's mean square.
 pub const PP_WEIGHT: f64 = 1.0;
+/// The largest |log ratio| of one regime's T̄pp (a factor e).
+pub const PP_LOG_LIMIT: f64 = 1.0;
 /// Weight of one regime's squared band residual (in EDGE_SCALE_RPM).
 pub const EDGE_WEIGHT: f64 = 0.01;
 /// The standstill time is compared in units of this [s].
@@ -55,7 +62,7 @@ pub struct Target {
     /// The noise on the measured T̄ and the deadband of its contact state.
     pub noise_sigma: f64,
     pub deadband: f64,
-    /// The order tracker's settings (the paper's).
+    /// The order tracker's settings (the paper's, at `TRACK_HOP_FACTOR` times its hop).
     pub orders: OrderConfig,
     /// Frames of the measured tracks that are compared: above the speed where orders separate.
     pub compared_frames: Vec<usize>,
@@ -67,7 +74,8 @@ impl Target {
     /// Reads the measured stop; fails when it is shorter than one order-track window or holds
     /// no regime after the start-up.
     pub fn new(measurement: Measurement, inputs: Inputs) -> Result<Target, super::FitError> {
-        let orders = OrderConfig::default();
+        let mut orders = OrderConfig::default();
+        orders.stft.hop *= TRACK_HOP_FACTOR;
         let source = measurement.source.clone();
         let too_short =
             |why: String| super::FitError(format!("{source}: the measurement is too short for a fit: {why}"));
@@ -166,7 +174,10 @@ impl Target {
             out.push(
                 PP_WEIGHT.sqrt()
                     * match same_kind {
-                        Some(s) => (s.t_norm_pp.max(1e-6) / m.t_norm_pp.max(1e-6)).ln(),
+                        // Bounded: a regime of a few samples (T̄pp ≈ 0) is one wrong regime, not more.
+                        Some(s) => {
+                            (s.t_norm_pp.max(1e-6) / m.t_norm_pp.max(1e-6)).ln().clamp(-PP_LOG_LIMIT, PP_LOG_LIMIT)
+                        }
                         None => MISSING_REGIME,
                     },
             );

@@ -94,6 +94,25 @@ impl FitRecord {
         }
     }
 
+    /// The record of a measurement fit: the measured rows against the fitted stop read as the
+    /// measurement is read, and against its own noise-free table.
+    pub fn of_measurement(
+        target: &super::Target,
+        outcome: &FitOutcome,
+        free: &[FreeParam],
+    ) -> Result<FitRecord, String> {
+        use super::objective::paper_like_rows;
+        let fitted = target.model_features(&outcome.params)?;
+        let clean = super::clean_table(&outcome.params, target.inputs, target.measurement.rate)?;
+        Ok(FitRecord::new(
+            outcome,
+            free,
+            &paper_like_rows(&target.features.regimes),
+            &paper_like_rows(&fitted.regimes),
+            &paper_like_rows(&clean),
+        ))
+    }
+
     /// The record as pretty JSON (infinite interval ends, where the curvature gives none, as null).
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))

@@ -42,12 +42,15 @@ impl Default for Rig {
     }
 }
 
-/// A recorded rig stop: time [s], T [N·m], θ1 [rad] as the encoder reads it.
+/// A recorded rig stop: time [s], T [N·m] with its noise, θ1 [rad] as the encoder reads it;
+/// and what no rig records, for the checks: the engine's δ and ω1 at the same samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigRecord {
     pub time: Vec<f64>,
     pub torque: Vec<f64>,
     pub theta1: Vec<f64>,
+    pub delta: Vec<f64>,
+    pub omega1: Vec<f64>,
 }
 
 /// The stop of `truth` as `rig` records it.
@@ -68,5 +71,6 @@ pub fn measure(truth: &Params, rig: &Rig) -> Result<RigRecord, SimError> {
         .map(|t| t + rig.noise_of_tr * tr * noise.next_value())
         .collect();
     let theta1 = recording.column("theta1").unwrap_or_default().iter().map(|a| (a / count).floor() * count).collect();
-    Ok(RigRecord { time, torque, theta1 })
+    let column = |name: &str| recording.column(name).unwrap_or_default();
+    Ok(RigRecord { time, torque, theta1, delta: column("delta"), omega1: column("omega1") })
 }

@@ -6,12 +6,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use brake_corner::analysis::signals::Table;
-use brake_corner::fit::objective::paper_like_rows;
 use brake_corner::fit::record::FitRecord;
 use brake_corner::fit::tables::TableTarget;
-use brake_corner::fit::{fit, parse_free, ssv, FitOptions, FitOutcome, FitProgress, Measurement, Objective, Target};
-use brake_corner::record::{record_for_regimes, StopAt};
-use brake_corner::sim::{Simulation, SolverOptions};
+use brake_corner::fit::{
+    clean_table, fit, parse_free, ssv, FitOptions, FitOutcome, FitProgress, Measurement, Objective, Target,
+};
 
 use crate::simulate::{apply_settings, setting, Setting};
 
@@ -49,7 +48,7 @@ pub struct Args {
     /// The column of --tables' Table 4 to fit
     #[arg(long, value_name = "NAME", default_value = "measured", requires = "tables")]
     column: String,
-    /// Particles of the swarm (default 4 per free parameter, at least 8)
+    /// Particles of the swarm (default 8 per free parameter, at least 16)
     #[arg(long, value_name = "N", default_value_t = 0)]
     particles: usize,
     /// Iterations of the swarm
@@ -116,7 +115,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         (Some(_), _) => {
             // The measurement again (cheap), for the record's rows.
             let target = rebuild_target(args, &base, inputs)?;
-            record_of_measurement(&target, &outcome, &free)?
+            FitRecord::of_measurement(&target, &outcome, &free)?
         }
         _ => record_of_table(&outcome, &free, &args.tables, &args.column, inputs)?,
     };
@@ -145,37 +144,6 @@ fn rebuild_target(
     let measurement =
         Measurement::from_table(&table, &path.display().to_string(), base.derived().tr).map_err(|e| e.to_string())?;
     Target::new(measurement, inputs).map_err(|e| e.to_string())
-}
-
-/// FITTED.json of a measurement fit: the measured rows against the fitted stop read alike and
-/// its own noise-free table.
-fn record_of_measurement(
-    target: &Target,
-    outcome: &FitOutcome,
-    free: &[brake_corner::fit::FreeParam],
-) -> Result<FitRecord, String> {
-    let fitted = target.model_features(&outcome.params)?;
-    let clean = clean_table(&outcome.params, target.inputs, target.measurement.rate)?;
-    Ok(FitRecord::new(
-        outcome,
-        free,
-        &paper_like_rows(&target.features.regimes),
-        &paper_like_rows(&fitted.regimes),
-        &paper_like_rows(&clean),
-    ))
-}
-
-/// The fitted stop's own regime table: noise-free, contact from δ.
-pub fn clean_table(
-    params: &brake_corner::model::Params,
-    inputs: brake_corner::model::Inputs,
-    rate: f64,
-) -> Result<brake_corner::analysis::regimes::RegimeTable, String> {
-    let mut sim: Simulation =
-        Simulation::with_inputs(params.clone(), inputs, SolverOptions::default()).map_err(|e| e.to_string())?;
-    let recording =
-        record_for_regimes(&mut sim, rate, StopAt::Standstill { max_time: 120.0 }).map_err(|e| e.to_string())?;
-    recording.regime_table().map_err(|e| e.to_string())
 }
 
 /// FITTED.json of a Table 4 fit: the table's values as the measured column.
