@@ -187,6 +187,8 @@ struct Row {
     start: Option<f64>,
     /// The 1-based index of the state it is the derivative of.
     derivative: Option<usize>,
+    unit: String,
+    description: String,
 }
 
 fn kind_of(v: &ScalarVariable) -> Result<(&'static str, Option<&str>), String> {
@@ -262,7 +264,19 @@ fn row(v: &ScalarVariable) -> Result<Row, String> {
     if causality == "Parameter" && v.initial.as_deref().is_some_and(|i| i != "exact") {
         return Err(format!("parameter `{}` must have initial=\"exact\"", v.name));
     }
-    Ok(Row { name: v.name.clone(), vr: v.value_reference, kind, causality, variability, start, derivative })
+    let unit = [&v.real, &v.integer, &v.boolean].into_iter().flatten().find_map(|t| t.unit.clone()).unwrap_or_default();
+    let description = v.description.clone().unwrap_or_default();
+    Ok(Row {
+        name: v.name.clone(),
+        vr: v.value_reference,
+        kind,
+        causality,
+        variability,
+        start,
+        derivative,
+        unit,
+        description,
+    })
 }
 
 fn check_structure(md: &ModelDescription, rows: &[Row]) -> Result<(), String> {
@@ -363,8 +377,8 @@ pub(crate) fn generate(md: &ModelDescription) -> Result<String, String> {
     for r in &rows {
         writeln!(
             w,
-            "    {t}::Variable {{ name: {:?}, vr: {}, kind: {t}::Kind::{}, causality: {t}::Causality::{}, variability: {t}::Variability::{}, start: {:?} }},",
-            r.name, r.vr, r.kind, r.causality, r.variability, r.start
+            "    {t}::Variable {{ name: {:?}, vr: {}, kind: {t}::Kind::{}, causality: {t}::Causality::{}, variability: {t}::Variability::{}, start: {:?}, unit: {:?}, description: {:?} }},",
+            r.name, r.vr, r.kind, r.causality, r.variability, r.start, r.unit, r.description
         )
         .unwrap();
     }

@@ -39,6 +39,9 @@ pub struct Variable {
     pub variability: Variability,
     /// The start value (Integer and Boolean as numbers); inputs and parameters only.
     pub start: Option<f64>,
+    /// The unit and the description as the XML writes them ("" where it has none).
+    pub unit: &'static str,
+    pub description: &'static str,
 }
 
 impl Variable {

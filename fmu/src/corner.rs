@@ -189,7 +189,7 @@ impl Corner {
             let (v, binding) = variables::by_vr(vr)?;
             let value = match binding {
                 Binding::Input(input) => input.get(&self.inputs),
-                Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
+                Binding::Parameter(id) => self.params.value(id).expect("a parameter's row, bound while compiling"),
                 Binding::Extrapolation => self.extrapolation.code() as f64,
                 Binding::Calculated => {
                     derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling")
@@ -224,8 +224,8 @@ impl Corner {
                 (_, Binding::Extrapolation) if stage == Stage::Setup => {
                     extrapolation = Extrapolation::from_number(value)?
                 }
-                (v, Binding::Parameter) if stage == Stage::Setup => {
-                    params.set(v.name, value).map_err(|e| e.to_string())?
+                (_, Binding::Parameter(id)) if stage == Stage::Setup => {
+                    params.set_value(id, value).map_err(|e| e.to_string())?
                 }
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }

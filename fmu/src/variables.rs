@@ -3,23 +3,17 @@
 //! computed by const evaluation, so an input, output or calculated parameter that the engine
 //! does not know fails the build.
 
-use brake_corner::model::{Derived, Inputs};
+use brake_corner::model::{Derived, InputSlot, Inputs, ParamId, ParamKind, PARAMETERS};
 use brake_corner::sim::OUTPUT_NAMES;
 use fmi_export::model::Rejection;
 use fmi_export::variables::{position, same, Causality, Variable};
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum InputSlot {
-    Pressure,
-    ExternalTorque,
-}
 
 /// Where a variable's value lives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Binding {
     Input(InputSlot),
-    /// A parameter of `Params`, under the variable's name.
-    Parameter,
+    /// A parameter of `Params`: its row of the engine's parameter table, found while compiling.
+    Parameter(ParamId),
     /// `input_extrapolation`: how the adapter holds the inputs over a step (not the engine's).
     Extrapolation,
     /// A field of `Derived`, under the variable's name (one of `Derived::NAMES`).
@@ -78,13 +72,35 @@ const fn output_index(name: &str) -> usize {
     }
 }
 
+/// The row of the engine's parameter table (`brake_corner::model::PARAMETERS`) of a variable's name.
+const fn table_row(name: &str, what: &str) -> ParamId {
+    let mut i = 0;
+    while i < PARAMETERS.len() {
+        if same(PARAMETERS[i].name, name) {
+            match ParamId::at(i) {
+                Some(id) => return id,
+                None => unreachable!(),
+            }
+        }
+        i += 1;
+    }
+    panic!("{}", what)
+}
+
 const fn input_slot(name: &str) -> InputSlot {
-    if same(name, "p_r") {
-        InputSlot::Pressure
-    } else if same(name, "T_ext") {
-        InputSlot::ExternalTorque
-    } else {
-        panic!("modelDescription.xml declares an input that brake_corner::model::Inputs does not have")
+    let id = table_row(name, "modelDescription.xml declares an input that is not in brake_corner::model::PARAMETERS");
+    match id.input_slot() {
+        Some(slot) => slot,
+        None => panic!("modelDescription.xml declares an input that is a parameter of the engine"),
+    }
+}
+
+const fn parameter(name: &str) -> Binding {
+    let id =
+        table_row(name, "modelDescription.xml declares a parameter that is not in brake_corner::model::PARAMETERS");
+    match id.kind() {
+        ParamKind::Input => panic!("modelDescription.xml declares a parameter that is an input of the engine"),
+        _ => Binding::Parameter(id),
     }
 }
 
@@ -104,7 +120,7 @@ const fn binding_of(v: &Variable) -> Binding {
     match v.causality {
         Causality::Input => Binding::Input(input_slot(v.name)),
         Causality::Parameter if same(v.name, "input_extrapolation") => Binding::Extrapolation,
-        Causality::Parameter => Binding::Parameter,
+        Causality::Parameter => parameter(v.name),
         Causality::CalculatedParameter => derived(v.name),
         Causality::Output => match step_slot(v.name) {
             Some(slot) => Binding::Step(slot),
@@ -116,7 +132,7 @@ const fn binding_of(v: &Variable) -> Binding {
 
 /// The binding of each row of `VARIABLES`.
 pub const BINDINGS: [Binding; VARIABLES.len()] = {
-    let mut bindings = [Binding::Parameter; VARIABLES.len()];
+    let mut bindings = [Binding::Extrapolation; VARIABLES.len()];
     let mut i = 0;
     while i < VARIABLES.len() {
         bindings[i] = binding_of(&VARIABLES[i]);
@@ -124,21 +140,6 @@ pub const BINDINGS: [Binding; VARIABLES.len()] = {
     }
     bindings
 };
-
-impl InputSlot {
-    pub fn get(self, inputs: &Inputs) -> f64 {
-        match self {
-            InputSlot::Pressure => inputs.p_r,
-            InputSlot::ExternalTorque => inputs.t_ext,
-        }
-    }
-    pub fn set(self, inputs: &mut Inputs, value: f64) {
-        match self {
-            InputSlot::Pressure => inputs.p_r = value,
-            InputSlot::ExternalTorque => inputs.t_ext = value,
-        }
-    }
-}
 
 impl StepSlot {
     pub fn get(self, step: &crate::step_outputs::StepOutputs) -> f64 {
@@ -193,29 +194,37 @@ mod tests {
         VARIABLES.iter().zip(BINDINGS).filter(move |(_, b)| wanted(b)).map(|(v, _)| v)
     }
 
-    /// The parameters bound to `Params` (the adapter's own are not the engine's).
-    fn engine_parameters() -> impl Iterator<Item = &'static Variable> {
-        bound(|b| *b == Binding::Parameter)
-    }
-
     #[test]
-    fn every_parameter_is_an_engine_parameter_and_every_engine_parameter_is_exposed() {
-        let engine: Vec<String> = Params::names();
-        for v in engine_parameters() {
+    fn every_row_of_the_parameter_table_is_a_variable_with_its_unit_and_description() {
+        for (v, binding) in VARIABLES.iter().zip(BINDINGS) {
+            let id = match binding {
+                Binding::Parameter(id) => id,
+                Binding::Input(_) => ParamId::of(v.name).unwrap(),
+                _ => continue,
+            };
+            let row = id.spec();
+            assert_eq!(row.name, v.name, "`{}` is bound to its own row", v.name);
+            assert_eq!(row.unit, v.unit, "unit of `{}`: table, XML", v.name);
+            assert_eq!(row.doc, v.description, "description of `{}`: table, XML", v.name);
+            let kind = if row.kind == ParamKind::ClearanceCode { Kind::Integer } else { Kind::Real };
+            assert_eq!(v.kind, kind, "type of `{}`", v.name);
             let mut p = Params::paper();
-            let value = p.get(v.name).unwrap_or_else(|| panic!("`{}` is not a parameter of the engine", v.name));
-            p.set(v.name, value).unwrap_or_else(|e| panic!("the engine does not accept `{}`: {e}", v.name));
+            if let Binding::Parameter(id) = binding {
+                let value = p.value(id).unwrap();
+                p.set_value(id, value).unwrap_or_else(|e| panic!("the engine does not accept `{}`: {e}", v.name));
+            }
         }
-        for name in &engine {
-            assert!(engine_parameters().any(|v| v.name == name), "engine parameter `{name}` is not in the XML");
+        for row in PARAMETERS {
+            assert!(VARIABLES.iter().any(|v| v.name == row.name), "table row `{}` is not in the XML", row.name);
         }
     }
 
     #[test]
     fn start_values_are_the_engines_paper_values() {
         let paper = Params::paper();
-        for v in engine_parameters() {
-            let engine = paper.get(v.name).unwrap();
+        for (v, binding) in VARIABLES.iter().zip(BINDINGS) {
+            let Binding::Parameter(id) = binding else { continue };
+            let engine = paper.value(id).unwrap();
             // Bit-identical: the XML carries shortest round-trip numbers of the engine's values.
             assert_eq!(
                 v.start.map(f64::to_bits),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union
 
@@ -216,7 +215,8 @@ def order_tracks(
 
 class Parameter(NamedTuple):
     """A parameter or input of the engine: the paper's value, its unit and description (those
-    of the FMU's model description), and its causality there ("parameter" or "input")."""
+    of the engine's parameter table, which the FMU's model description repeats), and its
+    causality ("parameter" or "input")."""
 
     name: str
     value: float
@@ -227,14 +227,7 @@ class Parameter(NamedTuple):
 
 def params() -> List[Parameter]:
     """Every name `simulate()` accepts (`brake-corner params`), with the paper's values."""
-    described = {}
-    for variable in ElementTree.fromstring(_native.model_description()).iter("ScalarVariable"):
-        real = variable.find("Real")
-        unit = real.get("unit", "") if real is not None else ""
-        described[variable.get("name")] = (unit, variable.get("description", ""), variable.get("causality", ""))
-    return [
-        Parameter(name, value, *described.get(name, ("", "", "parameter"))) for name, value in _native.paper_values()
-    ]
+    return [Parameter(*row) for row in _native.parameter_table()]
 
 
 _FMU_DIR = Path(__file__).resolve().parent / "fmu"

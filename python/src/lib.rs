@@ -13,7 +13,7 @@ use brake_corner::analysis::regimes::regime_table;
 use brake_corner::analysis::stft::{check_signal, sample_rate_of, StftConfig};
 use brake_corner::analysis::vold_kalman::{vkf_order_tracks, VkfConfig, DEFAULT_BAND_HZ};
 use brake_corner::analysis::AnalysisError;
-use brake_corner::model::{Inputs, Params};
+use brake_corner::model::{params_and_inputs, Inputs, Params, PARAMETERS};
 use brake_corner::record::{record, record_with, Recording, StopAt};
 use brake_corner::sim::{SimError, Simulation, SolverOptions, OUTPUT_NAMES};
 use brake_corner::sweep::{results, run_rows, Design};
@@ -32,9 +32,6 @@ const MAX_SAMPLES: f64 = 1e8;
 /// Most orders `order_tracks` tracks: far beyond any signal's resolution, and a bound on the
 /// tracks it allocates (a failed allocation would abort the interpreter).
 const MAX_ORDERS: usize = 1000;
-
-/// The FMU's model description: the parameters' units and descriptions for `params()`.
-const MODEL_DESCRIPTION: &str = include_str!("../../modelDescription.xml");
 
 /// Runs `work` without the GIL; a panic inside is a `RuntimeError`, not an abort.
 fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> PyResult<T> + Send) -> PyResult<T> {
@@ -64,21 +61,9 @@ fn sim_error(error: SimError) -> PyErr {
 }
 
 /// The paper's parameters with `settings` set, and the inputs, as `brake-corner simulate
-/// --set NAME=VALUE` makes them (p_r and T_ext are inputs; p_r defaults to p_nom).
+/// --set NAME=VALUE` makes them (the library's one settings constructor).
 fn parameters_and_inputs(settings: &[(String, f64)]) -> PyResult<(Params, Inputs)> {
-    let mut params = Params::paper();
-    let mut p_r = None;
-    let mut t_ext = 0.0;
-    for (name, value) in settings {
-        match name.as_str() {
-            "p_r" => p_r = Some(*value),
-            "T_ext" => t_ext = *value,
-            _ => params.set(name, *value).map_err(value_error)?,
-        }
-    }
-    let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
-    inputs.validate().map_err(|e| value_error(format!("input {e}")))?;
-    Ok((params, inputs))
+    params_and_inputs(settings.iter().map(|(name, value)| (name.as_str(), *value))).map_err(value_error)
 }
 
 /// An input's changes: `values[i]` holds from `times[i]` on (zero-order hold).
@@ -284,25 +269,21 @@ fn order_tracks_of<'py>(
     Ok(result)
 }
 
-/// Every parameter name of `brake-corner params` with the paper's value (and the inputs).
-#[pyfunction]
-fn paper_values() -> Vec<(String, f64)> {
-    let params = Params::paper();
-    let mut values: Vec<(String, f64)> = Params::names()
-        .into_iter()
-        .map(|name| {
-            let value = params.get(&name).unwrap_or(f64::NAN);
-            (name, value)
-        })
-        .collect();
-    values.push(("p_r".into(), params.p_nom));
-    values.push(("T_ext".into(), 0.0));
-    values
-}
+/// A row of `parameter_table`: name, the paper's value (an input's default), unit, description
+/// and causality ("parameter" or "input").
+type ParameterRow = (&'static str, f64, &'static str, &'static str, &'static str);
 
+/// Every row of the parameter table (`brake-corner params`).
 #[pyfunction]
-fn model_description() -> &'static str {
-    MODEL_DESCRIPTION
+fn parameter_table() -> PyResult<Vec<ParameterRow>> {
+    let (params, inputs) = params_and_inputs([]).map_err(value_error)?;
+    Ok(PARAMETERS
+        .iter()
+        .map(|row| match row.input_slot() {
+            Some(slot) => (row.name, slot.get(&inputs), row.unit, row.doc, "input"),
+            None => (row.name, params.get(row.name).unwrap_or(f64::NAN), row.unit, row.doc, "parameter"),
+        })
+        .collect())
 }
 
 fn sweep_error(error: brake_corner::sweep::SweepError) -> PyErr {
@@ -368,8 +349,7 @@ fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(simulate, module)?)?;
     module.add_function(wrap_pyfunction!(regimes, module)?)?;
     module.add_function(wrap_pyfunction!(order_tracks_of, module)?)?;
-    module.add_function(wrap_pyfunction!(paper_values, module)?)?;
-    module.add_function(wrap_pyfunction!(model_description, module)?)?;
+    module.add_function(wrap_pyfunction!(parameter_table, module)?)?;
     module.add_function(wrap_pyfunction!(load_design, module)?)?;
     module.add_function(wrap_pyfunction!(check_design, module)?)?;
     module.add_function(wrap_pyfunction!(run_part, module)?)?;

@@ -7,7 +7,10 @@ pub mod distortion;
 pub mod modes;
 pub mod params;
 
-pub use params::{rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, ParamError, ParamProblem, Params, N_ORDERS};
+pub use params::{
+    params_and_inputs, rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, InputSlot, ParamError, ParamId, ParamKind,
+    ParamProblem, ParamSpec, Params, SettingError, Settings, Validity, N_ORDERS, PARAMETERS,
+};
 
 use distortion::{Distortion, Harmonics};
 use nalgebra::Vector4;

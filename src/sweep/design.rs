@@ -4,11 +4,8 @@ use std::path::Path;
 
 use super::{generate, SweepError};
 use crate::analysis::signals::{SignalError, Table};
-use crate::model::{Inputs, Params};
+use crate::model::{Inputs, ParamId, Params, SettingError, Settings};
 use crate::sim::{SimError, Simulation, SolverOptions};
-
-/// The inputs a design may set besides the parameters (`p_r` defaults to `p_nom`, `T_ext` to 0).
-pub const INPUT_NAMES: [&str; 2] = ["p_r", "T_ext"];
 
 /// A table of stops: `rows[i][j]` is the value of `columns[j]` in stop `i`.
 #[derive(Clone, Debug, PartialEq)]
@@ -100,10 +97,8 @@ impl Design {
         if self.rows.is_empty() {
             return Err(SweepError::Design(format!("{}: the design has no stops", self.source)));
         }
-        let known = Params::names();
-        if let Some((index, name)) =
-            self.columns.iter().enumerate().find(|(_, n)| !known.contains(n) && !INPUT_NAMES.contains(&n.as_str()))
-        {
+        // A column is a parameter or an input (`p_r` defaults to `p_nom`, `T_ext` to 0).
+        if let Some((index, name)) = self.columns.iter().enumerate().find(|(_, n)| ParamId::of(n).is_none()) {
             return Err(SweepError::Design(format!(
                 "{}: header, column {} `{name}`: not a parameter or input (see `brake-corner params`)",
                 self.source,
@@ -120,21 +115,14 @@ impl Design {
 
     /// The parameters and inputs of stop `row`: the paper's, with the design's values set.
     pub fn stop(&self, row: usize) -> Result<(Params, Inputs), SweepError> {
-        let mut params = Params::paper();
-        let mut p_r = None;
-        let mut t_ext = 0.0;
+        let mut settings = Settings::paper();
         for (name, &value) in self.columns.iter().zip(&self.rows[row]) {
-            match name.as_str() {
-                "p_r" => p_r = Some(value),
-                "T_ext" => t_ext = value,
-                _ => params
-                    .set(name, value)
-                    .map_err(|e| self.row_error(row, &format!("column `{name}`: {}", e.problem)))?,
-            }
+            settings.set(name, value).map_err(|e| match e {
+                SettingError::Param(e) => self.row_error(row, &format!("column `{name}`: {}", e.problem)),
+                SettingError::Input(_) => self.row_error(row, &e.to_string()),
+            })?;
         }
-        let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
-        inputs.validate().map_err(|e| self.row_error(row, &format!("input {e}")))?;
-        Ok((params, inputs))
+        Ok(settings.into_parts())
     }
 
     fn row_error(&self, row: usize, message: &str) -> SweepError {

@@ -1,7 +1,9 @@
 //! The quarter vehicle's parameters under the names of docs/model.md §8 (and of its FMU).
 
-use crate::model::params::NamedSlots;
-use crate::model::{ParamError, ParamProblem, Params};
+use crate::model::params::{
+    field, row, row_of, set_field, validate_fields, Access, FromPaper, ParamKind, ParamSpec, Validity,
+};
+use crate::model::{ParamError, Params};
 
 /// Inertia of the wheel and hub [kg·m²]: the corner's I2 in the coupled run (docs/model.md §8).
 pub const WHEEL_INERTIA: f64 = 1.0;
@@ -29,7 +31,37 @@ pub struct VehicleParams {
     pub v_low: f64,
 }
 
-const NAMES: [&str; 10] = ["r_w", "m", "B", "C", "D", "sigma", "g", "v0", "c_low", "v_low"];
+const HALF_TO_TWICE: Option<crate::model::params::FitRange> = Some(crate::model::params::FitRange::Relative(0.5, 2.0));
+
+/// Every parameter of [`VehicleParams`], one row each (as [`crate::model::params::PARAMETERS`]
+/// for the corner); the defaults are [`VehicleParams::for_corner`]'s.
+#[rustfmt::skip]
+pub const VEHICLE_PARAMETERS: [ParamSpec<VehicleParams>; 10] = {
+    use FromPaper::Computed;
+    [
+        row!("r_w", "m", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(r_w), "rolling radius"),
+        row!("m", "kg", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(m), "vehicle mass carried by the wheel (Fz = m*g); the default makes I_w + m*r_w^2 the rig's flywheel"),
+        row!("B", "", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(b), "Magic Formula stiffness factor"),
+        row!("C", "", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(c), "Magic Formula shape factor"),
+        // D may be any positive peak factor; a zero radius, mass, σ or fade speed is no vehicle.
+        row!("D", "", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(d), "Magic Formula peak factor (peak friction coefficient)"),
+        row!("sigma", "m", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(sigma), "relaxation length of the transient slip"),
+        row!("g", "m/s2", Continuous, POSITIVE, None, Computed, field!(g), "gravity"),
+        row!("v0", "m/s", Continuous, ANY, HALF_TO_TWICE, Computed, field!(v0), "start speed (the slip starts at 0, the distance at 0); the default rolls freely at the corner's Omega0"),
+        row!("c_low", "N.s/m", Continuous, NON_NEGATIVE, None, Computed, field!(c_low), "low-speed damping on the slip velocity at rest, fading out to 0 at v_low; 0 turns it off (the default)"),
+        row!("v_low", "m/s", Continuous, POSITIVE, None, Computed, field!(v_low), "speed below which the low-speed damping fades in"),
+    ]
+};
+
+const NAMES: [&str; VEHICLE_PARAMETERS.len()] = {
+    let mut names = [""; VEHICLE_PARAMETERS.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = VEHICLE_PARAMETERS[i].name;
+        i += 1;
+    }
+    names
+};
 
 impl Default for VehicleParams {
     /// docs/model.md §8: the vehicle that makes up the rig's flywheel with a 1 kg·m² wheel.
@@ -62,57 +94,20 @@ impl VehicleParams {
         &NAMES
     }
 
-    fn slot(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "r_w" => &mut self.r_w,
-            "m" => &mut self.m,
-            "B" => &mut self.b,
-            "C" => &mut self.c,
-            "D" => &mut self.d,
-            "sigma" => &mut self.sigma,
-            "g" => &mut self.g,
-            "v0" => &mut self.v0,
-            "c_low" => &mut self.c_low,
-            "v_low" => &mut self.v_low,
-            _ => return None,
-        })
-    }
-
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.clone().slot(name).map(|v| *v)
+        row_of(&VEHICLE_PARAMETERS, name).and_then(|row| row.field(self))
     }
 
     /// Sets one named parameter; a rejected value leaves the parameters as they were.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        self.set_checked(name, value)
-    }
-}
-
-impl NamedSlots for VehicleParams {
-    fn slot(&mut self, name: &str) -> Option<&mut f64> {
-        VehicleParams::slot(self, name)
-    }
-
-    fn validate_one(&self, name: &str) -> Result<(), ParamError> {
-        let v = self.get(name).ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?;
-        let problem = if !v.is_finite() {
-            Some(ParamProblem::NotFinite(v))
-        } else if name == "c_low" && v < 0.0 {
-            Some(ParamProblem::Negative(v))
-        } else if !["v0", "c_low"].contains(&name) && v <= 0.0 {
-            // D may be any positive peak factor; a zero radius, mass, σ or fade speed is no vehicle.
-            Some(ParamProblem::NotPositive(v))
-        } else {
-            None
-        };
-        problem.map_or(Ok(()), |problem| Err(ParamError::new(name, problem)))
+        set_field(&VEHICLE_PARAMETERS, self, name, value)
     }
 }
 
 impl VehicleParams {
     /// Checks every parameter; the first bad one is named.
     pub fn validate(&self) -> Result<(), ParamError> {
-        NAMES.iter().try_for_each(|name| self.validate_one(name))
+        validate_fields(&VEHICLE_PARAMETERS, self)
     }
 
     /// Fz = m·g [N].

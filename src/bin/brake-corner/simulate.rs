@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use brake_corner::analysis::regimes::PaperColumn;
-use brake_corner::model::{Inputs, Params};
+use brake_corner::model::{params_and_inputs, Inputs, Params, PARAMETERS};
 use brake_corner::record::{record, record_for_regimes, Recording, StopAt};
 use brake_corner::sim::RegimeSignals;
 use brake_corner::sim::{Simulation, SolverOptions};
@@ -51,20 +51,8 @@ fn setting(text: &str) -> Result<Setting, String> {
 
 /// Parameters and inputs from `--set NAME=VALUE` pairs.
 fn apply_sets(sets: &[Setting]) -> Result<(Params, Inputs), String> {
-    let mut params = Params::paper();
-    let mut p_r = None;
-    let mut t_ext = 0.0;
-    for Setting { name, value } in sets {
-        let value = *value;
-        match name.as_str() {
-            "p_r" if value < 0.0 => return Err(format!("--set p_r: pressure must be >= 0 (got {value})")),
-            "p_r" => p_r = Some(value),
-            "T_ext" => t_ext = value,
-            _ => params.set(name, value).map_err(|e| format!("--set: {e} (see `brake-corner params`)"))?,
-        }
-    }
-    let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
-    Ok((params, inputs))
+    params_and_inputs(sets.iter().map(|Setting { name, value }| (name.as_str(), *value)))
+        .map_err(|e| format!("--set: {e} (see `brake-corner params`)"))
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
@@ -159,11 +147,17 @@ impl Summary {
     }
 }
 
+/// Every row of the parameter table: name = paper value, unit, description (the inputs last,
+/// at their defaults).
 pub fn list_params() -> Result<(), String> {
-    let p = Params::paper();
-    for name in Params::names() {
-        crate::outln!("{name} = {}", p.get(&name).unwrap_or(f64::NAN));
+    let (params, inputs) = params_and_inputs([]).map_err(|e| e.to_string())?;
+    for row in PARAMETERS {
+        let (value, input) = match row.input_slot() {
+            Some(slot) => (slot.get(&inputs), " (input)"),
+            None => (params.get(row.name).unwrap_or(f64::NAN), ""),
+        };
+        let unit = if row.unit.is_empty() { String::new() } else { format!(" {}", row.unit) };
+        crate::outln!("{} = {value}{unit}{input} — {}", row.name, row.doc);
     }
-    crate::outln!("p_r = {} (input)\nT_ext = 0 (input)", p.p_nom);
     Ok(())
 }
