@@ -1,15 +1,18 @@
-//! Designs generated from TOML: a full grid, a Latin hypercube, or Monte Carlo with a seed.
+//! Designs generated from TOML: a full grid, a Latin hypercube, Monte Carlo with a seed, or
+//! Saltelli's scheme for Sobol indices ([`sobol`]).
 //!
 //! ```toml
-//! design = "monte-carlo"     # "grid", "latin-hypercube" or "monte-carlo"
+//! design = "monte-carlo"     # "grid", "latin-hypercube", "monte-carlo" or "sobol"
 //! stops = 500                # Latin hypercube and Monte Carlo: how many stops
-//! seed = 7                   # Latin hypercube and Monte Carlo: the same seed, the same rows
+//! seed = 7                   # random designs and Sobol: the same seed, the same rows
+//! # base = 1024              # Sobol: N base points (a power of 2), N·(D+2) rows
+//! # second_order = true      # Sobol: also the BA rows, N·(2D+2) rows
 //!
 //! [parameters]               # any name of `brake-corner params`, or p_r / T_ext
 //! Omega0 = 80.0                              # one value: the same in every stop
 //! b = { min = 0.004, max = 0.012 }           # uniform on [min, max)
-//! "X[2]" = { mean = 1.0e-5, sd = 1.0e-6 }    # normal (Monte Carlo only); optional min/max
-//!                                            # truncate it (values outside are drawn again)
+//! "X[2]" = { mean = 1.0e-5, sd = 1.0e-6 }    # normal (Monte Carlo, Sobol); optional min/max
+//!                                            # truncate it (Monte Carlo: drawn again)
 //! ```
 //!
 //! A grid takes per parameter one value, a list (`p_r = [4e5, 6e5]`) or evenly spaced values
@@ -17,13 +20,16 @@
 //! combination, the parameter listed first varying slowest. A Latin hypercube splits each
 //! `{ min, max }` range into `stops` equal strata and puts one stop in every stratum of every
 //! parameter. Monte Carlo draws row by row, so the first k rows of a design do not depend on
-//! `stops`. The random numbers come from ChaCha8 (a stream fixed by its specification),
+//! `stops`. A Sobol design takes numbers, `{ min, max }` and untruncated normals (through the
+//! quantile function). The random numbers come from ChaCha8 (a stream fixed by its specification),
 //! turned into uniform and normal numbers here: a seed gives the same design on any machine
 //! and with any later version of the crates.
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toml::{Table, Value};
+
+use super::sobol;
 
 /// More rows than this is a mistake in a design, not a study.
 pub const MAX_STOPS: usize = 10_000_000;
@@ -36,6 +42,7 @@ enum Kind {
     Grid,
     LatinHypercube,
     MonteCarlo,
+    Sobol,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -48,32 +55,7 @@ enum Spec {
 
 /// The columns and rows of the design that `text` describes; errors name the TOML key.
 pub fn from_toml(text: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
-    let table: Table = text.parse().map_err(|e: toml::de::Error| e.to_string().trim_end().to_string())?;
-    if let Some(key) = table.keys().find(|k| !["design", "stops", "seed", "parameters"].contains(&k.as_str())) {
-        return Err(format!("unknown key `{key}` (design, stops, seed and [parameters] are read)"));
-    }
-    let kind = match table.get("design").map(|v| (v, v.as_str())) {
-        Some((_, Some("grid"))) => Kind::Grid,
-        Some((_, Some("latin-hypercube"))) => Kind::LatinHypercube,
-        Some((_, Some("monte-carlo"))) => Kind::MonteCarlo,
-        Some((value, _)) => {
-            return Err(format!("design = {value}: expected \"grid\", \"latin-hypercube\" or \"monte-carlo\""))
-        }
-        None => return Err("no `design` key (\"grid\", \"latin-hypercube\" or \"monte-carlo\")".into()),
-    };
-    let parameters = match table.get("parameters") {
-        Some(Value::Table(parameters)) => parameters.clone(),
-        Some(_) => return Err("`parameters` must be a table ([parameters])".into()),
-        None => Table::new(),
-    };
-    let mut columns = Vec::new();
-    let mut specs = Vec::new();
-    for (name, value) in &parameters {
-        let spec = spec(value).map_err(|e| format!("parameters.{name}: {e}"))?;
-        check_allowed(kind, &spec).map_err(|e| format!("parameters.{name}: {e}"))?;
-        columns.push(name.clone());
-        specs.push(spec);
-    }
+    let Parsed { table, kind, columns, specs } = parse(text)?;
     let rows = match kind {
         Kind::Grid => {
             if let Some(key) = ["stops", "seed"].into_iter().find(|k| table.contains_key(*k)) {
@@ -95,8 +77,61 @@ pub fn from_toml(text: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
                     .map_err(|(column, e)| format!("parameters.{}: {e}", columns[column]))?
             }
         }
+        Kind::Sobol => saltelli(&specs, &sobol_layout_of(&table, &columns, &specs)?),
     };
     Ok((columns, rows))
+}
+
+/// The base, seed, second order and varied parameters of a Sobol design's text; an error for
+/// any other design.
+pub fn sobol_layout(text: &str) -> Result<sobol::Layout, String> {
+    let Parsed { table, kind, columns, specs } = parse(text)?;
+    if kind != Kind::Sobol {
+        return Err(format!("design = {}: not a Sobol design (design = \"sobol\")", table["design"]));
+    }
+    sobol_layout_of(&table, &columns, &specs)
+}
+
+/// A design's TOML read: its kind and its parameters' specifications, each allowed for the kind.
+struct Parsed {
+    table: Table,
+    kind: Kind,
+    columns: Vec<String>,
+    specs: Vec<Spec>,
+}
+
+fn parse(text: &str) -> Result<Parsed, String> {
+    let table: Table = text.parse().map_err(|e: toml::de::Error| e.to_string().trim_end().to_string())?;
+    const KEYS: [&str; 6] = ["design", "stops", "seed", "base", "second_order", "parameters"];
+    if let Some(key) = table.keys().find(|k| !KEYS.contains(&k.as_str())) {
+        return Err(format!("unknown key `{key}` (design, stops, seed, base, second_order and [parameters] are read)"));
+    }
+    const KINDS: &str = "\"grid\", \"latin-hypercube\", \"monte-carlo\" or \"sobol\"";
+    let kind = match table.get("design").map(|v| (v, v.as_str())) {
+        Some((_, Some("grid"))) => Kind::Grid,
+        Some((_, Some("latin-hypercube"))) => Kind::LatinHypercube,
+        Some((_, Some("monte-carlo"))) => Kind::MonteCarlo,
+        Some((_, Some("sobol"))) => Kind::Sobol,
+        Some((value, _)) => return Err(format!("design = {value}: expected {KINDS}")),
+        None => return Err(format!("no `design` key ({KINDS})")),
+    };
+    if let Some(key) = ["base", "second_order"].into_iter().find(|k| kind != Kind::Sobol && table.contains_key(*k)) {
+        return Err(format!("`{key}` is for Sobol designs (design = \"sobol\")"));
+    }
+    let parameters = match table.get("parameters") {
+        Some(Value::Table(parameters)) => parameters.clone(),
+        Some(_) => return Err("`parameters` must be a table ([parameters])".into()),
+        None => Table::new(),
+    };
+    let mut columns = Vec::new();
+    let mut specs = Vec::new();
+    for (name, value) in &parameters {
+        let spec = spec(value).map_err(|e| format!("parameters.{name}: {e}"))?;
+        check_allowed(kind, &spec).map_err(|e| format!("parameters.{name}: {e}"))?;
+        columns.push(name.clone());
+        specs.push(spec);
+    }
+    Ok(Parsed { table, kind, columns, specs })
 }
 
 fn integer(table: &Table, key: &str) -> Result<i64, String> {
@@ -185,6 +220,10 @@ fn check_allowed(kind: Kind, spec: &Spec) -> Result<(), String> {
         Kind::Grid => matches!(spec, Spec::Fixed(_) | Spec::Values(_)),
         Kind::LatinHypercube => matches!(spec, Spec::Fixed(_) | Spec::Uniform { .. }),
         Kind::MonteCarlo => matches!(spec, Spec::Fixed(_) | Spec::Uniform { .. } | Spec::Normal { .. }),
+        Kind::Sobol => match spec {
+            Spec::Normal { min, max, .. } => min.is_infinite() && max.is_infinite(),
+            other => matches!(other, Spec::Fixed(_) | Spec::Uniform { .. }),
+        },
     };
     if allowed {
         return Ok(());
@@ -193,6 +232,7 @@ fn check_allowed(kind: Kind, spec: &Spec) -> Result<(), String> {
         Kind::Grid => "a grid takes a number, a list of values or { from, to, steps }",
         Kind::LatinHypercube => "a Latin hypercube takes a number or a range { min, max }",
         Kind::MonteCarlo => "Monte Carlo takes a number, { min, max } (uniform) or { mean, sd } (normal)",
+        Kind::Sobol => "a Sobol design takes a number, { min, max } (uniform) or { mean, sd } (normal, not truncated)",
     }
     .into())
 }
@@ -220,6 +260,57 @@ fn grid(specs: &[Spec]) -> Result<Vec<Vec<f64>>, String> {
             row
         })
         .collect())
+}
+
+fn sobol_layout_of(table: &Table, columns: &[String], specs: &[Spec]) -> Result<sobol::Layout, String> {
+    if table.contains_key("stops") {
+        return Err("`stops` is for Latin hypercube and Monte Carlo; a Sobol design has `base` points".into());
+    }
+    let base = match table.get("base") {
+        Some(Value::Integer(n)) => *n,
+        Some(other) => return Err(format!("base = {other}: expected a power of 2")),
+        None => return Err("no `base` (a Sobol design needs `base`, a power of 2, and `seed`)".into()),
+    };
+    let seed = match table.get("seed") {
+        Some(Value::Integer(n)) => *n as u64,
+        Some(other) => return Err(format!("seed = {other}: expected an integer")),
+        None => return Err("no `seed` (a Sobol design needs `base` and `seed`)".into()),
+    };
+    let second_order = match table.get("second_order") {
+        Some(Value::Boolean(flag)) => *flag,
+        Some(other) => return Err(format!("second_order = {other}: expected true or false")),
+        None => false,
+    };
+    let parameters: Vec<String> =
+        columns.iter().zip(specs).filter(|(_, s)| !matches!(s, Spec::Fixed(_))).map(|(c, _)| c.clone()).collect();
+    sobol::check(base, parameters.len())?;
+    let layout = sobol::Layout { base: base as usize, second_order, seed, parameters };
+    if layout.rows() > MAX_STOPS {
+        return Err(format!("base = {base}: {} rows, more than {MAX_STOPS}", layout.rows()));
+    }
+    Ok(layout)
+}
+
+/// Saltelli's rows, each varied parameter's unit coordinate mapped through its distribution
+/// (a normal through its quantile function).
+fn saltelli(specs: &[Spec], layout: &sobol::Layout) -> Vec<Vec<f64>> {
+    let unit = sobol::unit_rows(layout.base, layout.parameters.len(), layout.seed, layout.second_order);
+    unit.into_iter()
+        .map(|u| {
+            let mut coordinates = u.into_iter();
+            specs
+                .iter()
+                .map(|spec| match *spec {
+                    Spec::Fixed(x) => x,
+                    Spec::Uniform { min, max } => min + (max - min) * coordinates.next().unwrap_or_default(),
+                    Spec::Normal { mean, sd, .. } => {
+                        mean + sd * sobol::normal_quantile(coordinates.next().unwrap_or(0.5))
+                    }
+                    Spec::Values(_) => unreachable!("checked by check_allowed"),
+                })
+                .collect()
+        })
+        .collect()
 }
 
 fn latin_hypercube(specs: &[Spec], stops: usize, draws: &mut Draws) -> Vec<Vec<f64>> {

@@ -29,6 +29,8 @@ pub mod design;
 pub mod generate;
 pub mod results;
 mod runner;
+pub mod sensitivity;
+pub mod sobol;
 pub mod stop;
 
 pub use design::Design;

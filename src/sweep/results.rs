@@ -67,6 +67,19 @@ pub fn line(design: &Design, row: usize, summary: &StopSummary) -> String {
     fields.join(",") + "\n"
 }
 
+/// The design's own rows as CSV text: `row` and the design's columns (`sweep --design-only`),
+/// the numbers as a result line writes them.
+pub fn design_csv(design: &Design) -> String {
+    let mut text =
+        std::iter::once("row").chain(design.columns().iter().map(String::as_str)).collect::<Vec<_>>().join(",");
+    text.push('\n');
+    for row in 0..design.rows().len() {
+        text += &design_fields(design, row).join(",");
+        text.push('\n');
+    }
+    text
+}
+
 /// `row` (its index in the whole design) and the design's values, as they start a result line.
 fn design_fields(design: &Design, row: usize) -> Vec<String> {
     let mut fields = vec![(design.first_row() + row).to_string()];

@@ -6,6 +6,7 @@ mod analyze;
 mod cli;
 mod regimes;
 mod report;
+mod sensitivity;
 mod simulate;
 mod sweep;
 
@@ -28,6 +29,7 @@ enum Command {
     Params,
     Report(report::Args),
     Sweep(sweep::Args),
+    Sensitivity(sensitivity::Args),
 }
 
 fn main() {
@@ -38,6 +40,7 @@ fn main() {
         Command::Params => simulate::list_params(),
         Command::Report(args) => report::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&args),
     };
     // Usage errors exit 2 from clap; a failed run exits 2 as well.
     if let Err(message) = result {

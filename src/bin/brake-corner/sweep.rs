@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-use brake_corner::sweep::{run_sweep, Design, SweepOptions};
+use brake_corner::sweep::{results, run_sweep, Design, SweepOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli;
@@ -11,17 +11,22 @@ use crate::cli;
 /// Run every stop of a design into one results CSV (README, "Sweeps")
 ///
 /// DESIGN is a CSV (a header of parameter and input names of `brake-corner params`, one line
-/// of numbers per stop) or a TOML file that generates one: design = "grid", "latin-hypercube"
-/// or "monte-carlo". Stops run on RAYON_NUM_THREADS threads (default: every core); the rows
-/// are written in design order as they complete.
+/// of numbers per stop) or a TOML file that generates one: design = "grid", "latin-hypercube",
+/// "monte-carlo" or "sobol" (Saltelli's rows, for `brake-corner sensitivity`). Stops run on
+/// RAYON_NUM_THREADS threads (default: every core); the rows are written in design order as
+/// they complete.
 #[derive(clap::Args)]
 pub struct Args {
     /// The design (.csv, or .toml)
     #[arg(value_name = "DESIGN")]
     design: PathBuf,
     /// The results CSV
-    #[arg(long, value_name = "RESULTS.csv")]
-    out: PathBuf,
+    #[arg(long, value_name = "RESULTS.csv", required_unless_present = "design_only")]
+    out: Option<PathBuf>,
+    /// Write the design's rows (`row` and the design's columns) to ROWS.csv and run no stop,
+    /// for another evaluator
+    #[arg(long, value_name = "ROWS.csv", conflicts_with_all = ["out", "resume"])]
+    design_only: Option<PathBuf>,
     /// Keep the rows RESULTS.csv already has and run only the missing ones
     #[arg(long)]
     resume: bool,
@@ -32,9 +37,15 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<(), String> {
     let design = Design::load(&args.design).map_err(|e| e.to_string())?;
+    if let Some(rows) = &args.design_only {
+        std::fs::write(rows, results::design_csv(&design)).map_err(|e| format!("{}: {e}", rows.display()))?;
+        crate::outln!("{} rows of {} in {}", design.rows().len(), args.design.display(), rows.display());
+        return Ok(());
+    }
+    let out = args.out.as_ref().ok_or("--out RESULTS.csv is needed")?;
     let options = SweepOptions { stop_time: args.stop_time, resume: args.resume };
     let bar = progress_bar(design.rows().len() as u64);
-    let summary = run_sweep(&design, &args.out, &options, &|progress| {
+    let summary = run_sweep(&design, out, &options, &|progress| {
         bar.set_length(progress.total as u64);
         bar.set_position(progress.written as u64);
         if progress.failed > 0 {
@@ -55,7 +66,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         if summary.threads == 1 { "" } else { "s" },
         summary.ran as f64 / summary.seconds.max(1e-9),
         summary.failed,
-        args.out.display()
+        out.display()
     );
     Ok(())
 }
