@@ -6,6 +6,7 @@
 - ``params()``: every parameter and input with its value, unit and description.
 - ``fmu_path()``: the FMUs shipped in the package, for fmpy and other FMI importers.
 - ``sweep(design, client=None)``: a sweep's stops on a Dask cluster (needs ``brakecorner[dask]``).
+- ``sensitivity(results, design)``: the Sobol indices of a Sobol design's results (DataFrames).
 """
 
 from ._engine import (
@@ -20,6 +21,7 @@ from ._engine import (
     regimes,
     simulate,
 )
+from ._sensitivity import sensitivity
 from ._sweep import sweep
 
 __all__ = [
@@ -32,6 +34,7 @@ __all__ = [
     "order_tracks",
     "params",
     "regimes",
+    "sensitivity",
     "simulate",
     "sweep",
 ]

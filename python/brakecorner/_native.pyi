@@ -41,3 +41,6 @@ def check_design(source: str, columns: List[str], rows: List[List[float]]) -> Li
 def run_part(
     columns: List[str], rows: List[List[float]], first_row: int, stop_time: float, threads: int
 ) -> List[str]: ...
+def sensitivity(
+    results: str, source: str, design: Union[str, PathLike[str]], outputs: Optional[List[str]], bootstrap: int
+) -> str: ...

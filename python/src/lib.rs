@@ -363,6 +363,26 @@ fn run_part(
     })
 }
 
+/// The Sobol indices of a Sobol design's results: `brake-corner sensitivity --json`'s JSON for
+/// the results CSV text `results` (`source` names it in messages) and the design file.
+#[pyfunction]
+#[pyo3(signature = (results, source, design, outputs, bootstrap))]
+fn sensitivity(
+    py: Python<'_>,
+    results: String,
+    source: String,
+    design: std::path::PathBuf,
+    outputs: Option<Vec<String>>,
+    bootstrap: usize,
+) -> PyResult<String> {
+    use brake_corner::sweep::sensitivity::{analyze, load_design, Options};
+    detached(py, || {
+        let (design, layout) = load_design(&design).map_err(sweep_error)?;
+        let options = Options { outputs: outputs.unwrap_or_else(|| Options::default().outputs), bootstrap };
+        Ok(analyze(&design, &layout, &results, &source, &options).map_err(value_error)?.to_json())
+    })
+}
+
 #[pymodule]
 fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(simulate, module)?)?;
@@ -373,6 +393,7 @@ fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(load_design, module)?)?;
     module.add_function(wrap_pyfunction!(check_design, module)?)?;
     module.add_function(wrap_pyfunction!(run_part, module)?)?;
+    module.add_function(wrap_pyfunction!(sensitivity, module)?)?;
     module.add("OUTPUT_NAMES", OUTPUT_NAMES.to_vec())?;
     Ok(())
 }
