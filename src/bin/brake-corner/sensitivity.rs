@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use brake_corner::report::plot::{plot_error, register_font, text, tick_label};
-use brake_corner::sweep::sensitivity::{analyze, load_design, Options, Report, DEFAULT_BOOTSTRAP, DEFAULT_OUTPUTS};
+use brake_corner::sweep::sensitivity::{
+    analyze, load_design, Index, Options, Report, DEFAULT_BOOTSTRAP, DEFAULT_OUTPUTS,
+};
 use plotters::prelude::*;
 
 /// Sobol indices (S1, ST, S2) of a Sobol design's results, with bootstrap intervals (README,
@@ -70,6 +72,7 @@ fn draw(report: &Report, png: &Path) -> Result<(), String> {
             .iter()
             .flat_map(|i| [whisker(i.S1, i.S1_conf), whisker(i.ST, i.ST_conf)])
             .fold((0.0_f64, 1.0_f64), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)));
+        let y_range = extremes.0 - 0.05..extremes.1 + 0.05;
         let caption = match output.zero_variance {
             true => format!("{}: zero variance, no parameter moves it", output.output),
             false => format!(
@@ -82,7 +85,7 @@ fn draw(report: &Report, png: &Path) -> Result<(), String> {
             .margin(10)
             .x_label_area_size(28)
             .y_label_area_size(50)
-            .build_cartesian_2d(0.0..d as f64, extremes.0 - 0.05..extremes.1 + 0.05)
+            .build_cartesian_2d(0.0..d as f64, y_range.clone())
             .map_err(plot_error)?;
         chart
             .configure_mesh()
@@ -95,20 +98,23 @@ fn draw(report: &Report, png: &Path) -> Result<(), String> {
             .axis_desc_style(text(14))
             .draw()
             .map_err(plot_error)?;
-        for (series, colour, offset) in [("S1 (alone)", s1_colour, 0.15), ("ST (with interactions)", st_colour, 0.5)] {
-            let first = offset < 0.3;
+        type Of = fn(&Index) -> (f64, Option<f64>);
+        let series: [(&str, RGBColor, f64, Of); 2] = [
+            ("S1 (alone)", s1_colour, 0.15, |i| (i.S1, i.S1_conf)),
+            ("ST (with interactions)", st_colour, 0.5, |i| (i.ST, i.ST_conf)),
+        ];
+        for (label, colour, offset, of) in series {
             let bars = output.indices.iter().enumerate().map(|(i, index)| {
-                let value = if first { index.S1 } else { index.ST };
                 let x = i as f64 + offset;
-                Rectangle::new([(x, 0.0), (x + 0.33, value)], colour.filled())
+                Rectangle::new([(x, 0.0), (x + 0.33, of(index).0)], colour.filled())
             });
             chart
                 .draw_series(bars)
                 .map_err(plot_error)?
-                .label(series)
+                .label(label)
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled()));
             let whiskers = output.indices.iter().enumerate().filter_map(|(i, index)| {
-                let (value, conf) = if first { (index.S1, index.S1_conf) } else { (index.ST, index.ST_conf) };
+                let (value, conf) = of(index);
                 let x = i as f64 + offset + 0.165;
                 conf.map(|c| PathElement::new([(x, value - c), (x, value + c)], BLACK.stroke_width(2)))
             });
@@ -123,9 +129,8 @@ fn draw(report: &Report, png: &Path) -> Result<(), String> {
             .draw()
             .map_err(plot_error)?;
         // The parameters' names under their bars, on the panel (the chart clips its own area).
-        let (_, y_low) = (extremes.0 - 0.05, extremes.0 - 0.05);
         for (i, name) in report.design.parameters.iter().enumerate() {
-            let (px, py) = chart.backend_coord(&(i as f64 + 0.5, y_low));
+            let (px, py) = chart.backend_coord(&(i as f64 + 0.5, y_range.start));
             let style = text(14).pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Center,
                 plotters::style::text_anchor::VPos::Top,
