@@ -20,7 +20,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-if ! .venv/bin/python -c "import fmpy, numpy, scipy, pytest, libcosimpy, ecospy, dask, distributed, pandas" 2>/dev/null \
+if ! .venv/bin/python -c "import fmpy, numpy, scipy, pytest, libcosimpy, ecospy, dask, distributed, pandas, SALib" 2>/dev/null \
   || ! .venv/bin/maturin --version >/dev/null 2>&1; then
   echo "setup: creating .venv with tests/python/requirements.txt"
   python3 -m venv .venv
