@@ -1,6 +1,8 @@
 //! The corner as an `fmi_export` model: `Simulation` behind the model trait. The layer checks
-//! phases, arguments and value references; this adapter binds variables to the engine and
-//! decides when the engine is (re)built.
+//! phases, arguments and value references; this adapter binds variables to the engine, and
+//! `fmu_adapter::Held` (shared with the vehicle's FMU) decides when the engine is (re)built and
+//! which inputs it holds over a step. An instance is a Co-Simulation or a Model Exchange one
+//! (`Interface`), each with only its own state.
 //!
 //! - Parameters and inputs set before the end of initialization rebuild the simulation on
 //!   demand; after it, inputs take effect at the next step (outputs read before it already
@@ -16,14 +18,14 @@
 //!   (extrapolation, input history); the layer keeps the inputs and the experiment around them.
 
 use brake_corner::model::{Inputs, Params};
-use brake_corner::sim::{Outputs, Simulation, SolverOptions};
-use brake_corner::vehicle::coupling::{solver_options, AdapterState, Extrapolation, InputHistory};
+use brake_corner::sim::{Outputs, Simulation};
 use fmi_export::log::Logger;
 use fmi_export::model::{
     Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until,
 };
 use fmi_export::phases::Status;
 use fmi_export::variables::Description;
+use fmu_adapter::{extrapolation_from_number, AdapterState, Held};
 
 use crate::step_outputs::{self, StepOutputs};
 use crate::variables::{self, Binding};
@@ -33,26 +35,44 @@ mod events;
 pub mod exchange;
 
 pub struct Corner {
-    params: Params,
-    /// Inputs as set by the importer; applied to the simulation at the next step.
-    inputs: Inputs,
-    /// The inputs were set since the simulation last took them (so the step passes them on).
-    inputs_pending: bool,
-    experiment: Experiment,
-    /// The engine: built at the end of initialization (earlier on demand, and dropped again
-    /// whenever a parameter or input changes before then).
-    sim: Option<Simulation>,
+    /// The parameters, the inputs [p_r, T_ext] as set by the importer (applied to the engine at
+    /// the next step), the experiment, the engine built from them, the input extrapolation.
+    held: Held<Simulation, 2>,
     /// Outputs at the current time, computed on the first read after a change.
     outputs: Option<Outputs>,
-    extrapolation: Extrapolation,
-    /// [p_r, T_ext] at the last communication point, for the extrapolation.
-    history: InputHistory<2>,
+    /// What only the interface the instance was made for has.
+    interface: Interface,
+}
+
+/// The interface an instance was instantiated for.
+enum Interface {
     /// What the last step did (None before the first: then they describe the start).
-    step: Option<StepOutputs>,
-    /// Instantiated for Model Exchange.
-    model_exchange: bool,
-    /// Model Exchange after initialization: the importer's state and the mode.
-    exchange: Option<Exchange>,
+    CoSimulation { step: Option<StepOutputs> },
+    /// The importer's state and the mode, from the end of initialization on (before it, the
+    /// engine's start); boxed, as it is some 30 times the size of the step outputs.
+    ModelExchange { exchange: Option<Box<Exchange>> },
+}
+
+impl Interface {
+    fn new(model_exchange: bool) -> Interface {
+        if model_exchange {
+            Interface::ModelExchange { exchange: None }
+        } else {
+            Interface::CoSimulation { step: None }
+        }
+    }
+
+    fn exchange(&self) -> Option<&Exchange> {
+        match self {
+            Interface::ModelExchange { exchange } => exchange.as_deref(),
+            Interface::CoSimulation { .. } => None,
+        }
+    }
+
+    /// Back to before initialization (the engine is rebuilt).
+    fn restart(&mut self) {
+        *self = Interface::new(matches!(self, Interface::ModelExchange { .. }));
+    }
 }
 
 /// The adapter's part of a state: the extrapolation code, the input history, the step outputs.
@@ -60,101 +80,79 @@ const STATE: AdapterState = AdapterState { magic: b"CORNRFMU", version: 1, count
 
 impl Corner {
     fn new(model_exchange: bool) -> Corner {
+        let Inputs { p_r, t_ext } = variables::start_inputs();
         Corner {
-            params: Params::paper(),
-            inputs: variables::start_inputs(),
-            inputs_pending: false,
-            experiment: Experiment::NONE,
-            sim: None,
+            held: Held::new(Params::paper(), [p_r, t_ext]),
             outputs: None,
-            extrapolation: Extrapolation::Hold,
-            history: InputHistory::default(),
-            step: None,
-            model_exchange,
-            exchange: None,
+            interface: Interface::new(model_exchange),
         }
+    }
+
+    /// The inputs as set.
+    fn inputs(&self) -> Inputs {
+        let [p_r, t_ext] = self.held.inputs();
+        Inputs { p_r, t_ext }
     }
 
     /// The Model Exchange state, which exists from the end of initialization on.
     fn exchange(&mut self) -> Result<&mut Exchange, Rejection> {
         self.outputs = None;
-        self.exchange.as_mut().ok_or_else(|| "the continuous states exist from the end of initialization on".into())
+        match &mut self.interface {
+            Interface::ModelExchange { exchange: Some(exchange) } => Ok(exchange),
+            _ => Err("the continuous states exist from the end of initialization on".into()),
+        }
     }
 
     /// The Model Exchange state, or before initialization ends the start it will hand over
     /// (the states and derivatives are initial unknowns).
     fn exchange_or_start(&mut self) -> Result<std::borrow::Cow<'_, Exchange>, Rejection> {
-        if self.exchange.is_some() {
+        if self.interface.exchange().is_some() {
             return Ok(std::borrow::Cow::Borrowed(self.exchange()?));
         }
-        let start = self.experiment.start_time;
-        Ok(std::borrow::Cow::Owned(Exchange::from_start(self.simulation()?, start)))
+        let start = self.held.experiment().start_time;
+        Ok(std::borrow::Cow::Owned(Exchange::from_start(self.held.engine()?, start)))
     }
 
     fn step_outputs(&mut self) -> Result<StepOutputs, Rejection> {
-        if self.exchange.is_some() {
-            let t_norm = self.current_outputs()?.t_norm;
-            return Ok(StepOutputs::instant(t_norm, self.exchange()?.mode().contact));
-        }
-        match self.step {
-            Some(step) => Ok(step),
-            None => Ok(StepOutputs::at(self.simulation()?)),
+        match &self.interface {
+            Interface::ModelExchange { exchange: Some(exchange) } => {
+                let contact = exchange.mode().contact;
+                Ok(StepOutputs::instant(self.current_outputs()?.t_norm, contact))
+            }
+            Interface::CoSimulation { step: Some(step) } => Ok(*step),
+            _ => Ok(StepOutputs::at(self.held.engine()?)),
         }
     }
 
-    fn options(&self) -> SolverOptions {
-        // Checked by setup_experiment.
-        solver_options(self.experiment.tolerance).unwrap_or_default()
-    }
-
-    /// The simulation, built from the current parameters and inputs if there is none yet.
-    #[inline]
-    fn simulation(&mut self) -> Result<&mut Simulation, Rejection> {
-        if self.sim.is_none() {
-            let sim = Simulation::with_inputs(self.params.clone(), self.inputs, self.options())
-                .map_err(|e| format!("cannot start the simulation: {e}"))?;
-            self.sim = Some(sim);
-            self.inputs_pending = false;
+    /// Keeps what a Co-Simulation step did.
+    fn record_step(&mut self, done: StepOutputs) {
+        self.outputs = None;
+        if let Interface::CoSimulation { step } = &mut self.interface {
+            *step = Some(done);
         }
-        Ok(self.sim.as_mut().expect("just built"))
     }
 
-    /// The simulation ready for a step to `target`: the inputs to hold over it (as set, or
-    /// their extrapolation) passed on, restarting the integrator only if a value really
-    /// changed, and the input history moved on.
+    /// The engine ready for a step to `target` (`Held::engine_for_step`).
     #[inline]
     fn simulation_for_step(&mut self, target: f64) -> Result<&mut Simulation, Rejection> {
-        let now = self.time()?;
-        let (held, history) = self.held_inputs(now, target);
-        let pending = self.inputs_pending || self.extrapolation != Extrapolation::Hold;
-        // The field itself, so that the other fields stay assignable while it is borrowed.
-        let sim = self.sim.as_mut().expect("built by time()");
-        if pending {
-            let applied = sim.set_inputs(held);
-            self.inputs_pending = false;
-            if let Err(e) = applied {
-                // Nothing changed in the simulation: the inputs fall back to those it runs with.
-                self.inputs = sim.inputs();
-                self.outputs = None;
-                return Err(e.to_string());
-            }
-        }
-        self.history = history;
-        Ok(sim)
+        // A refused input falls back to the engine's: the outputs are read again.
+        self.outputs = None;
+        self.held.engine_for_step(target)
     }
 
     fn current_outputs(&mut self) -> Result<Outputs, Rejection> {
         if let Some(outputs) = self.outputs {
             return Ok(outputs);
         }
-        if let Some(exchange) = &self.exchange {
+        let inputs = self.inputs();
+        if let Some(exchange) = self.interface.exchange() {
             // Inputs act at once: the importer owns the time.
-            let outputs = exchange.outputs(&self.inputs);
+            let outputs = exchange.outputs(&inputs);
             self.outputs = Some(outputs);
             return Ok(outputs);
         }
-        let (inputs, pending) = (self.inputs, self.inputs_pending);
-        let sim = self.simulation()?;
+        let pending = self.held.pending();
+        let sim = self.held.engine()?;
         let outputs = if !pending || sim.inputs() == inputs {
             sim.outputs()
         } else {
@@ -184,13 +182,16 @@ impl Corner {
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
         let step = if needs_step { Some(self.step_outputs()?) } else { None };
         let derivatives = if needs_derivatives { Some(self.state_derivatives()?) } else { None };
-        let derived = needs_derived.then(|| self.params.derived());
+        let derived = needs_derived.then(|| self.held.params().derived());
+        let inputs = self.inputs();
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let (v, binding) = variables::by_vr(vr)?;
             let value = match binding {
-                Binding::Input(input) => input.get(&self.inputs),
-                Binding::Parameter(id) => self.params.value(id).expect("a parameter's row, bound while compiling"),
-                Binding::Extrapolation => self.extrapolation.code() as f64,
+                Binding::Input(input) => input.get(&inputs),
+                Binding::Parameter(id) => {
+                    self.held.params().value(id).expect("a parameter's row, bound while compiling")
+                }
+                Binding::Extrapolation => self.held.extrapolation().code() as f64,
                 Binding::Calculated => {
                     derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling")
                 }
@@ -205,24 +206,24 @@ impl Corner {
 
     /// d/dt [θ1, δ, ω1, ω2] now: of the importer's state in Model Exchange, else of the engine's.
     fn state_derivatives(&mut self) -> Result<brake_corner::model::State, Rejection> {
-        let inputs = self.inputs;
-        if let Some(exchange) = &self.exchange {
+        let inputs = self.inputs();
+        if let Some(exchange) = self.interface.exchange() {
             return Ok(exchange.derivatives(&inputs));
         }
-        let sim = self.simulation()?;
+        let sim = self.held.engine()?;
         Ok(sim.model().rhs(&sim.mode(), &inputs, &sim.state()))
     }
 
     /// Sets inputs and parameters, all or none.
     fn write(&mut self, vrs: &[u32], values: impl Iterator<Item = f64>, stage: Stage) -> Result<(), Rejection> {
-        let mut params = self.params.clone();
-        let mut inputs = self.inputs;
-        let mut extrapolation = self.extrapolation;
+        let mut params = self.held.params().clone();
+        let mut inputs = self.inputs();
+        let mut extrapolation = self.held.extrapolation();
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
                 (_, Binding::Input(slot)) => slot.set(&mut inputs, value),
                 (_, Binding::Extrapolation) if stage == Stage::Setup => {
-                    extrapolation = Extrapolation::from_number(value)?
+                    extrapolation = extrapolation_from_number(value)?
                 }
                 (_, Binding::Parameter(id)) if stage == Stage::Setup => {
                     params.set_value(id, value).map_err(|e| e.to_string())?
@@ -232,36 +233,22 @@ impl Corner {
         }
         // A negative pressure is refused here, at the call that sets it, not one step later.
         inputs.validate()?;
-        if params != self.params || inputs != self.inputs {
+        if self.held.take(params, [inputs.p_r, inputs.t_ext], extrapolation, stage) {
             self.outputs = None;
-            self.inputs_pending = true;
             if stage == Stage::Setup {
                 // Before initialization ends the simulation is rebuilt from the new values.
-                self.sim = None;
-                self.step = None;
-                self.exchange = None;
+                self.interface.restart();
             }
         }
-        self.params = params;
-        self.inputs = inputs;
-        self.extrapolation = extrapolation;
         Ok(())
     }
 
-    /// The inputs to hold over the step to `target` (the inputs as set, or their extrapolation),
-    /// with the history they leave for the next step.
-    fn held_inputs(&self, now: f64, target: f64) -> (Inputs, InputHistory<2>) {
-        let mut history = self.history;
-        let [p_r, t_ext] = history.held(self.extrapolation, now, target - now, [self.inputs.p_r, self.inputs.t_ext]);
-        (Inputs { p_r: p_r.max(0.0), t_ext }, history)
-    }
-
     fn log_new_events(&self, log: &Logger, count: u64) {
-        let Some(sim) = &self.sim else { return };
+        let Some(sim) = self.held.built() else { return };
         let events = sim.event_log();
         let shown = (count as usize).min(events.len());
         for e in events.iter().skip(events.len() - shown) {
-            let at = self.experiment.start_time + e.time;
+            let at = self.held.experiment().start_time + e.time;
             log.log(
                 Status::Ok,
                 "logEvents",
@@ -281,35 +268,30 @@ impl Model for Corner {
     }
 
     fn reset(&mut self) {
-        *self = Corner::new(self.model_exchange);
+        *self = Corner::new(matches!(self.interface, Interface::ModelExchange { .. }));
     }
 
     fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
-        solver_options(experiment.tolerance)?;
-        self.experiment = *experiment;
-        self.sim = None;
-        self.step = None;
-        self.exchange = None;
+        self.held.setup_experiment(experiment)?;
+        self.interface.restart();
         Ok(())
     }
 
     fn exit_initialization_mode(&mut self) -> Result<(), Rejection> {
-        let (start, model_exchange) = (self.experiment.start_time, self.model_exchange);
-        let sim = self.simulation()?;
-        if model_exchange {
-            let exchange = Exchange::from_start(sim, start);
-            self.exchange = Some(exchange);
+        let start = self.held.experiment().start_time;
+        let sim = self.held.engine()?;
+        if let Interface::ModelExchange { exchange } = &mut self.interface {
+            *exchange = Some(Box::new(Exchange::from_start(sim, start)));
             self.outputs = None;
         }
         Ok(())
     }
 
     fn time(&mut self) -> Result<f64, Rejection> {
-        if let Some(exchange) = &self.exchange {
-            return Ok(exchange.time());
+        match self.interface.exchange() {
+            Some(exchange) => Ok(exchange.time()),
+            None => self.held.time(),
         }
-        let start = self.experiment.start_time;
-        Ok(start + self.simulation()?.time())
     }
 
     fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Rejection> {
@@ -344,14 +326,13 @@ impl Model for Corner {
         if until == Until::FirstEvent {
             return self.advance_to_first_event(target, log);
         }
-        let start = self.experiment.start_time;
+        let start = self.held.experiment().start_time;
         let events_logged = log.logs("logEvents");
         let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
         let (step, advanced) = StepOutputs::advance(sim, target - start);
         let (time, events_after) = (start + sim.time(), sim.all_events());
-        self.outputs = None;
-        self.step = Some(step);
+        self.record_step(step);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
@@ -369,8 +350,8 @@ impl Model for Corner {
     /// Model Exchange: one step of the event iteration (`exchange.rs`). Co-Simulation: the
     /// switch of the event the step stopped at (FMI 3.0 Event Mode, `events.rs`).
     fn update_discrete_states(&mut self, log: &Logger) -> Result<DiscreteUpdate, Rejection> {
-        if self.exchange.is_some() {
-            let inputs = self.inputs;
+        if self.interface.exchange().is_some() {
+            let inputs = self.inputs();
             return self.exchange()?.update(&inputs, log);
         }
         self.apply_due_switch()
@@ -402,14 +383,14 @@ impl Model for Corner {
     }
 
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), Rejection> {
-        let inputs = self.inputs;
+        let inputs = self.inputs();
         exactly(dx, "derivatives asked for")?;
         dx.copy_from_slice(self.exchange()?.derivatives(&inputs).as_slice());
         Ok(())
     }
 
     fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), Rejection> {
-        let inputs = self.inputs;
+        let inputs = self.inputs();
         let indicators = self.exchange_or_start()?.event_indicators(&inputs);
         if z.len() != indicators.len() {
             return Err(format!("{} event indicators asked for, the corner has {}", z.len(), indicators.len()));
@@ -425,40 +406,27 @@ impl Model for Corner {
     }
 
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        if self.model_exchange {
+        if let Interface::ModelExchange { .. } = self.interface {
             return Err(
                 "FMU states of a Model Exchange instance are not provided (canGetAndSetFMUstate=\"false\")".into()
             );
         }
-        let mut numbers = vec![self.extrapolation.code() as f64];
-        numbers.extend(self.history.to_numbers());
-        numbers.extend(self.step_outputs()?.to_numbers());
-        Ok(STATE.encode(&numbers, &self.simulation()?.save_state()))
+        let step = self.step_outputs()?.to_numbers();
+        self.held.save(&STATE, &step)
     }
 
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Corner, Rejection> {
-        let (numbers, engine) = STATE.decode(bytes)?;
-        let extrapolation = Extrapolation::from_number(numbers[0])?;
-        let history = InputHistory::from_numbers(&numbers[1..5]).ok_or("corrupt input history")?;
-        let step = StepOutputs::from_numbers(&numbers[5..]).ok_or("corrupt step outputs")?;
-        let sim = Simulation::restore_state(engine).map_err(|e| format!("engine {e}"))?;
+        if inputs.len() != 2 {
+            return Err(format!("a corner state has two inputs, not {}", inputs.len()));
+        }
+        // The layer's inputs in the order of the variables, as [p_r, T_ext].
         let mut restored = Inputs { p_r: 0.0, t_ext: 0.0 };
         for (slot, &value) in variables::input_slots().zip(inputs) {
             slot.set(&mut restored, value);
         }
-        Ok(Corner {
-            params: sim.params().clone(),
-            inputs: restored,
-            inputs_pending: true,
-            experiment: *experiment,
-            sim: Some(sim),
-            outputs: None,
-            extrapolation,
-            history,
-            step: Some(step),
-            model_exchange: false,
-            exchange: None,
-        })
+        let (held, step) = Held::restore(&STATE, bytes, experiment, &[restored.p_r, restored.t_ext])?;
+        let step = StepOutputs::from_numbers(&step).ok_or("corrupt step outputs")?;
+        Ok(Corner { held, outputs: None, interface: Interface::CoSimulation { step: Some(step) } })
     }
 }
 
@@ -483,15 +451,15 @@ mod tests {
             let bytes = corner.save_state().unwrap();
             let mut inputs = [0.0; 2];
             corner.get_reals(&[0, 1], &mut inputs).unwrap();
-            let mut restored = Corner::restore_state(&bytes, &corner.experiment, &inputs).unwrap();
-            assert_eq!(restored.inputs, corner.inputs);
+            let mut restored = Corner::restore_state(&bytes, corner.held.experiment(), &inputs).unwrap();
+            assert_eq!(restored.inputs(), corner.inputs());
             for model in [&mut corner, &mut restored] {
                 model.set_reals(&[1], &[5.0], Stage::Simulation).unwrap();
                 assert_eq!(model.advance_to(1.0, Until::Target, &log).unwrap().stop, Stop::Reached);
             }
             let outputs = |c: &mut Corner| c.current_outputs().unwrap().values().map(f64::to_bits);
             assert_eq!(outputs(&mut corner), outputs(&mut restored), "extrapolation {extrapolation}");
-            assert!(Corner::restore_state(&bytes[..bytes.len() - 1], &corner.experiment, &inputs).is_err());
+            assert!(Corner::restore_state(&bytes[..bytes.len() - 1], corner.held.experiment(), &inputs).is_err());
         }
     }
 

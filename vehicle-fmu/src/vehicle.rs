@@ -1,6 +1,7 @@
 //! The quarter vehicle as an `fmi_export` model: `QuarterVehicle` behind the model trait. The
-//! layer checks phases, arguments and value references; this adapter binds the variables and
-//! decides when the vehicle is (re)built and which wheel speed it holds over a step.
+//! layer checks phases, arguments and value references; this adapter binds the variables, and
+//! `fmu_adapter::Held` (shared with the corner's FMU) decides when the vehicle is (re)built and
+//! which wheel speed it holds over a step.
 //!
 //! - Parameters set before the end of initialization rebuild the vehicle on demand.
 //! - ω_w set between steps takes effect at the next step (the outputs read before it already
@@ -11,26 +12,18 @@
 //! - The state bytes are the vehicle's own (versioned, checksummed) behind the adapter's input
 //!   history; the layer keeps the input and the experiment around them.
 
-use brake_corner::sim::SolverOptions;
-use brake_corner::vehicle::coupling::{solver_options, AdapterState, Extrapolation, InputHistory};
 use brake_corner::vehicle::{QuarterVehicle, VehicleOutputs, VehicleParams};
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
 use fmi_export::variables::Description;
+use fmu_adapter::{extrapolation_from_number, AdapterState, Held};
 
 use crate::variables::{self, Binding, Output};
 
 pub struct Vehicle {
-    params: VehicleParams,
-    extrapolation: Extrapolation,
-    /// ω_w as set by the importer; the vehicle takes it at the next step.
-    omega_w: f64,
-    experiment: Experiment,
-    /// Built at the end of initialization (earlier on demand, and dropped again whenever a
-    /// parameter changes before then).
-    sim: Option<QuarterVehicle>,
-    /// ω_w at the last communication point, for the extrapolation.
-    history: InputHistory<1>,
+    /// The parameters, ω_w as set by the importer (the vehicle takes it at the next step), the
+    /// vehicle built from them, its extrapolation and input history.
+    held: Held<QuarterVehicle, 1>,
 }
 
 /// The adapter's part of a state: the extrapolation code, then the input history.
@@ -38,35 +31,16 @@ const STATE: AdapterState = AdapterState { magic: b"QVEHFMU\0", version: 1, coun
 
 impl Vehicle {
     fn new() -> Vehicle {
-        Vehicle {
-            params: VehicleParams::default(),
-            extrapolation: Extrapolation::Hold,
-            omega_w: variables::start_of(Binding::WheelSpeed),
-            experiment: Experiment::NONE,
-            sim: None,
-            history: InputHistory::default(),
-        }
+        Vehicle { held: Held::new(VehicleParams::default(), [variables::start_of(Binding::WheelSpeed)]) }
     }
 
-    fn options(&self) -> SolverOptions {
-        // Checked by setup_experiment.
-        solver_options(self.experiment.tolerance).unwrap_or_default()
-    }
-
-    /// The vehicle, built from the current parameters and input if there is none yet.
-    fn simulation(&mut self) -> Result<&mut QuarterVehicle, Rejection> {
-        if self.sim.is_none() {
-            let mut sim = QuarterVehicle::new(self.params.clone(), self.options())
-                .map_err(|e| format!("cannot start the vehicle: {e}"))?;
-            sim.set_omega_w(self.omega_w).map_err(|e| e.to_string())?;
-            self.sim = Some(sim);
-        }
-        Ok(self.sim.as_mut().expect("just built"))
+    fn omega_w(&self) -> f64 {
+        self.held.inputs()[0]
     }
 
     fn outputs(&mut self) -> Result<VehicleOutputs, Rejection> {
-        let omega_w = self.omega_w;
-        Ok(self.simulation()?.outputs_with(omega_w))
+        let omega_w = self.omega_w();
+        Ok(self.held.engine()?.outputs_with(omega_w))
     }
 
     fn read<T>(&mut self, vrs: &[u32], out: &mut [T], convert: fn(f64) -> T) -> Result<(), Rejection> {
@@ -75,9 +49,9 @@ impl Vehicle {
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let (v, binding) = variables::by_vr(vr)?;
             let value = match binding {
-                Binding::WheelSpeed => self.omega_w,
-                Binding::Parameter => self.params.get(v.name).expect("parameter names are checked by the tests"),
-                Binding::Extrapolation => self.extrapolation.code() as f64,
+                Binding::WheelSpeed => self.omega_w(),
+                Binding::Parameter => self.held.params().get(v.name).expect("parameter names are checked by the tests"),
+                Binding::Extrapolation => self.held.extrapolation().code() as f64,
                 Binding::Output(output) => {
                     let o = outputs.as_ref().expect("read above");
                     match output {
@@ -96,12 +70,13 @@ impl Vehicle {
 
     /// Sets the input and parameters, all or none.
     fn write(&mut self, vrs: &[u32], values: impl Iterator<Item = f64>, stage: Stage) -> Result<(), Rejection> {
-        let (mut params, mut extrapolation, mut omega_w) = (self.params.clone(), self.extrapolation, self.omega_w);
+        let (mut params, mut extrapolation, mut omega_w) =
+            (self.held.params().clone(), self.held.extrapolation(), self.omega_w());
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
                 (_, Binding::WheelSpeed) => omega_w = value,
                 (_, Binding::Extrapolation) if stage == Stage::Setup => {
-                    extrapolation = Extrapolation::from_number(value)?
+                    extrapolation = extrapolation_from_number(value)?
                 }
                 (v, Binding::Parameter) if stage == Stage::Setup => {
                     params.set(v.name, value).map_err(|e| e.to_string())?
@@ -109,11 +84,7 @@ impl Vehicle {
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
         }
-        if stage == Stage::Setup && (params != self.params || omega_w != self.omega_w) {
-            // Before initialization ends the vehicle is rebuilt from the new values.
-            self.sim = None;
-        }
-        (self.params, self.extrapolation, self.omega_w) = (params, extrapolation, omega_w);
+        self.held.take(params, [omega_w], extrapolation, stage);
         Ok(())
     }
 }
@@ -132,19 +103,15 @@ impl Model for Vehicle {
     }
 
     fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
-        solver_options(experiment.tolerance)?;
-        self.experiment = *experiment;
-        self.sim = None;
-        Ok(())
+        self.held.setup_experiment(experiment)
     }
 
     fn exit_initialization_mode(&mut self) -> Result<(), Rejection> {
-        self.simulation().map(|_| ())
+        self.held.engine().map(|_| ())
     }
 
     fn time(&mut self) -> Result<f64, Rejection> {
-        let start = self.experiment.start_time;
-        Ok(start + self.simulation()?.time())
+        self.held.time()
     }
 
     fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Rejection> {
@@ -165,14 +132,8 @@ impl Model for Vehicle {
 
     /// No events: it always reaches the target, unless the integrator gives up.
     fn advance_to(&mut self, target: f64, _: Until, _: &Logger) -> Result<Advance, Rejection> {
-        let now = self.time()?;
-        let mut history = self.history;
-        let [held] = history.held(self.extrapolation, now, target - now, [self.omega_w]);
-        let start = self.experiment.start_time;
-        let sim = self.sim.as_mut().expect("built by time()");
-        // Nothing has changed if the held value is refused (an extrapolation that overflowed).
-        sim.set_omega_w(held).map_err(|e| format!("extrapolated {e}"))?;
-        self.history = history;
+        let start = self.held.experiment().start_time;
+        let sim = self.held.engine_for_step(target)?;
         let stop = match sim.advance_to(target - start) {
             Ok(()) => Stop::Reached,
             Err(e) => Stop::Failed(e.to_string()),
@@ -181,27 +142,12 @@ impl Model for Vehicle {
     }
 
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        let mut numbers = vec![self.extrapolation.code() as f64];
-        numbers.extend(self.history.to_numbers());
-        Ok(STATE.encode(&numbers, &self.simulation()?.save_state()))
+        self.held.save(&STATE, &[])
     }
 
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Vehicle, Rejection> {
-        let (numbers, engine) = STATE.decode(bytes)?;
-        let extrapolation = Extrapolation::from_number(numbers[0])?;
-        let history = InputHistory::from_numbers(&numbers[1..]).ok_or("corrupt input history")?;
-        let sim = QuarterVehicle::restore_state(engine).map_err(|e| format!("vehicle {e}"))?;
-        let [omega_w] = inputs else {
-            return Err(format!("a vehicle state has one input, not {}", inputs.len()));
-        };
-        Ok(Vehicle {
-            params: sim.params().clone(),
-            extrapolation,
-            omega_w: *omega_w,
-            experiment: *experiment,
-            sim: Some(sim),
-            history,
-        })
+        let (held, _) = Held::restore(&STATE, bytes, experiment, inputs)?;
+        Ok(Vehicle { held })
     }
 }
 
@@ -271,11 +217,11 @@ mod tests {
         let mut vehicle = started(1);
         drive(&mut vehicle, 0.0, 0.01, 5, ramp);
         let bytes = vehicle.save_state().unwrap();
-        let mut restored = Vehicle::restore_state(&bytes, &vehicle.experiment, &[vehicle.omega_w]).unwrap();
+        let mut restored = Vehicle::restore_state(&bytes, vehicle.held.experiment(), &[vehicle.omega_w()]).unwrap();
         let go_on = |v: &mut Vehicle| drive(v, 0.05, 0.01, 5, ramp);
         assert_eq!(go_on(&mut vehicle), go_on(&mut restored));
-        assert!(Vehicle::restore_state(&bytes[..bytes.len() - 1], &vehicle.experiment, &[0.0]).is_err());
-        assert!(Vehicle::restore_state(&bytes, &vehicle.experiment, &[]).is_err());
+        assert!(Vehicle::restore_state(&bytes[..bytes.len() - 1], vehicle.held.experiment(), &[0.0]).is_err());
+        assert!(Vehicle::restore_state(&bytes, vehicle.held.experiment(), &[]).is_err());
     }
 
     #[test]
@@ -283,7 +229,7 @@ mod tests {
         let mut vehicle = Vehicle::new();
         assert!(vehicle.set_integers(&[EXTRAPOLATION], &[2], Stage::Setup).is_err());
         assert!(vehicle.set_reals(&[15, OMEGA_W], &[-1.0, 3.0], Stage::Setup).unwrap_err().contains("sigma"));
-        assert_eq!(vehicle.omega_w, variables::start_of(Binding::WheelSpeed), "all or none");
+        assert_eq!(vehicle.omega_w(), variables::start_of(Binding::WheelSpeed), "all or none");
         let mut vehicle = started(0);
         assert!(vehicle.set_reals(&[10], &[0.4], Stage::Simulation).is_err(), "fixed after initialization");
         assert!(vehicle.set_integers(&[EXTRAPOLATION], &[1], Stage::Simulation).is_err());

@@ -16,22 +16,21 @@
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, DiscreteUpdate, Rejection, Stop};
 
-use super::Corner;
+use super::{Corner, Interface};
 use crate::step_outputs::StepOutputs;
 
 impl Corner {
     /// `advance_to` with `Until::FirstEvent`: to `target`, or to the first event after the
     /// current time, stopping there before its switch. From an event it goes past it.
     pub(super) fn advance_to_first_event(&mut self, target: f64, log: &Logger) -> Result<Advance, Rejection> {
-        let start = self.experiment.start_time;
+        let start = self.held.experiment().start_time;
         let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
         // An engine that fails on the way fails the same way when the step runs to the target.
         let event = sim.first_event_before(target - start).unwrap_or(None);
         let (step, advanced) = StepOutputs::advance(sim, event.unwrap_or(target - start));
         let (time, events) = (start + sim.time(), sim.all_events() - events_before);
-        self.outputs = None;
-        self.step = Some(step);
+        self.record_step(step);
         if log.logs("logEvents") {
             self.log_new_events(log, events);
         }
@@ -45,12 +44,12 @@ impl Corner {
 
     /// Applies the switch of the event the engine stopped at, now; nothing where none is due.
     pub(super) fn apply_due_switch(&mut self) -> Result<DiscreteUpdate, Rejection> {
-        let Some(sim) = self.sim.as_mut() else { return Ok(DiscreteUpdate::default()) };
+        let Some(sim) = self.held.built_mut() else { return Ok(DiscreteUpdate::default()) };
         let before = sim.all_events();
         if sim.apply_due_switch().map_err(|e| format!("cannot apply the event's switch: {e}"))? {
             self.outputs = None;
             // The switch ends the step that stopped before it: its step outputs count it.
-            if let Some(step) = self.step.as_mut() {
+            if let Interface::CoSimulation { step: Some(step) } = &mut self.interface {
                 step.include_switches_at_end(sim, sim.all_events() - before);
             }
         }

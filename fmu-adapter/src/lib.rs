@@ -1,0 +1,356 @@
+//! What the corner's and the vehicle's FMU adapters (`fmu/src/corner.rs`,
+//! `vehicle-fmu/src/vehicle.rs`) share: the engine built on demand from the parameters and
+//! inputs set so far, the solver options of fmi2SetupExperiment's tolerance, the inputs held over
+//! a communication step (as set, or extrapolated: `brake_corner::vehicle::coupling`), and the
+//! adapter's part of an FMU state ahead of the engine's bytes.
+//!
+//! An unchanged input is not passed on, so it does not restart the integrator: with inputs held
+//! as set, results do not depend on the communication step.
+
+use brake_corner::model::{Inputs, Params};
+use brake_corner::sim::{Simulation, SolverOptions};
+use brake_corner::vehicle::coupling::{Extrapolation, InputHistory};
+use brake_corner::vehicle::{QuarterVehicle, VehicleParams};
+use fmi_export::model::{Experiment, Rejection, Stage};
+
+/// An engine an adapter drives, its inputs as `N` numbers in the order of the FMU's inputs.
+pub trait Engine<const N: usize>: Sized {
+    type Params: Clone + PartialEq;
+
+    /// The engine at the start, or why it cannot start (the message the importer logs).
+    fn start(params: &Self::Params, inputs: [f64; N], options: SolverOptions) -> Result<Self, Rejection>;
+    /// Takes the inputs to hold from now on; values it already has change nothing.
+    fn hold(&mut self, inputs: [f64; N]) -> Result<(), Rejection>;
+    /// The inputs it runs with.
+    fn inputs(&self) -> [f64; N];
+    fn params(&self) -> &Self::Params;
+    /// Its own time (from 0 at the experiment's start).
+    fn time(&self) -> f64;
+    fn save(&self) -> Vec<u8>;
+    fn restore(bytes: &[u8]) -> Result<Self, Rejection>;
+}
+
+/// The corner: inputs [p_r, T_ext].
+impl Engine<2> for Simulation {
+    type Params = Params;
+
+    fn start(params: &Params, [p_r, t_ext]: [f64; 2], options: SolverOptions) -> Result<Self, Rejection> {
+        Simulation::with_inputs(params.clone(), Inputs { p_r, t_ext }, options)
+            .map_err(|e| format!("cannot start the simulation: {e}"))
+    }
+
+    /// A pressure extrapolated below zero holds at zero.
+    fn hold(&mut self, [p_r, t_ext]: [f64; 2]) -> Result<(), Rejection> {
+        self.set_inputs(Inputs { p_r: p_r.max(0.0), t_ext }).map_err(|e| e.to_string())
+    }
+
+    fn inputs(&self) -> [f64; 2] {
+        let Inputs { p_r, t_ext } = Simulation::inputs(self);
+        [p_r, t_ext]
+    }
+
+    fn params(&self) -> &Params {
+        Simulation::params(self)
+    }
+
+    fn time(&self) -> f64 {
+        Simulation::time(self)
+    }
+
+    fn save(&self) -> Vec<u8> {
+        self.save_state()
+    }
+
+    fn restore(bytes: &[u8]) -> Result<Self, Rejection> {
+        Simulation::restore_state(bytes).map_err(|e| format!("engine {e}"))
+    }
+}
+
+/// The quarter vehicle: input [ω_w].
+impl Engine<1> for QuarterVehicle {
+    type Params = VehicleParams;
+
+    fn start(params: &VehicleParams, [omega_w]: [f64; 1], options: SolverOptions) -> Result<Self, Rejection> {
+        let mut vehicle =
+            QuarterVehicle::new(params.clone(), options).map_err(|e| format!("cannot start the vehicle: {e}"))?;
+        vehicle.set_omega_w(omega_w).map_err(|e| e.to_string())?;
+        Ok(vehicle)
+    }
+
+    fn hold(&mut self, [omega_w]: [f64; 1]) -> Result<(), Rejection> {
+        self.set_omega_w(omega_w).map_err(|e| format!("held {e}"))
+    }
+
+    fn inputs(&self) -> [f64; 1] {
+        [self.omega_w()]
+    }
+
+    fn params(&self) -> &VehicleParams {
+        QuarterVehicle::params(self)
+    }
+
+    fn time(&self) -> f64 {
+        QuarterVehicle::time(self)
+    }
+
+    fn save(&self) -> Vec<u8> {
+        self.save_state()
+    }
+
+    fn restore(bytes: &[u8]) -> Result<Self, Rejection> {
+        QuarterVehicle::restore_state(bytes).map_err(|e| format!("vehicle {e}"))
+    }
+}
+
+/// The solver options for the tolerance fmi2SetupExperiment gave (none: the default), checked
+/// as the engine checks them.
+pub fn solver_options(tolerance: Option<f64>) -> Result<SolverOptions, Rejection> {
+    let options =
+        SolverOptions { rtol: tolerance.unwrap_or(SolverOptions::default().rtol), ..SolverOptions::default() };
+    match options.validate() {
+        Ok(()) => Ok(options),
+        Err(_) => Err(format!("tolerance {} must lie in (0, 0.01)", options.rtol)),
+    }
+}
+
+/// The parameter `input_extrapolation` as an FMU sets it (an Integer widened to f64): 0 hold,
+/// 1 midpoint.
+pub fn extrapolation_from_number(value: f64) -> Result<Extrapolation, Rejection> {
+    Extrapolation::from_code(value as i64)
+        .filter(|e| e.code() as f64 == value)
+        .ok_or_else(|| format!("input_extrapolation = {value}: 0 (hold) or 1 (midpoint)"))
+}
+
+/// The parameters, inputs and experiment an importer set, the engine built from them, and how
+/// the inputs are held over a step.
+pub struct Held<E: Engine<N>, const N: usize> {
+    params: E::Params,
+    /// The inputs as set by the importer; the engine takes them at the next step.
+    inputs: [f64; N],
+    /// The inputs were set since the engine last took them.
+    pending: bool,
+    experiment: Experiment,
+    extrapolation: Extrapolation,
+    /// The inputs at the last communication point, for the extrapolation.
+    history: InputHistory<N>,
+    /// Built at the end of initialization (earlier on demand, and dropped again whenever a
+    /// parameter or input changes before then).
+    engine: Option<E>,
+}
+
+impl<E: Engine<N>, const N: usize> Held<E, N> {
+    pub fn new(params: E::Params, inputs: [f64; N]) -> Self {
+        Held {
+            params,
+            inputs,
+            pending: false,
+            experiment: Experiment::NONE,
+            extrapolation: Extrapolation::Hold,
+            history: InputHistory::default(),
+            engine: None,
+        }
+    }
+
+    pub fn params(&self) -> &E::Params {
+        &self.params
+    }
+
+    pub fn inputs(&self) -> [f64; N] {
+        self.inputs
+    }
+
+    /// Inputs set since the engine last took them.
+    pub fn pending(&self) -> bool {
+        self.pending
+    }
+
+    pub fn experiment(&self) -> &Experiment {
+        &self.experiment
+    }
+
+    pub fn extrapolation(&self) -> Extrapolation {
+        self.extrapolation
+    }
+
+    /// fmi2SetupExperiment: the tolerance checked, the engine rebuilt on demand.
+    pub fn setup_experiment(&mut self, experiment: &Experiment) -> Result<(), Rejection> {
+        solver_options(experiment.tolerance)?;
+        self.experiment = *experiment;
+        self.engine = None;
+        Ok(())
+    }
+
+    /// The engine, built from the current parameters and inputs if there is none yet.
+    #[inline]
+    pub fn engine(&mut self) -> Result<&mut E, Rejection> {
+        if self.engine.is_none() {
+            // Checked by setup_experiment.
+            let options = solver_options(self.experiment.tolerance).unwrap_or_default();
+            self.engine = Some(E::start(&self.params, self.inputs, options)?);
+            self.pending = false;
+        }
+        Ok(self.engine.as_mut().expect("just built"))
+    }
+
+    /// The engine if it is built.
+    pub fn built(&self) -> Option<&E> {
+        self.engine.as_ref()
+    }
+
+    pub fn built_mut(&mut self) -> Option<&mut E> {
+        self.engine.as_mut()
+    }
+
+    /// The FMU's time: the experiment's start plus the engine's.
+    pub fn time(&mut self) -> Result<f64, Rejection> {
+        let start = self.experiment.start_time;
+        Ok(start + self.engine()?.time())
+    }
+
+    /// Takes the values one set call wrote (each checked by the caller: all or none); returns
+    /// whether a parameter or input changed. Before initialization ends a change drops the
+    /// engine, to be rebuilt from the new values.
+    pub fn take(&mut self, params: E::Params, inputs: [f64; N], extrapolation: Extrapolation, stage: Stage) -> bool {
+        let changed = params != self.params || inputs != self.inputs;
+        if changed {
+            self.pending = true;
+            if stage == Stage::Setup {
+                self.engine = None;
+            }
+        }
+        (self.params, self.inputs, self.extrapolation) = (params, inputs, extrapolation);
+        changed
+    }
+
+    /// The engine ready for a step to `target`: the inputs to hold over it (as set, or their
+    /// extrapolation) passed on if they may differ from the engine's, and the input history
+    /// moved on. A refused value changes nothing in the engine; the inputs fall back to its.
+    #[inline]
+    pub fn engine_for_step(&mut self, target: f64) -> Result<&mut E, Rejection> {
+        let now = self.time()?;
+        let mut history = self.history;
+        let held = history.held(self.extrapolation, now, target - now, self.inputs);
+        let pass_on = self.pending || self.extrapolation != Extrapolation::Hold;
+        let engine = self.engine.as_mut().expect("built by time()");
+        if pass_on {
+            let applied = engine.hold(held);
+            self.pending = false;
+            if let Err(e) = applied {
+                self.inputs = engine.inputs();
+                return Err(e);
+            }
+        }
+        self.history = history;
+        Ok(engine)
+    }
+
+    /// An FMU state: the adapter's numbers (extrapolation, input history, then `extra`) ahead
+    /// of the engine's bytes, in the layout `layout`.
+    pub fn save(&mut self, layout: &AdapterState, extra: &[f64]) -> Result<Vec<u8>, Rejection> {
+        let mut numbers = vec![self.extrapolation.code() as f64];
+        numbers.extend(self.history.to_numbers());
+        numbers.extend_from_slice(extra);
+        Ok(layout.encode(&numbers, &self.engine()?.save()))
+    }
+
+    /// The adapter of [`Held::save`]'s bytes with the layer's experiment and inputs, and the
+    /// `extra` numbers saved with it.
+    pub fn restore(
+        layout: &AdapterState,
+        bytes: &[u8],
+        experiment: &Experiment,
+        inputs: &[f64],
+    ) -> Result<(Self, Vec<f64>), Rejection> {
+        let (numbers, engine) = layout.decode(bytes)?;
+        let history_end = 3 + N;
+        if numbers.len() < history_end {
+            return Err("corrupt adapter state (too few numbers)".into());
+        }
+        let extrapolation = extrapolation_from_number(numbers[0])?;
+        let history = InputHistory::from_numbers(&numbers[1..history_end]).ok_or("corrupt input history")?;
+        let inputs: [f64; N] =
+            inputs.try_into().map_err(|_| format!("a state of this FMU has {N} inputs, not {}", inputs.len()))?;
+        let engine = E::restore(engine)?;
+        let held = Held {
+            params: engine.params().clone(),
+            inputs,
+            // The layer's inputs are passed on at the next step.
+            pending: true,
+            experiment: *experiment,
+            extrapolation,
+            history,
+            engine: Some(engine),
+        };
+        Ok((held, numbers[history_end..].to_vec()))
+    }
+}
+
+/// The layout of an FMU adapter's own part of a state, ahead of the engine's bytes: its numbers
+/// (the input history, …) behind a magic word and a version, in little-endian 8-byte words:
+/// [magic, version, count, numbers…, engine bytes…].
+#[derive(Clone, Copy, Debug)]
+pub struct AdapterState {
+    pub magic: &'static [u8; 8],
+    /// Bump when the numbers change; older bytes are then refused, not misread.
+    pub version: u64,
+    pub count: usize,
+}
+
+impl AdapterState {
+    pub fn encode(&self, numbers: &[f64], engine: &[u8]) -> Vec<u8> {
+        debug_assert_eq!(numbers.len(), self.count);
+        let mut bytes = Vec::with_capacity(8 * (numbers.len() + 3) + engine.len());
+        bytes.extend_from_slice(self.magic);
+        bytes.extend_from_slice(&self.version.to_le_bytes());
+        bytes.extend_from_slice(&(numbers.len() as u64).to_le_bytes());
+        numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+        bytes.extend_from_slice(engine);
+        bytes
+    }
+
+    /// The numbers and the engine's bytes of [`AdapterState::encode`].
+    pub fn decode<'a>(&self, bytes: &'a [u8]) -> Result<(Vec<f64>, &'a [u8]), Rejection> {
+        let word = |i: usize| -> Option<[u8; 8]> { bytes.get(8 * i..8 * i + 8).and_then(|w| w.try_into().ok()) };
+        if word(0).as_ref() != Some(self.magic) {
+            return Err("not a state of this FMU (bad magic or too short)".into());
+        }
+        let version = word(1).map(u64::from_le_bytes).ok_or("truncated state")?;
+        if version != self.version {
+            return Err(format!("adapter state version {version}, this build reads version {}", self.version));
+        }
+        let count = word(2).map(u64::from_le_bytes);
+        if count != Some(self.count as u64) || bytes.len() < 8 * (self.count + 3) {
+            return Err(format!("corrupt adapter state ({count:?} numbers, {} bytes)", bytes.len()));
+        }
+        let numbers = (3..3 + self.count).map(|i| f64::from_le_bytes(word(i).expect("length checked"))).collect();
+        Ok((numbers, &bytes[8 * (self.count + 3)..]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tolerance_and_the_extrapolation_code_are_checked() {
+        assert_eq!(solver_options(None), Ok(SolverOptions::default()));
+        assert_eq!(solver_options(Some(1e-6)).map(|o| o.rtol), Ok(1e-6));
+        assert!(solver_options(Some(0.01)).is_err() && solver_options(Some(f64::NAN)).is_err());
+        assert!(solver_options(Some(0.0)).is_err());
+        assert_eq!(extrapolation_from_number(1.0), Ok(Extrapolation::Midpoint));
+        assert_eq!(extrapolation_from_number(0.0), Ok(Extrapolation::Hold));
+        assert!(extrapolation_from_number(0.5).is_err() && extrapolation_from_number(2.0).is_err());
+    }
+
+    #[test]
+    fn adapter_numbers_precede_the_engine_bytes() {
+        let layout = AdapterState { magic: b"TESTADPT", version: 3, count: 2 };
+        let bytes = layout.encode(&[1.5, -2.0], b"engine");
+        assert_eq!(layout.decode(&bytes), Ok((vec![1.5, -2.0], &b"engine"[..])));
+        assert!(AdapterState { count: 3, ..layout }.decode(&bytes).is_err());
+        assert!(AdapterState { version: 4, ..layout }.decode(&bytes).unwrap_err().contains("version 3"));
+        assert!(AdapterState { magic: b"OTHERADP", ..layout }.decode(&bytes).unwrap_err().contains("magic"));
+        assert!(layout.decode(&bytes[..30]).is_err());
+        assert!(layout.decode(b"").is_err());
+    }
+}
