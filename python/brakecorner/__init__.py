@@ -8,6 +8,7 @@
 - ``params()``: every parameter and input with its value, unit and description.
 - ``fmu_path()``: the FMUs shipped in the package, for fmpy and other FMI importers.
 - ``sweep(design, client=None)``: a sweep's stops on a Dask cluster (needs ``brakecorner[dask]``).
+- ``sensitivity(results, design)``: the Sobol indices of a Sobol design's results (DataFrames).
 """
 
 from ._engine import (
@@ -23,6 +24,7 @@ from ._engine import (
     regimes,
     simulate,
 )
+from ._sensitivity import sensitivity
 from ._sweep import sweep
 
 __all__ = [
@@ -36,6 +38,7 @@ __all__ = [
     "order_tracks",
     "params",
     "regimes",
+    "sensitivity",
     "simulate",
     "sweep",
 ]

@@ -29,17 +29,17 @@ pub use measurement::{Measurement, Speed, Torque};
 pub use objective::{Features, Target};
 pub use record::FitRecord;
 
-use crate::model::Params;
+use crate::model::{ParamId, Params};
 
 /// A fit that cannot run: the message names the file, column, row or parameter.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{0}")]
 pub struct FitError(pub String);
 
-/// Parameters a fit may free: every continuous parameter of `brake-corner params` except the
-/// integer `clearance_model`.
+/// Parameters a fit may free: every continuous parameter of `brake-corner params` (the
+/// parameter table's continuous and amplitude rows), not the integer `clearance_model` nor an input.
 pub fn fittable(name: &str) -> bool {
-    name != "clearance_model" && Params::names().iter().any(|n| n == name)
+    ParamId::of(name).is_some_and(|id| id.spec().is_continuous())
 }
 
 /// One free parameter and its bounds (SI units).
@@ -50,8 +50,9 @@ pub struct FreeParam {
     pub hi: f64,
 }
 
-/// Parses `--free` lists: comma-separated `NAME` or `NAME=LO:HI`; without bounds [0.5, 2]× the
-/// value in `start`. Errors name the entry.
+/// Parses `--free` lists: comma-separated `NAME` or `NAME=LO:HI`; without bounds the parameter
+/// table's default fit range about the value in `start` ([0.5, 2]× unless the physics says
+/// otherwise). Errors name the entry.
 pub fn parse_free(lists: &[String], start: &Params) -> Result<Vec<FreeParam>, FitError> {
     let mut free: Vec<FreeParam> = Vec::new();
     for entry in lists.iter().flat_map(|l| l.split(',')).map(str::trim).filter(|e| !e.is_empty()) {
@@ -59,16 +60,14 @@ pub fn parse_free(lists: &[String], start: &Params) -> Result<Vec<FreeParam>, Fi
             Some((name, bounds)) => (name.trim(), Some(bounds)),
             None => (entry, None),
         };
-        if name == "clearance_model" {
-            return Err(FitError(format!(
-                "--free {entry}: `clearance_model` is an integer choice, not a continuous parameter"
-            )));
-        }
-        if name == "p_r" || name == "T_ext" {
+        let Some(spec) = ParamId::of(name).map(ParamId::spec) else {
+            return Err(FitError(format!("--free {entry}: unknown parameter `{name}` (see `brake-corner params`)")));
+        };
+        if spec.is_input() {
             return Err(FitError(format!("--free {entry}: `{name}` is an input, not a parameter")));
         }
         if !fittable(name) {
-            return Err(FitError(format!("--free {entry}: unknown parameter `{name}` (see `brake-corner params`)")));
+            return Err(FitError(format!("--free {entry}: `{name}` is an integer choice, not a continuous parameter")));
         }
         if free.iter().any(|f| f.name == name) {
             return Err(FitError(format!("--free {entry}: `{name}` is freed twice")));
@@ -87,10 +86,9 @@ pub fn parse_free(lists: &[String], start: &Params) -> Result<Vec<FreeParam>, Fi
                 };
                 (number(lo)?, number(hi)?)
             }
-            None => {
-                let (a, b) = (0.5 * value, 2.0 * value);
-                (a.min(b), a.max(b))
-            }
+            // The parameter table's default fit range about the start value ([0.5, 2]× unless
+            // the physics says otherwise).
+            None => spec.fit_bounds(value).unwrap_or((0.5 * value, 2.0 * value)),
         };
         if lo >= hi {
             return Err(FitError(format!(

@@ -8,6 +8,7 @@ mod fit;
 mod fit_report;
 mod regimes;
 mod report;
+mod sensitivity;
 mod simulate;
 mod sweep;
 
@@ -30,6 +31,7 @@ enum Command {
     Params,
     Report(report::Args),
     Sweep(sweep::Args),
+    Sensitivity(sensitivity::Args),
     Fit(fit::Args),
 }
 
@@ -41,6 +43,7 @@ fn main() {
         Command::Params => simulate::list_params(),
         Command::Report(args) => report::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&args),
         Command::Fit(args) => fit::run(&args),
     };
     // Usage errors exit 2 from clap; a failed run exits 2 as well.

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use brake_corner::analysis::regimes::PaperColumn;
-use brake_corner::model::{Inputs, Params};
+use brake_corner::model::{params_and_inputs, Inputs, Params, Settings, PARAMETERS};
 use brake_corner::record::{record, record_for_regimes, Recording, StopAt};
 use brake_corner::sim::RegimeSignals;
 use brake_corner::sim::{Simulation, SolverOptions};
@@ -53,36 +53,19 @@ pub(crate) fn setting(text: &str) -> Result<Setting, String> {
 }
 
 /// Parameters and inputs from a `--params FILE` (each of its names as a `--set`) and then the
-/// `--set NAME=VALUE` pairs (a `--set` after the file wins).
+/// `--set NAME=VALUE` pairs (a `--set` after the file wins), through the library's one
+/// settings constructor.
 pub(crate) fn apply_settings(file: Option<&std::path::Path>, sets: &[Setting]) -> Result<(Params, Inputs), String> {
-    let mut all: Vec<Setting> = match file {
-        Some(path) => brake_corner::fit::params_file::read(path)
-            .map_err(|e| e.to_string())?
-            .into_iter()
-            .map(|(name, value)| Setting { name, value })
-            .collect(),
-        None => Vec::new(),
-    };
-    all.extend_from_slice(sets);
-    apply_sets(&all)
-}
-
-/// Parameters and inputs from `--set NAME=VALUE` pairs.
-fn apply_sets(sets: &[Setting]) -> Result<(Params, Inputs), String> {
-    let mut params = Params::paper();
-    let mut p_r = None;
-    let mut t_ext = 0.0;
-    for Setting { name, value } in sets {
-        let value = *value;
-        match name.as_str() {
-            "p_r" if value < 0.0 => return Err(format!("--set p_r: pressure must be >= 0 (got {value})")),
-            "p_r" => p_r = Some(value),
-            "T_ext" => t_ext = value,
-            _ => params.set(name, value).map_err(|e| format!("--set: {e} (see `brake-corner params`)"))?,
+    let mut settings = Settings::paper();
+    if let Some(path) = file {
+        for (name, value) in brake_corner::fit::params_file::read(path).map_err(|e| e.to_string())? {
+            settings.set(&name, value).map_err(|e| format!("--params {}: {e}", path.display()))?;
         }
     }
-    let inputs = Inputs { p_r: p_r.unwrap_or(params.p_nom), t_ext };
-    Ok((params, inputs))
+    for Setting { name, value } in sets {
+        settings.set(name, *value).map_err(|e| format!("--set: {e} (see `brake-corner params`)"))?;
+    }
+    Ok(settings.into_parts())
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
@@ -177,11 +160,17 @@ impl Summary {
     }
 }
 
+/// Every row of the parameter table: name = paper value, unit, description (the inputs last,
+/// at their defaults).
 pub fn list_params() -> Result<(), String> {
-    let p = Params::paper();
-    for name in Params::names() {
-        crate::outln!("{name} = {}", p.get(&name).unwrap_or(f64::NAN));
+    let (params, inputs) = params_and_inputs([]).map_err(|e| e.to_string())?;
+    for row in PARAMETERS {
+        let (value, input) = match row.input_slot() {
+            Some(slot) => (slot.get(&inputs), " (input)"),
+            None => (params.get(row.name).unwrap_or(f64::NAN), ""),
+        };
+        let unit = if row.unit.is_empty() { String::new() } else { format!(" {}", row.unit) };
+        crate::outln!("{} = {value}{unit}{input} — {}", row.name, row.doc);
     }
-    crate::outln!("p_r = {} (input)\nT_ext = 0 (input)", p.p_nom);
     Ok(())
 }
