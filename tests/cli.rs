@@ -48,8 +48,12 @@ fn bad_files_are_named() {
     let dir = tempfile::tempdir().unwrap();
     fails_naming(&["regimes", "/no/such/file.csv"], "/no/such/file.csv");
     let missing = dir.path().join("missing-column.csv");
-    std::fs::write(&missing, "time,T_norm,omega1\n0,1,2\n0.1,1,2\n").unwrap();
-    fails_naming(&["regimes", missing.to_str().unwrap()], "delta");
+    std::fs::write(&missing, "time,T_norm,delta\n0,1,0\n0.1,1,0\n").unwrap();
+    fails_naming(&["regimes", missing.to_str().unwrap()], "omega1");
+    // Without delta it is a rig's record, read from the torque: it needs a speed column.
+    let rig = dir.path().join("rig-no-speed.csv");
+    std::fs::write(&rig, "time,T_norm\n0,1\n0.1,1\n").unwrap();
+    fails_naming(&["regimes", rig.to_str().unwrap()], "speed column `omega1` or `theta1`");
     let garbled = dir.path().join("garbled.csv");
     std::fs::write(&garbled, "time,T_norm,omega1,delta\n0,1,2,0\n0.1,x,2,0\n").unwrap();
     fails_naming(&["regimes", garbled.to_str().unwrap()], "garbled.csv:3: column `T_norm`");

@@ -377,7 +377,8 @@ fn fit(
         other => return Err(value_error(format!("speed_is={other:?}: expected \"omega1\" or \"theta1\""))),
     };
     let free = calibration::parse_free(&free, &base).map_err(value_error)?;
-    let measurement = Measurement::from_columns("measurement", time, torque, speed, base.derived().tr).map_err(value_error)?;
+    let measurement =
+        Measurement::from_columns("measurement", time, torque, speed, base.derived().tr).map_err(value_error)?;
     let target = Target::new(measurement, inputs).map_err(value_error)?;
     let base = target.start_params(&base);
     let options = FitOptions { seed, particles, swarm_iterations, polish_iterations };
@@ -386,6 +387,9 @@ fn fit(
         let outcome = calibration::fit(&target, &base, &free, &options, &never, &|_| {}).map_err(value_error)?;
         let record = FitRecord::of_measurement(&target, &outcome, &free).map_err(PyRuntimeError::new_err)?;
         Ok(record.to_json())
+    })
+}
+
 /// The Sobol indices of a Sobol design's results: `brake-corner sensitivity --json`'s JSON for
 /// the results CSV text `results` (`source` names it in messages) and the design file.
 #[pyfunction]

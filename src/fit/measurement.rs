@@ -114,6 +114,9 @@ impl Measurement {
                 )));
             }
         }
+        if time.len() < 3 {
+            return Err(FitError(format!("{source}: {} rows: a record needs at least 3", time.len())));
+        }
         let rate = sample_rate_of(time).map_err(|e| FitError(format!("{source}: column `time`: {e}")))?;
         let t0 = time[0];
         let time: Vec<f64> = time.iter().map(|t| t - t0).collect();

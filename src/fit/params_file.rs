@@ -32,8 +32,9 @@ pub fn parse(text: &str) -> Result<Vec<(String, f64)>, String> {
 mod tests {
     #[test]
     fn flat_and_fitted_forms() {
-        let flat = super::parse(r#"{"b": 0.007, "X[2]": 3.1e-6}"#).unwrap();
-        assert_eq!(flat, vec![("b".to_string(), 0.007), ("X[2]".to_string(), 3.1e-6)]);
+        let mut flat = super::parse(r#"{"b": 0.007, "X[2]": 3.1e-6}"#).unwrap();
+        flat.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(flat, vec![("X[2]".to_string(), 3.1e-6), ("b".to_string(), 0.007)]);
         let fitted = super::parse(r#"{"parameters": {"zeta1": 0.0101}, "objective": 1.0}"#).unwrap();
         assert_eq!(fitted, vec![("zeta1".to_string(), 0.0101)]);
         assert!(super::parse(r#"{"b": "x"}"#).unwrap_err().contains("`b`"));

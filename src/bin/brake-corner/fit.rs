@@ -129,7 +129,11 @@ pub fn run(args: &Args) -> Result<(), String> {
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     if let Some(dir) = &args.report {
-        crate::fit_report::write(dir, objective.as_ref(), &outcome, &free, &record, args)?;
+        let target = match &args.file {
+            Some(_) => Some(rebuild_target(args, &base, inputs)?),
+            None => None,
+        };
+        crate::fit_report::write(dir, objective.as_ref(), target.as_ref(), &outcome, &free, &record)?;
     }
     Ok(())
 }
