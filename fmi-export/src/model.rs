@@ -106,6 +106,10 @@ pub struct Fmi3Capabilities {
     pub provides_intermediate_update: bool,
     /// … and returns early where the callback asks it to (canReturnEarlyAfterIntermediateUpdate).
     pub can_return_early_after_intermediate_update: bool,
+    /// The continuous inputs marked intermediateUpdate = "true": an importer that lists them in
+    /// requiredIntermediateVariables may set them in the callback when it is asked to
+    /// (intermediateVariableSetRequested); the model takes them for the rest of the step.
+    pub intermediate_inputs: &'static [&'static str],
 }
 
 impl Fmi3Capabilities {
@@ -115,6 +119,7 @@ impl Fmi3Capabilities {
         has_event_mode: false,
         provides_intermediate_update: false,
         can_return_early_after_intermediate_update: false,
+        intermediate_inputs: &[],
     };
 
     /// A model that locates its events and stops at them: every flag.
@@ -123,6 +128,7 @@ impl Fmi3Capabilities {
         has_event_mode: true,
         provides_intermediate_update: true,
         can_return_early_after_intermediate_update: true,
+        intermediate_inputs: &[],
     };
 }
 

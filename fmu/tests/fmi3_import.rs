@@ -23,34 +23,12 @@ fn library() -> PathBuf {
     common::fresh_library(&FMU3)
 }
 
-/// The archive's model description as the `fmi` crate can read it: its FMI 3.0 schema (crate
-/// fmi-schema 0.8) refuses the Float64 attributes `unit` and `displayUnit` as unknown, which the
-/// standard's fmi3Variable.xsd allows (fmpy validates the archive against that schema).
-fn readable_by_the_fmi_crate(xml: &str) -> String {
-    let mut out = String::with_capacity(xml.len());
-    for line in xml.lines() {
-        let mut line = line.to_string();
-        for attribute in [" unit=\"", " displayUnit=\""] {
-            if line.trim_start().starts_with("<Float64") {
-                while let Some(at) = line.find(attribute) {
-                    let end =
-                        line[at + attribute.len()..].find('"').expect("a closing quote") + at + attribute.len() + 1;
-                    line.replace_range(at..end, "");
-                }
-            }
-        }
-        out.push_str(&line);
-        out.push('\n');
-    }
-    out
-}
-
 fn import() -> (tempfile::TempDir, Fmi3Import) {
     let dir = tempfile::tempdir().expect("scratch directory");
     let fmu = dir.path().join("BrakeCorner.fmu");
-    let xml = readable_by_the_fmi_crate(FMU3.model_description);
-    let archive = fmi_export::package::Fmu { model_description: &xml, ..FMU3 };
-    archive.write(&library(), &fmu).expect("package the FMU");
+    // The archive as built: its units go through declared types, which the crate's schema
+    // (fmi-schema 0.8, no `unit` on a Float64) reads.
+    FMU3.write(&library(), &fmu).expect("package the FMU");
     let import: Fmi3Import = fmi::import::from_path(&fmu).expect("the fmi crate imports the FMI 3.0 BrakeCorner.fmu");
     (dir, import)
 }

@@ -390,8 +390,8 @@ fn the_callback_sees_every_event_cannot_misuse_the_instance_and_ends_the_step_wh
         assert!(can_return_early);
         let (refused, asked) = unsafe { (&*refused_ref, &*asked_ref) };
         if refused.borrow().is_empty() {
-            // Nothing may be called in Intermediate Update Mode: no variable has
-            // intermediateUpdate = true, and the lifetime functions are not allowed.
+            // Nothing may be called in Intermediate Update Mode: no variable is listed in
+            // requiredIntermediateVariables, and the lifetime functions are not allowed.
             for function in instance_functions() {
                 let status = invoke(function, i, &mut Scratch::new());
                 refused.borrow_mut().push((function, status));
@@ -616,7 +616,7 @@ fn refused_instantiations_return_null_and_say_why() {
         ("non-empty", instantiate_with(c"  ".as_ptr(), good.as_ptr(), &[])),
         ("is not this FMU's", instantiate_with(c"x".as_ptr(), c"{0}".as_ptr(), &[])),
         ("instantiationToken is NULL", instantiate_with(c"x".as_ptr(), null(), &[])),
-        ("intermediateUpdate", instantiate_with(c"x".as_ptr(), good.as_ptr(), &[T])),
+        ("unknown value reference 9999", instantiate_with(c"x".as_ptr(), good.as_ptr(), &[T, 9999])),
     ];
     for (needle, instance) in cases {
         assert!(instance.is_null(), "{needle}");

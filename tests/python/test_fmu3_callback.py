@@ -82,7 +82,7 @@ def test_the_callback_is_called_at_every_event_and_the_step_goes_on_without_a_re
     times = np.array([c[0] for c in callback.calls])
     assert np.array_equal(times, event_times), "one call per event, at the event"
     # (intermediateVariableSetRequested, …GetAllowed, intermediateStepFinished, canReturnEarly)
-    assert {c[1:] for c in callback.calls} == {(False, False, True, True)}
+    assert {c[1:] for c in callback.calls} == {(False, True, True, True)}
     assert np.array_equal(rows, plain_rows(plain)), "stepping on through the events changes nothing"
 
 
@@ -126,9 +126,10 @@ def test_without_early_return_the_callback_cannot_end_a_step(plain, event_times)
     assert np.array_equal(rows, plain_rows(plain))
 
 
-def test_in_intermediate_update_mode_variables_are_not_readable():
-    """No variable has intermediateUpdate = true: a get inside the callback is refused and
-    logged, and the step goes on."""
+def test_in_intermediate_update_mode_unlisted_variables_are_not_readable():
+    """No variable is listed in requiredIntermediateVariables: a get inside the callback is
+    refused and logged, and the step goes on (tests/python/test_fmu_importer_reads.py reads
+    the listed ones)."""
     statuses = []
 
     def callback(_env, *_):

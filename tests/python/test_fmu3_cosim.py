@@ -48,8 +48,13 @@ def test_one_table_describes_both_archives():
     assert list(variables3) == [v.name for v in md2.modelVariables]
     for v2 in md2.modelVariables:
         v3 = variables3[v2.name]
-        same = ("valueReference", "description", "causality", "variability", "unit", "displayUnit", "start")
+        same = ("valueReference", "description", "causality", "variability", "start")
         assert [getattr(v3, a) for a in same] == [getattr(v2, a) for a in same], v2.name
+        # FMI 3.0: the unit and display unit through the declared type (docs/fmi3.md).
+        assert v3.unit is None and v3.displayUnit is None, v2.name
+        declared = v3.declaredType
+        units3 = (declared.unit, declared.displayUnit) if declared is not None else (None, None)
+        assert units3 == (v2.unit, v2.displayUnit), v2.name
         assert v3.type == kinds[v2.type], v2.name
     assert [u.variable.name for u in md3.outputs] == [u.variable.name for u in md2.outputs]
     assert [u.variable.name for u in md3.initialUnknowns] == [u.variable.name for u in md2.initialUnknowns]

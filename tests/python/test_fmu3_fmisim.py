@@ -1,14 +1,13 @@
 """The FMI 3.0 archive through a third importer, `fmi-sim` (crate fmi-sim 0.7.0, installed
 with cargo into target/tools on first use and kept there): plain, with early return, with
-Event Mode and with both, on the 2^-11 s grid. Its model-description parser (crate fmi-schema
-0.8) refuses the Float64 attributes `unit` and `displayUnit` that the FMI 3.0 schema allows
-(fmpy validates the archive against it), so it gets a copy without those two attributes."""
+Event Mode and with both, on the 2^-11 s grid, the archive as built. Its model-description
+parser (crate fmi-schema 0.8) refuses the Float64 attributes `unit` and `displayUnit` that the
+FMI 3.0 schema allows; the archive gives the units through `<TypeDefinitions>` and
+`declaredType` instead (docs/fmi3.md), which it reads."""
 
 import csv
-import re
 import shutil
 import subprocess
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -31,25 +30,9 @@ def fmi_sim():
     return TOOLS / "bin" / "fmi-sim"
 
 
-FLOAT64_UNIT = re.compile(r'(<Float64\b[^>]*?) (?:unit|displayUnit)="[^"]*"')
-
-
-def without_float64_units(text):
-    while FLOAT64_UNIT.search(text):
-        text = FLOAT64_UNIT.sub(r"\1", text)
-    return text
-
-
 @pytest.fixture(scope="module")
-def archive(tmp_path_factory):
-    copy = tmp_path_factory.mktemp("fmisim") / "BrakeCorner.fmu"
-    with zipfile.ZipFile(built_fmu3()) as source, zipfile.ZipFile(copy, "w") as target:
-        for entry in source.infolist():
-            data = source.read(entry)
-            if entry.filename == "modelDescription.xml":
-                data = without_float64_units(data.decode()).encode()
-            target.writestr(entry, data)
-    return copy
+def archive():
+    return built_fmu3()
 
 
 def run(archive, tmp_path, *flags):

@@ -1,7 +1,8 @@
 //! (feature `build`) The FMI 3.0 modelDescription.xml, generated from the FMI 2.0 one: one source of truth for the
 //! variables of both archives. Every ScalarVariable becomes the FMI 3.0 element of its type
 //! (Real → Float64, Integer → Int32, Boolean → Boolean) with the same name, value reference,
-//! description, causality, variability, initial, unit, display unit and start text; the
+//! description, causality, variability, initial and start text, the unit and display unit
+//! through a declared type of `<TypeDefinitions>`; the
 //! independent variable `time` is added at [`TIME_VR`]; UnitDefinitions, LogCategories and
 //! DefaultExperiment, whose elements FMI 3.0 kept, are copied as they are written;
 //! `<CoSimulation>` states what the layer's FMI 3.0 face does, with the model's
@@ -50,8 +51,55 @@ fn empty_element_text<'a>(text: &'a str, name: &str) -> Option<&'a str> {
     Some(&text[start..end])
 }
 
+/// The name of the Float64Type that carries a unit and display unit: `in_N_m`,
+/// `in_rad_per_s_shown_in_rpm` (a structured name: letters, digits and `_`).
+fn unit_type_name(unit: &str, display_unit: Option<&str>) -> String {
+    let part = |text: &str| -> String {
+        text.replace('/', "_per_").chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect()
+    };
+    match display_unit {
+        Some(shown) => format!("in_{}_shown_in_{}", part(unit), part(shown)),
+        None => format!("in_{}", part(unit)),
+    }
+}
+
+/// The unit types the Float64 variables declare, in order of first use: units go through
+/// `<TypeDefinitions>` and `declaredType` (FMI 3.0.2 §2.4.6), not on the variables, so that
+/// importers whose schema parser refuses a Float64's `unit` (fmi-schema 0.8, fmi-sim 0.7)
+/// read the same information.
+fn unit_types(variables: &[ScalarVariable]) -> Vec<(String, String, Option<String>)> {
+    let mut types: Vec<(String, String, Option<String>)> = Vec::new();
+    for t in variables.iter().filter_map(|v| v.real.as_ref()) {
+        let Some(unit) = &t.unit else { continue };
+        let name = unit_type_name(unit, t.display_unit.as_deref());
+        if !types.iter().any(|(n, _, _)| *n == name) {
+            types.push((name, unit.clone(), t.display_unit.clone()));
+        }
+    }
+    types
+}
+
+/// Is `v` marked intermediateUpdate = "true" (FMI 3.0.2 §2.4.7.4, §4.2.2): the continuous
+/// Float64 outputs (a master wants them at an event inside a step), and the continuous inputs
+/// the model names in [`Fmi3Capabilities::intermediate_inputs`]. The layer's runtime rule is
+/// `fmi3::instance::intermediate_update` (tests/python/test_fmu_importer_reads.py holds the
+/// archive's marks to the variables the layer accepts without a warning).
+pub(crate) fn marks_intermediate_update(v: &ScalarVariable, capabilities: &Fmi3Capabilities) -> bool {
+    // FMI 2.0's default variability is continuous.
+    let continuous = v.real.is_some() && v.variability.as_deref().unwrap_or("continuous") == "continuous";
+    match v.causality.as_deref() {
+        Some("output") => continuous,
+        Some("input") => continuous && capabilities.intermediate_inputs.contains(&v.name.as_str()),
+        _ => false,
+    }
+}
+
 /// The FMI 3.0 element of a ScalarVariable.
-fn variable(v: &ScalarVariable, variables: &[ScalarVariable]) -> Result<String, String> {
+fn variable(
+    v: &ScalarVariable,
+    variables: &[ScalarVariable],
+    capabilities: &Fmi3Capabilities,
+) -> Result<String, String> {
     let typed = [("Float64", &v.real), ("Int32", &v.integer), ("Boolean", &v.boolean)];
     let Some((element, Some(t))) = typed.iter().find(|(_, t)| t.is_some()) else {
         return Err(format!("`{}` has a type that the FMI 3.0 generator does not translate", v.name));
@@ -72,6 +120,11 @@ fn variable(v: &ScalarVariable, variables: &[ScalarVariable]) -> Result<String, 
     if declared_type.is_some() {
         return Err(format!("`{}` has a declaredType: TypeDefinitions are not translated to FMI 3.0", v.name));
     }
+    if display_unit.is_some() && unit.is_none() {
+        return Err(format!("`{}` has a displayUnit without a unit", v.name));
+    }
+    // The unit and display unit travel in the declared type (`unit_types`).
+    let unit_type = unit.as_deref().map(|u| unit_type_name(u, display_unit.as_deref()));
     let vr = v.value_reference.to_string();
     // FMI 2.0 names the state by its index, FMI 3.0 by its value reference.
     let state_vr = match derivative {
@@ -91,9 +144,8 @@ fn variable(v: &ScalarVariable, variables: &[ScalarVariable]) -> Result<String, 
         ("causality", v.causality.as_deref()),
         ("variability", v.variability.as_deref()),
         ("initial", v.initial.as_deref()),
+        ("declaredType", unit_type.as_deref()),
         ("quantity", quantity.as_deref()),
-        ("unit", unit.as_deref()),
-        ("displayUnit", display_unit.as_deref()),
         ("relativeQuantity", relative_quantity.as_deref()),
         ("unbounded", unbounded.as_deref()),
         ("min", min.as_deref()),
@@ -101,6 +153,7 @@ fn variable(v: &ScalarVariable, variables: &[ScalarVariable]) -> Result<String, 
         ("nominal", nominal.as_deref()),
         ("start", start.as_deref()),
         ("derivative", state_vr.as_deref()),
+        ("intermediateUpdate", marks_intermediate_update(v, capabilities).then_some("true")),
     ]);
     Ok(format!("    <{element}{text}/>\n"))
 }
@@ -170,10 +223,21 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
         ("canReturnEarlyAfterIntermediateUpdate", flag(capabilities.can_return_early_after_intermediate_update)),
     ]);
     writeln!(w, "  <CoSimulation{co_simulation}/>").unwrap();
-    for copied in ["UnitDefinitions", "LogCategories"] {
-        if let Some(element) = element_text(text, copied) {
-            writeln!(w, "  {element}").unwrap();
+    if let Some(element) = element_text(text, "UnitDefinitions") {
+        writeln!(w, "  {element}").unwrap();
+    }
+    let types = unit_types(variables);
+    if !types.is_empty() {
+        writeln!(w, "  <TypeDefinitions>").unwrap();
+        for (name, unit, display_unit) in &types {
+            let text =
+                attributes(&[("name", Some(name)), ("unit", Some(unit)), ("displayUnit", display_unit.as_deref())]);
+            writeln!(w, "    <Float64Type{text}/>").unwrap();
         }
+        writeln!(w, "  </TypeDefinitions>").unwrap();
+    }
+    if let Some(element) = element_text(text, "LogCategories") {
+        writeln!(w, "  {element}").unwrap();
     }
     if let Some(element) = empty_element_text(text, "DefaultExperiment") {
         writeln!(w, "  {element}").unwrap();
@@ -185,8 +249,14 @@ pub fn from_fmi2(text: &str, capabilities: &Fmi3Capabilities) -> Result<String, 
          variability=\"continuous\"/>"
     )
     .unwrap();
+    for name in capabilities.intermediate_inputs {
+        let marked = variables.iter().any(|v| v.name == *name && marks_intermediate_update(v, capabilities));
+        if !marked {
+            return Err(format!("intermediate input `{name}` is no continuous Real input"));
+        }
+    }
     for v in variables {
-        w.push_str(&variable(v, variables)?);
+        w.push_str(&variable(v, variables, capabilities)?);
     }
     // FMI 3.0 makes the event indicators variables: the layer's, after `time`.
     let indicators = md.number_of_event_indicators.unwrap_or(0);
@@ -241,6 +311,7 @@ pub fn model_description(xml: impl AsRef<std::path::Path>, capabilities: Fmi3Cap
         has_event_mode,
         provides_intermediate_update,
         can_return_early_after_intermediate_update,
+        intermediate_inputs,
     } = capabilities;
     let code = format!(
         "// Generated by fmi_export::fmi3::build; do not edit.\n\
@@ -248,7 +319,8 @@ pub fn model_description(xml: impl AsRef<std::path::Path>, capabilities: Fmi3Cap
          pub const FMI3_CAPABILITIES: ::fmi_export::model::Fmi3Capabilities = ::fmi_export::model::Fmi3Capabilities {{ \
          might_return_early_from_do_step: {might_return_early_from_do_step}, has_event_mode: {has_event_mode}, \
          provides_intermediate_update: {provides_intermediate_update}, \
-         can_return_early_after_intermediate_update: {can_return_early_after_intermediate_update} }};\n"
+         can_return_early_after_intermediate_update: {can_return_early_after_intermediate_update}, \
+         intermediate_inputs: &{intermediate_inputs:?} }};\n"
     );
     let rs = out_dir.join("fmi3_description.rs");
     std::fs::write(&rs, code).unwrap_or_else(|e| fail(format!("cannot write {}: {e}", rs.display())));

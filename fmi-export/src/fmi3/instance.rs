@@ -18,7 +18,7 @@ use crate::model::{Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Sto
 use crate::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext};
 use crate::shared::{self, Core, Face};
 use crate::state::{Meta, SavedPhase};
-use crate::variables::Kind;
+use crate::variables::{Causality, Kind, Variability, Variable};
 
 /// What a call returns when it is not rejected.
 pub type Outcome = Result<Status, Rejection>;
@@ -68,6 +68,36 @@ impl Importer {
     }
 }
 
+/// Is `v` marked intermediateUpdate = "true" in the FMI 3.0 description (the generator's
+/// `build::marks_intermediate_update`): a continuous Float64 output, or a continuous input the
+/// model names in [`Fmi3Capabilities::intermediate_inputs`].
+pub fn intermediate_update(v: &Variable, capabilities: &Fmi3Capabilities) -> bool {
+    let continuous = v.kind == Kind::Real && v.variability == Variability::Continuous;
+    match v.causality {
+        Causality::Output => continuous,
+        Causality::Input => continuous && capabilities.intermediate_inputs.contains(&v.name),
+        _ => false,
+    }
+}
+
+/// What fmi3InstantiateCoSimulation's requiredIntermediateVariables asked for (FMI 3.0.2
+/// §4.2.2), checked there.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IntermediateVariables {
+    /// Every listed variable: readable in the callback.
+    readable: Vec<u32>,
+    /// The listed inputs marked intermediateUpdate = "true": settable in the callback when it
+    /// says intermediateVariableSetRequested.
+    settable: Vec<u32>,
+}
+
+/// What the current intermediate-update callback was told.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Callback {
+    get_allowed: bool,
+    set_requested: bool,
+}
+
 /// The output arguments of fmi3DoStep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepResult {
@@ -88,6 +118,10 @@ pub enum Progress {
     IntermediateUpdate {
         time: f64,
         can_return_early: bool,
+        /// intermediateVariableGetAllowed: the variables hold their values at `time`.
+        get_allowed: bool,
+        /// intermediateVariableSetRequested: the importer listed intermediate inputs.
+        set_requested: bool,
     },
 }
 
@@ -115,6 +149,9 @@ pub struct Instance<M: Model> {
     importer: Importer,
     core: Core<M>,
     step: Option<Step>,
+    intermediate: IntermediateVariables,
+    /// Inside the importer's callback: what it was told.
+    callback: Option<Callback>,
 }
 
 impl<M: Model> Instance<M> {
@@ -143,6 +180,8 @@ impl<M: Model> Instance<M> {
             importer,
             core: Core::new(FACE, model),
             step: None,
+            intermediate: IntermediateVariables::default(),
+            callback: None,
         })
     }
 
@@ -178,6 +217,72 @@ impl<M: Model> Instance<M> {
     fn internal_transition(&mut self, what: Internal) {
         self.phase =
             self.phase_table().after_internal(self.phase, what).expect("a transition of the FMI 3.0 CS machine");
+    }
+
+    /// Checks requiredIntermediateVariables: every value reference must be known (else the
+    /// instantiation fails). Variables the schema does not let be marked intermediateUpdate
+    /// (Int32 and Boolean outputs, parameters, `time`, the event indicators) are accepted with
+    /// a warning naming them: the callback reads their current values, before the event at
+    /// its instant is handled.
+    pub fn require_intermediate(&mut self, vrs: &[u32]) -> Result<(), Rejection> {
+        let capabilities = Self::capabilities();
+        let indicators = M::description().event_indicators;
+        let mut unmarked = Vec::new();
+        let mut wanted = IntermediateVariables::default();
+        for &vr in vrs {
+            if vr == TIME_VR {
+                unmarked.push(format!("`time` (value reference {vr})"));
+            } else if event_indicator_index(vr).is_some_and(|i| i < indicators) {
+                unmarked.push(format!("event indicator (value reference {vr})"));
+            } else {
+                let v = M::description()
+                    .by_vr(vr)
+                    .ok_or_else(|| format!("requiredIntermediateVariables: unknown value reference {vr}"))?;
+                if !intermediate_update(v, &capabilities) {
+                    unmarked.push(v.describe());
+                } else if v.causality == Causality::Input {
+                    wanted.settable.push(vr);
+                }
+            }
+            wanted.readable.push(vr);
+        }
+        if !unmarked.is_empty() {
+            let message = format!(
+                "requiredIntermediateVariables: {} not marked intermediateUpdate = \"true\" (the schema allows it \
+                 for continuous Float64 variables only); accepted: the intermediate-update callback reads their \
+                 current values",
+                unmarked.join(", ")
+            );
+            self.log(Status::Warning, "logStatusWarning", &message);
+        }
+        self.intermediate = wanted;
+        Ok(())
+    }
+
+    /// In Intermediate Update Mode only the listed variables may be read, and only when the
+    /// callback was told intermediateVariableGetAllowed; `set`: only listed intermediate inputs
+    /// when it was told intermediateVariableSetRequested (FMI 3.0.2 §4.2.2).
+    fn check_intermediate(&self, vrs: &[u32], set: bool) -> Result<(), Rejection> {
+        let Some(callback) = self.callback.filter(|_| self.phase == Phase::IntermediateUpdateMode) else {
+            return Ok(());
+        };
+        let (allowed, listed, what) = if set {
+            (callback.set_requested, &self.intermediate.settable, "intermediateVariableSetRequested")
+        } else {
+            (callback.get_allowed, &self.intermediate.readable, "intermediateVariableGetAllowed")
+        };
+        let mode = "in IntermediateUpdateMode";
+        if !allowed {
+            return Err(format!("{mode}: the intermediate-update callback was called with {what} = false"));
+        }
+        match vrs.iter().find(|vr| !listed.contains(vr)) {
+            Some(vr) if set => Err(format!(
+                "{mode}: value reference {vr} is no input with intermediateUpdate = \"true\" listed in \
+                 requiredIntermediateVariables"
+            )),
+            Some(vr) => Err(format!("{mode}: value reference {vr} is not listed in requiredIntermediateVariables")),
+            None => Ok(()),
+        }
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
@@ -226,6 +331,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         if !vrs.iter().any(|&vr| vr >= TIME_VR) {
             return self.core.get_reals(vrs, out).map(ok);
         }
@@ -238,9 +344,8 @@ impl<M: Model> Instance<M> {
             if vr == TIME_VR {
                 *slot = self.core.model.time()?;
             } else if let Some(i) = event_indicator_index(vr).filter(|&i| i < indicators) {
-                if self.interface != Interface::Fmi3ModelExchange {
-                    return Err(format!("value reference {vr} is an event indicator: Model Exchange only"));
-                }
+                // A local variable: readable in every interface (FMI 3.0.2 §2.4.7.4, one
+                // description holds ME and CS); in CS the event functions' current values.
                 if z.is_empty() {
                     z = vec![0.0; indicators];
                     self.core.event_indicators(&mut z)?;
@@ -256,14 +361,17 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         self.core.get_integers(vrs, out, |v| v.clamp(i32::MIN.into(), i32::MAX.into()) as i32).map(ok)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         self.core.get_booleans(vrs, out, |v| v).map(ok)
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         self.core.get_strings(vrs).map(ok)
     }
 
@@ -277,21 +385,25 @@ impl<M: Model> Instance<M> {
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_reals(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_integers(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_booleans(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_string(&mut self, vrs: &[u32]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_strings(self.stage(), vrs).map(ok)
     }
 
@@ -372,7 +484,15 @@ impl<M: Model> Instance<M> {
                     self.internal_transition(Internal::IntermediateUpdate);
                     let can_return_early = self.importer.early_return_allowed
                         && Self::capabilities().can_return_early_after_intermediate_update;
-                    Ok(Progress::IntermediateUpdate { time: advance.time, can_return_early })
+                    let callback =
+                        Callback { get_allowed: true, set_requested: !self.intermediate.settable.is_empty() };
+                    self.callback = Some(callback);
+                    Ok(Progress::IntermediateUpdate {
+                        time: advance.time,
+                        can_return_early,
+                        get_allowed: callback.get_allowed,
+                        set_requested: callback.set_requested,
+                    })
                 }
                 Stop::Event if self.may_return_early() => self.return_at_event(advance.time),
                 Stop::Event => {
@@ -397,6 +517,7 @@ impl<M: Model> Instance<M> {
             ));
         }
         self.internal_transition(Internal::IntermediateUpdateReturned);
+        self.callback = None;
         let mut step = self.step.ok_or("no step is in progress")?;
         let event = step.event_time.take().ok_or("no event is being reported")?;
         let may_return =
@@ -504,15 +625,13 @@ impl<M: Model> Guarded for Instance<M> {
             Some(Condition::EventModeUsed) if !self.importer.event_mode_used => {
                 "fmi3InstantiateCoSimulation had eventModeUsed = false"
             }
-            Some(Condition::IntermediateGet | Condition::IntermediateSet) => {
-                "no variable has intermediateUpdate = \"true\" (nor can one be required at instantiation)"
-            }
             Some(Condition::HasStructuralParameters | Condition::HasTunableStructuralParameters) => {
                 "the FMU has no structural parameters"
             }
             Some(Condition::ProvidesEvaluateDiscreteStates) => "providesEvaluateDiscreteStates is false",
             Some(Condition::TunableClock) => "the FMU has no Clocks",
-            // The others concern single variables: the getters and setters check them.
+            // The others concern single variables: the getters and setters check them (in
+            // Intermediate Update Mode `check_intermediate`).
             _ => return Ok(()),
         };
         Err(format!("{function} is not allowed in phase {}: {refused}", self.phase.name(table.interface())))

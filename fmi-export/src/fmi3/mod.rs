@@ -136,7 +136,7 @@ unsafe fn instantiate<M: Model>(
     (instanceName, instantiationToken, resourcePath, loggingOn): (fmi3String, fmi3String, fmi3String, fmi3Boolean),
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
-    importer: impl FnOnce() -> Result<(Importer, fmi3IntermediateUpdateCallback), Rejection>,
+    importer: impl FnOnce() -> Result<(Importer, fmi3IntermediateUpdateCallback, Vec<u32>), Rejection>,
 ) -> fmi3Instance {
     catch_unwind(AssertUnwindSafe(|| {
         let sink = CallbackSink { logger: logMessage, environment: instanceEnvironment };
@@ -155,12 +155,14 @@ unsafe fn instantiate<M: Model>(
             Ok(given) => return refuse(format!("instantiationToken {given} is not this FMU's {token}")),
             Err(why) => return refuse(why),
         }
-        let (importer, intermediate_update) = match importer() {
+        let (importer, intermediate_update, required) = match importer() {
             Ok(arguments) => arguments,
             Err(why) => return refuse(why),
         };
         let resources = text(resourcePath, "resourcePath").ok();
-        match Instance::<M>::new(name, Box::new(sink.clone()), loggingOn, resources, importer, interface) {
+        let instance = Instance::<M>::new(name, Box::new(sink.clone()), loggingOn, resources, importer, interface)
+            .and_then(|mut instance| instance.require_intermediate(&required).map(|()| instance));
+        match instance {
             Ok(instance) => {
                 let component = Component { tag: TAG, instance, intermediate_update, environment: instanceEnvironment };
                 Some(Box::into_raw(Box::new(component)) as fmi3Instance)
@@ -200,17 +202,12 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
                 nRequiredIntermediateVariables,
                 "requiredIntermediateVariables",
             )?;
-            if !required.is_empty() {
-                return Err(format!(
-                    "requiredIntermediateVariables {required:?}: no variable of this FMU has intermediateUpdate = \"true\""
-                ));
-            }
             let importer = Importer {
                 event_mode_used: eventModeUsed,
                 early_return_allowed: earlyReturnAllowed,
                 intermediate_update: intermediateUpdate.is_some(),
             };
-            Ok((importer, intermediateUpdate))
+            Ok((importer, intermediateUpdate, required.to_vec()))
         },
     )
 }
@@ -247,7 +244,7 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
         common,
         instanceEnvironment,
         logMessage,
-        || Ok((Importer::default(), None)),
+        || Ok((Importer::default(), None, Vec::new())),
     )
 }
 
@@ -655,7 +652,7 @@ pub unsafe fn do_step<M: Model>(
                 return transition::<M>(instance, function, Status::Ok);
             }
             Ok(Progress::Failed) => return transition::<M>(instance, function, Status::Error),
-            Ok(Progress::IntermediateUpdate { time, can_return_early }) => {
+            Ok(Progress::IntermediateUpdate { time, can_return_early, get_allowed, set_requested }) => {
                 let Some(component) = component::<M>(instance) else { return code(Status::Error) };
                 let (callback, environment) = (component.intermediate_update, component.environment);
                 let (mut requested, mut requested_time) = (false, time);
@@ -664,8 +661,8 @@ pub unsafe fn do_step<M: Model>(
                     callback(
                         environment,
                         time,
-                        false,
-                        false,
+                        set_requested,
+                        get_allowed,
                         true,
                         can_return_early,
                         &mut requested,
