@@ -71,6 +71,11 @@ pub enum Stop {
     Event,
     /// The model could not go on (fmi2Discard: the simulation ends here).
     Failed(String),
+    /// The model spent its work budget for one call before the target (the reason names the
+    /// budget): the state at the time reached is valid, the step is not complete. FMI 2.0
+    /// treats it as [`Stop::Failed`]; FMI 3.0 returns early there where the importer allows
+    /// it, and otherwise rolls the step back ([`Model::roll_back_step`]) and returns fmi3Discard.
+    WorkBudget(String),
 }
 
 /// The result of [`Model::advance_to`]: the time reached and why it stopped there.
@@ -177,6 +182,17 @@ pub trait Model: Sized + Send + 'static {
     /// Co-Simulation: advances to `target` (> [`Model::time`]). An `Err` is a refusal that
     /// changed nothing; a step that went wrong on the way is [`Stop::Failed`].
     fn advance_to(&mut self, target: f64, until: Until, log: &Logger) -> Result<Advance, Rejection>;
+
+    /// The start of a communication step: each fmi2DoStep/fmi3DoStep calls it before its
+    /// first `advance_to` (the further `advance_to`s of an FMI 3.0 step that stops at events
+    /// continue the same step). `rollback`: keep what [`Model::roll_back_step`] needs.
+    fn begin_communication_step(&mut self, _rollback: bool) {}
+
+    /// Back to where the communication step began ([`Model::begin_communication_step`] with
+    /// `rollback`), as if it had not been taken.
+    fn roll_back_step(&mut self) -> Result<(), Rejection> {
+        Err("the model cannot take a step back".into())
+    }
 
     /// The model's part of an FMU state. The layer's envelope around it carries the phase,
     /// the experiment and the input values (read through the getters), with a version and a

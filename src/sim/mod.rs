@@ -122,6 +122,16 @@ pub enum SimError {
         "gave up at t = {t} s after {steps} steps in one advance (the parameters make the system too stiff for an explicit integrator)"
     )]
     TooMuchWork { t: f64, steps: u64 },
+    /// [`Simulation::rest_to`] where the simulation is not at rest.
+    #[error("not at rest at t = {t} s")]
+    NotAtRest { t: f64 },
+}
+
+/// A simulation to go back to ([`Simulation::checkpoint`]).
+#[derive(Clone, Debug)]
+pub struct Checkpoint<M: Method<4> = EngineMethod> {
+    sim: Simulation<M>,
+    events: u64,
 }
 
 /// The target of an `advance_to` from time `now`: finite and not in the past.
@@ -314,6 +324,80 @@ impl<M: Method<4>> Simulation<M> {
         self.work_budget = steps;
     }
 
+    /// Integration steps so far (attempts, rejected ones included): what
+    /// [`Simulation::set_work_budget`] counts.
+    pub fn work_done(&self) -> u64 {
+        let done = self.stats();
+        done.accepted + done.rejected
+    }
+
+    /// At rest: no switch pending and the state a fixed point of the integrator in the current
+    /// mode — its derivative exactly zero (both bodies stopped, no torque on them), or the last
+    /// step, of the largest size, left it bit for bit where it was (an oscillation below
+    /// rounding). With the inputs unchanged nothing can change any more: [`Simulation::rest_to`]
+    /// moves the time in O(1).
+    pub fn at_rest(&self) -> bool {
+        let Some(seg) = &self.segment else { return false };
+        if seg.pending.is_some() {
+            return false;
+        }
+        let start = match &seg.dense {
+            SegmentDense::Built(dense) => dense.at_theta(0.0),
+            SegmentDense::Deferred(step) => step.y0,
+        };
+        let still = start == seg.y_end && seg.h() >= self.options.max_step;
+        still || self.model.rhs(&self.mode, &self.inputs, &seg.y_end).iter().all(|&d| d == 0.0)
+    }
+
+    /// From rest ([`Simulation::at_rest`]) to time `t` in O(1): the state stays bit for bit
+    /// what it is, the integrator starts afresh at `t` (as after an input change). Refused
+    /// when not at rest.
+    pub fn rest_to(&mut self, t: f64) -> Result<(), SimError> {
+        check_advance_time(self.time, t)?;
+        let Some(seg) = self.segment.filter(|_| self.at_rest()) else {
+            return Err(SimError::NotAtRest { t: self.time });
+        };
+        self.time = t;
+        self.restart(t, seg.y_end);
+        Ok(())
+    }
+
+    /// What [`Simulation::restore`] goes back to: everything but the event log (whose length
+    /// it remembers), so that taking one costs no allocation.
+    pub fn checkpoint(&self) -> Checkpoint<M> {
+        Checkpoint { sim: self.without_log(), events: self.all_events }
+    }
+
+    /// Back to `checkpoint` (of this simulation): the events logged since are dropped from
+    /// the log (older ones that the log's capacity pushed out stay lost).
+    pub fn restore(&mut self, checkpoint: Checkpoint<M>) {
+        let mut log = std::mem::take(&mut self.log);
+        let since = self.all_events.saturating_sub(checkpoint.events) as usize;
+        log.truncate(log.len().saturating_sub(since));
+        *self = checkpoint.sim;
+        self.log = log;
+    }
+
+    /// A copy without the event log (the log is what makes a whole copy expensive).
+    fn without_log(&self) -> Simulation<M> {
+        Simulation {
+            model: self.model.clone(),
+            options: self.options,
+            inputs: self.inputs,
+            mode: self.mode,
+            time: self.time,
+            integrator: self.integrator.clone(),
+            segment: self.segment,
+            contact_switches: self.contact_switches,
+            all_events: self.all_events,
+            standstill_time: self.standstill_time,
+            standstill_switches: self.standstill_switches,
+            log: VecDeque::new(),
+            past_stats: self.past_stats,
+            work_budget: self.work_budget,
+        }
+    }
+
     /// The state [θ1, δ, ω1, ω2] at the current time.
     pub fn state(&self) -> State {
         match &self.segment {
@@ -376,23 +460,7 @@ impl<M: Method<4>> Simulation<M> {
     /// first event after now and before `target`, `None` if there is none. Steps a copy of the
     /// engine without the event log (the log is what makes a whole copy expensive).
     pub fn first_event_before(&self, target: f64) -> Result<Option<f64>, SimError> {
-        let mut probe = Simulation {
-            model: self.model.clone(),
-            options: self.options,
-            inputs: self.inputs,
-            mode: self.mode,
-            time: self.time,
-            integrator: self.integrator.clone(),
-            segment: self.segment,
-            contact_switches: self.contact_switches,
-            all_events: self.all_events,
-            standstill_time: self.standstill_time,
-            standstill_switches: self.standstill_switches,
-            log: VecDeque::new(),
-            past_stats: self.past_stats,
-            work_budget: self.work_budget,
-        };
-        probe.advance_to_first_event(target)
+        self.without_log().advance_to_first_event(target)
     }
 
     fn advance(&mut self, target: f64, stop_at_events: bool) -> Result<Option<f64>, SimError> {
@@ -672,6 +740,49 @@ mod tests {
             }
         }
         worst
+    }
+
+    #[test]
+    fn at_rest_time_moves_in_one_step_and_the_state_stays_bit_for_bit() {
+        let mut sim: Simulation = Simulation::new(Params::paper(), SolverOptions::default()).unwrap();
+        // Moving: not at rest, and rest_to refuses.
+        sim.advance_to(1.0).unwrap();
+        assert!(!sim.at_rest());
+        assert!(matches!(sim.rest_to(2.0), Err(SimError::NotAtRest { .. })));
+        // After the stop both bodies come to rest (the flywheel's last stop follows the rotor's).
+        let mut t = 1.0;
+        while !sim.at_rest() {
+            t += 0.05;
+            sim.advance_to(t).unwrap();
+            assert!(t < 60.0, "no rest by {t} s");
+        }
+        let (state, outputs) = (sim.state(), sim.outputs());
+        let work = sim.work_done();
+        sim.rest_to(1e12).unwrap();
+        assert_eq!(sim.time(), 1e12);
+        assert_eq!(sim.state(), state);
+        assert_eq!(Outputs { time: 1e12, ..outputs }, sim.outputs());
+        // Stepping on from there changes nothing either, in a few steps.
+        sim.advance_to(1e12 + 1.0).unwrap();
+        assert_eq!(sim.state(), state);
+        assert!(sim.work_done() - work < 100, "{} steps", sim.work_done() - work);
+    }
+
+    #[test]
+    fn a_checkpoint_restores_the_simulation_and_its_log() {
+        let mut sim: Simulation = Simulation::new(Params::paper(), SolverOptions::default()).unwrap();
+        sim.advance_to(5.0).unwrap();
+        let (events, log) = (sim.all_events(), sim.event_log().len());
+        let checkpoint = sim.checkpoint();
+        let mut straight = sim.clone();
+        sim.advance_to(8.0).unwrap();
+        assert!(sim.all_events() > events);
+        sim.restore(checkpoint);
+        assert_eq!((sim.all_events(), sim.event_log().len(), sim.time()), (events, log, 5.0));
+        sim.advance_to(8.0).unwrap();
+        straight.advance_to(8.0).unwrap();
+        assert_eq!(sim.outputs(), straight.outputs());
+        assert_eq!(sim.event_log(), straight.event_log());
     }
 
     #[test]

@@ -186,6 +186,7 @@ impl<M: Model> Instance<M> {
 
     pub fn do_step(&mut self, point: f64, h: f64) -> Outcome {
         let end = self.core.step_end(point, h)?;
+        self.core.model.begin_communication_step(false);
         let advance = self.core.model.advance_to(end, Until::Target, &self.logger)?;
         let failure = match advance.stop {
             Stop::Reached => {
@@ -194,7 +195,7 @@ impl<M: Model> Instance<M> {
                 return Ok(Status::Ok);
             }
             Stop::Event => "the model stopped at an event, which FMI 2.0 Co-Simulation cannot report".to_string(),
-            Stop::Failed(why) => why,
+            Stop::Failed(why) | Stop::WorkBudget(why) => why,
         };
         self.terminated = true;
         self.core.last_successful_time = advance.time;

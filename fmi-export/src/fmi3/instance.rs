@@ -113,6 +113,9 @@ pub enum Progress {
     Done(StepResult),
     /// The model failed on the way (logged): fmi3DoStep returns fmi3Error.
     Failed,
+    /// The step spent the work budget and was taken back (logged): fmi3DoStep returns
+    /// fmi3Discard.
+    Discarded,
     /// Stopped at an event: the C layer calls the importer's callback, then
     /// [`Instance::intermediate_update_returned`].
     IntermediateUpdate {
@@ -439,6 +442,8 @@ impl<M: Model> Instance<M> {
     /// fmi3DoStep's arguments, checked; the step then runs in [`Instance::continue_step`].
     pub fn begin_step(&mut self, point: f64, h: f64) -> Result<(), Rejection> {
         let end = self.core.step_end(point, h)?;
+        // Without early return a step that spends the work budget is rolled back (fmi3Discard).
+        self.core.model.begin_communication_step(!self.may_return_early());
         self.step = Some(Step { end, stop_at: end, event_time: None, events_inside: false });
         Ok(())
     }
@@ -468,6 +473,7 @@ impl<M: Model> Instance<M> {
                     let needed = step.events_inside && self.event_mode();
                     Ok(Progress::Done(self.finish(step.stop_at, needed)))
                 }
+                Stop::WorkBudget(why) => self.out_of_budget(step, advance.time, &why),
                 Stop::Failed(why) => {
                     self.step = None;
                     self.core.last_successful_time = advance.time;
@@ -501,6 +507,29 @@ impl<M: Model> Instance<M> {
                 }
             };
         }
+    }
+
+    /// The step spent the model's work budget at `time` (docs/fmi3.md, "Bounded work"): with
+    /// early return allowed it returns early there (the state is valid; FMI 3.0.2 §4.2.1 lets
+    /// the FMU end a step before its end when the importer allows it); otherwise the step is
+    /// rolled back and fmi3Discard returned, which §2.2.3 defines as "not successful and the
+    /// FMU is in the same state as before the call" — the importer may retry with a shorter
+    /// step.
+    fn out_of_budget(&mut self, step: Step, time: f64, why: &str) -> Result<Progress, Rejection> {
+        if self.may_return_early() {
+            let message = format!("fmi3DoStep: returned early at {time} s, before {} s: {why}", step.stop_at);
+            self.log(Status::Warning, "logStatusWarning", &message);
+            return Ok(Progress::Done(self.finish(time, self.event_mode() && step.events_inside)));
+        }
+        self.core.model.roll_back_step()?;
+        self.step = None;
+        let message = format!(
+            "fmi3DoStep: the step to {} s stopped at {time} s and was taken back (fmi3Discard: the FMU is where \
+             it was before the call; a shorter step, or early return, goes on): {why}",
+            step.stop_at
+        );
+        self.log(Status::Discard, "logStatusDiscard", &message);
+        Ok(Progress::Discarded)
     }
 
     /// The importer's callback returned with its request; Ok(None): step on with

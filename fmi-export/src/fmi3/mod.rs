@@ -652,6 +652,7 @@ pub unsafe fn do_step<M: Model>(
                 return transition::<M>(instance, function, Status::Ok);
             }
             Ok(Progress::Failed) => return transition::<M>(instance, function, Status::Error),
+            Ok(Progress::Discarded) => return transition::<M>(instance, function, Status::Discard),
             Ok(Progress::IntermediateUpdate { time, can_return_early, get_allowed, set_requested }) => {
                 let Some(component) = component::<M>(instance) else { return code(Status::Error) };
                 let (callback, environment) = (component.intermediate_update, component.environment);
