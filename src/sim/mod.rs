@@ -18,7 +18,7 @@ pub use snapshot::{StateError, STATE_VERSION};
 use crate::model::{EventFn, EventKind, InputError, Inputs, Mode, Model, Motion, ParamError, Params, State, DELTA};
 use crate::solver::dop853::Dop853;
 use crate::solver::events::{first_negative_polynomial, first_negative_sampled, locate_crossing};
-use crate::solver::{Accepted, Control, Dense, Integrator, Method, SolverError, Stats, Tolerances};
+use crate::solver::{Accepted, Control, Dense, Integrator, Method, SolverError, Stats, Tolerances, MAX_DEGREE};
 
 /// The integration method of the engine.
 pub type EngineMethod = Dop853<4>;
@@ -334,14 +334,15 @@ impl<M: Method<4>> Simulation<M> {
     /// At rest: no switch pending and the state a fixed point of the integrator in the current
     /// mode — its derivative exactly zero (both bodies stopped, no torque on them), or the last
     /// step, of the largest size, left it bit for bit where it was (an oscillation below
-    /// rounding). With the inputs unchanged nothing can change any more: [`Simulation::rest_to`]
-    /// moves the time in O(1).
+    /// rounding), or the simulation rested there already ([`Simulation::rest_to`]). With the
+    /// inputs unchanged nothing can change any more.
     pub fn at_rest(&self) -> bool {
         let Some(seg) = &self.segment else { return false };
         if seg.pending.is_some() {
             return false;
         }
         let start = match &seg.dense {
+            SegmentDense::Built(dense) if dense.degree == 0 => return dense.coef[0] == seg.y_end,
             SegmentDense::Built(dense) => dense.at_theta(0.0),
             SegmentDense::Deferred(step) => step.y0,
         };
@@ -350,15 +351,23 @@ impl<M: Method<4>> Simulation<M> {
     }
 
     /// From rest ([`Simulation::at_rest`]) to time `t` in O(1): the state stays bit for bit
-    /// what it is, the integrator starts afresh at `t` (as after an input change). Refused
-    /// when not at rest.
+    /// what it is (a constant piece from now to `t`), the integrator starts afresh at `t` (as
+    /// after an input change). Refused when not at rest.
     pub fn rest_to(&mut self, t: f64) -> Result<(), SimError> {
         check_advance_time(self.time, t)?;
         let Some(seg) = self.segment.filter(|_| self.at_rest()) else {
             return Err(SimError::NotAtRest { t: self.time });
         };
+        if t == self.time {
+            return Ok(());
+        }
+        let (from, y) = (self.time, seg.y_end);
+        self.restart(t, y);
+        let mut coef = [State::zeros(); MAX_DEGREE + 1];
+        coef[0] = y;
+        let rest = Dense { t0: from, h: t - from, degree: 0, coef };
+        self.segment = Some(Segment { dense: SegmentDense::Built(rest), t_end: t, y_end: y, pending: None });
         self.time = t;
-        self.restart(t, seg.y_end);
         Ok(())
     }
 
@@ -475,6 +484,11 @@ impl<M: Method<4>> Simulation<M> {
                     self.build_dense();
                     self.time = stop;
                     return Ok(event);
+                }
+                // The rotor held and nothing left to move: the target in O(1), not in steps.
+                if self.mode.rotor == Motion::Stuck && self.at_rest() {
+                    self.rest_to(target)?;
+                    return Ok(None);
                 }
                 steps += 1;
                 if steps > self.options.max_steps_per_advance {
@@ -759,13 +773,19 @@ mod tests {
         let (state, outputs) = (sim.state(), sim.outputs());
         let work = sim.work_done();
         sim.rest_to(1e12).unwrap();
+        assert!(sim.at_rest());
         assert_eq!(sim.time(), 1e12);
         assert_eq!(sim.state(), state);
         assert_eq!(Outputs { time: 1e12, ..outputs }, sim.outputs());
-        // Stepping on from there changes nothing either, in a few steps.
-        sim.advance_to(1e12 + 1.0).unwrap();
-        assert_eq!(sim.state(), state);
-        assert!(sim.work_done() - work < 100, "{} steps", sim.work_done() - work);
+        // Advancing on from there changes nothing either, and takes no step (the rotor is held:
+        // advance_to rests by itself).
+        sim.advance_to(1e12 + 1e6).unwrap();
+        assert_eq!((sim.time(), sim.state()), (1e12 + 1e6, state));
+        assert_eq!(sim.work_done(), work);
+        // A changed input ends the rest: the flywheel moves again.
+        sim.set_inputs(Inputs { t_ext: 50.0, ..sim.inputs() }).unwrap();
+        sim.advance_to(1e12 + 1e6 + 0.1).unwrap();
+        assert_ne!(sim.state(), state);
     }
 
     #[test]
