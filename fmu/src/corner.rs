@@ -20,7 +20,7 @@ use brake_corner::sim::{Outputs, Simulation, SolverOptions};
 use brake_corner::vehicle::coupling::{solver_options, AdapterState, Extrapolation, InputHistory};
 use fmi_export::log::Logger;
 use fmi_export::model::{
-    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until,
+    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Until,
 };
 use fmi_export::phases::Status;
 use fmi_export::variables::Description;
@@ -29,8 +29,11 @@ use crate::step_outputs::{self, StepOutputs};
 use crate::variables::{self, Binding};
 use exchange::{exactly, Exchange};
 
+mod budget;
 mod events;
 pub mod exchange;
+
+pub use budget::MAX_STEPS_PER_CALL;
 
 pub struct Corner {
     params: Params,
@@ -53,6 +56,10 @@ pub struct Corner {
     model_exchange: bool,
     /// Model Exchange after initialization: the importer's state and the mode.
     exchange: Option<Exchange>,
+    /// The pieces of the communication step so far (`budget.rs`); None outside one.
+    pieces: Option<u32>,
+    /// What the step goes back to if it spends the work budget (`budget.rs`).
+    rollback: Option<budget::Rollback>,
 }
 
 /// The adapter's part of a state: the extrapolation code, the input history, the step outputs.
@@ -72,6 +79,8 @@ impl Corner {
             step: None,
             model_exchange,
             exchange: None,
+            pieces: None,
+            rollback: None,
         }
     }
 
@@ -346,24 +355,30 @@ impl Model for Corner {
         }
         let start = self.experiment.start_time;
         let events_logged = log.logs("logEvents");
+        let continued = self.step_so_far();
         let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
-        let (step, advanced) = StepOutputs::advance(sim, target - start);
+        let mut step = continued.unwrap_or_else(|| StepOutputs::at(sim));
+        let advanced = budget::within(sim, MAX_STEPS_PER_CALL, |sim| step.watch(sim, target - start));
         let (time, events_after) = (start + sim.time(), sim.all_events());
         self.outputs = None;
         self.step = Some(step);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
-        let stop = match advanced {
-            Ok(_) => Stop::Reached,
-            Err(e) => Stop::Failed(e.to_string()),
-        };
-        Ok(Advance { time, stop })
+        Ok(Advance { time, stop: budget::stop_of(advanced) })
     }
 
     fn fmi3_capabilities() -> Fmi3Capabilities {
         crate::FMI3_CAPABILITIES
+    }
+
+    fn begin_communication_step(&mut self, rollback: bool) {
+        self.begin_step(rollback);
+    }
+
+    fn roll_back_step(&mut self) -> Result<(), Rejection> {
+        self.roll_back()
     }
 
     /// Model Exchange: one step of the event iteration (`exchange.rs`). Co-Simulation: the
@@ -458,6 +473,8 @@ impl Model for Corner {
             step: Some(step),
             model_exchange: false,
             exchange: None,
+            pieces: None,
+            rollback: None,
         })
     }
 }
@@ -465,6 +482,7 @@ impl Model for Corner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi_export::model::Stop;
 
     #[test]
     fn a_restored_state_continues_bit_identically() {

@@ -12,12 +12,17 @@
 //!   start or after any switch inside it — so single- and double-sided impacts can be told
 //!   apart at any step.
 
-use brake_corner::model::{EventKind, DELTA};
+use brake_corner::model::{EventKind, Motion, DELTA};
 use brake_corner::sim::{EventRecord, SimError, Simulation};
 
 /// The longest spacing of the T_norm samples inside a step [s]: 2⁻¹⁴ s reads the peaks of the
 /// shaft mode (≈ 160 rad/s) to ≈ (ωΔt)²/8 ≈ 1e-5 of their height.
 pub const MAX_SAMPLE_SPACING: f64 = 1.0 / 16384.0;
+
+/// The most samples one call takes: steps up to 2⁶ s are sampled every [`MAX_SAMPLE_SPACING`],
+/// longer ones evenly at this count (a step of 10⁶ s every ≈ 1 s), so that the samples' work is
+/// bounded like the integration's (the corner's work budget).
+pub const MAX_SAMPLES_PER_CALL: u64 = 1 << 20;
 
 /// The step outputs of one communication step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,16 +79,28 @@ impl StepOutputs {
     /// Advances `sim` to `end` (engine time) through the step, watching it.
     pub fn advance(sim: &mut Simulation, end: f64) -> (StepOutputs, Result<(), SimError>) {
         let mut step = StepOutputs::at(sim);
+        let advanced = step.watch(sim, end);
+        (step, advanced)
+    }
+
+    /// Advances `sim` to `end` (engine time), watching it: these step outputs go on to include
+    /// the piece from `sim`'s time to `end` (the pieces of an FMI 3.0 step between events). At
+    /// rest (`Simulation::at_rest`) the rest of the piece is one constant sample.
+    pub fn watch(&mut self, sim: &mut Simulation, end: f64) -> Result<(), SimError> {
+        let step = self;
         let start = sim.time();
-        let slices = ((end - start) / MAX_SAMPLE_SPACING).ceil().max(1.0) as u64;
+        let slices = ((end - start) / MAX_SAMPLE_SPACING).ceil().clamp(1.0, MAX_SAMPLES_PER_CALL as f64) as u64;
         let (mut before, mut mode) = ((start, sim.state()), sim.mode());
         for j in 1..=slices {
+            if mode.rotor == Motion::Stuck && sim.at_rest() {
+                sim.rest_to(end)?;
+                step.sample(sim.outputs().t_norm);
+                return Ok(());
+            }
             // The last slice ends at `end` itself, so the step ends where an unsliced one would.
             let t = if j == slices { end } else { start + (end - start) * j as f64 / slices as f64 };
             let events_before = sim.all_events();
-            if let Err(e) = sim.advance_to(t) {
-                return (step, Err(e));
-            }
+            sim.advance_to(t)?;
             step.sample(sim.outputs().t_norm);
             let after = (sim.time(), sim.state());
             let log = sim.event_log();
@@ -104,7 +121,7 @@ impl StepOutputs {
             }
             before = after;
         }
-        (step, Ok(()))
+        Ok(())
     }
 
     /// As numbers, for an FMU state.

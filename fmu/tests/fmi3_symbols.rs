@@ -18,6 +18,8 @@ const P_R: u32 = 0; // input `p_r`, Float64
 const CONTACT: u32 = 107; // output `contact`, Int32
 const STUCK: u32 = 112; // output `stuck`, Boolean
 const INERTIA_RATIO: u32 = 46; // parameter `inertia_ratio`
+const X1: u32 = 16; // parameter `X[1]`
+const TIME: u32 = fmi_export::fmi3::TIME_VR; // the independent variable `time`
 
 /// What a callback does at an event: `Some(t)` asks to return early at t.
 type OnEvent = Box<dyn FnMut(fmi3Instance, f64, bool) -> Option<f64>>;
@@ -650,16 +652,15 @@ fn refused_instantiations_return_null_and_say_why() {
 
 #[test]
 fn a_step_the_engine_cannot_finish_is_fmi3_error_and_terminates() {
-    // A flywheel of 1e-13 kg·m² makes the shaft mode ≈ 2e8 rad/s: the explicit integrator gives
-    // up after its work limit.
+    // A distortion amplitude of 9e15 m: the integrator's step size falls below rounding.
     let importer = Importer::default();
     let instance = in_phase(&importer, Phase::InitializationMode);
     unsafe {
-        assert_eq!(fmi3SetFloat64(instance, [INERTIA_RATIO].as_ptr(), 1, [1e-12].as_ptr(), 1), fmi3OK);
+        assert_eq!(fmi3SetFloat64(instance, [X1].as_ptr(), 1, [9.0e15].as_ptr(), 1), fmi3OK);
         assert_eq!(fmi3ExitInitializationMode(instance), fmi3OK);
     }
-    assert_eq!(do_step(instance, 0.0, 1.0 / 128.0).0, fmi3Error);
-    assert!(importer.logged("gave up"));
+    assert_eq!(do_step(instance, 0.0, 1.0).0, fmi3Error);
+    assert!(importer.logged("too small"));
     assert_eq!(phase(instance), Phase::Terminated);
     let mut value = [0.0];
     assert_eq!(
@@ -668,5 +669,33 @@ fn a_step_the_engine_cannot_finish_is_fmi3_error_and_terminates() {
         "outputs stay readable"
     );
     assert_eq!(unsafe { fmi3Reset(instance) }, fmi3OK);
+    unsafe { fmi3FreeInstance(instance) };
+}
+
+#[test]
+fn a_step_beyond_the_work_budget_is_taken_back_with_fmi3_discard() {
+    // A flywheel of 1e-13 kg·m² makes the shaft mode ≈ 2e8 rad/s: 1/128 s needs more
+    // integration steps than one call may take (docs/fmi3.md, "Bounded work").
+    let importer = Importer::default();
+    let instance = in_phase(&importer, Phase::InitializationMode);
+    unsafe {
+        assert_eq!(fmi3SetFloat64(instance, [INERTIA_RATIO].as_ptr(), 1, [1e-12].as_ptr(), 1), fmi3OK);
+        assert_eq!(fmi3ExitInitializationMode(instance), fmi3OK);
+    }
+    let mut before = [0.0; 2];
+    unsafe { fmi3GetFloat64(instance, [T, TIME].as_ptr(), 2, before.as_mut_ptr(), 2) };
+    assert_eq!(do_step(instance, 0.0, 1.0 / 128.0).0, fmi3Discard);
+    let discarded = |needle: &str| {
+        importer.log.borrow().iter().any(|(status, _, message)| *status == fmi3Discard && message.contains(needle))
+    };
+    assert!(discarded("MAX_STEPS_PER_CALL") && discarded("taken back"), "{:?}", importer.log.borrow());
+    // fmi3Discard: the FMU is where it was before the call (FMI 3.0.2 §2.2.3), in Step Mode.
+    assert_eq!(phase(instance), Phase::StepMode);
+    let mut after = [0.0; 2];
+    unsafe { fmi3GetFloat64(instance, [T, TIME].as_ptr(), 2, after.as_mut_ptr(), 2) };
+    assert_eq!(after.map(f64::to_bits), before.map(f64::to_bits));
+    // A shorter step goes on.
+    let (status, _, _, last) = do_step(instance, 0.0, 1e-6);
+    assert_eq!((status, last), (fmi3OK, 1e-6));
     unsafe { fmi3FreeInstance(instance) };
 }

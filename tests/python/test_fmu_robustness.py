@@ -226,12 +226,12 @@ def test_an_input_the_engine_refuses_is_refused_when_set_and_nothing_else():
 
 
 def test_a_step_the_engine_cannot_finish_is_discarded_and_terminates():
-    # A flywheel of 1e-13 kg·m² makes the shaft mode ≈ 2e8 rad/s: the explicit integrator gives
-    # up after its work limit instead of never returning.
+    # A flywheel of 1e-13 kg·m² makes the shaft mode ≈ 2e8 rad/s: the step ends at the work
+    # budget of one call instead of never returning (docs/fmi3.md, "Bounded work").
     with slave() as s:
         s.start(inertia_ratio=1e-12)
         assert s.raw("fmi2DoStep", s.c, 0.0, 1.0 / 128, 1) == FMI_DISCARD
-        assert s.logged("gave up")
+        assert s.logged("MAX_STEPS_PER_CALL")
         terminated = c_int()
         assert s.raw("fmi2GetBooleanStatus", s.c, 3, byref(terminated)) == FMI_OK and terminated.value == 1
         rejected(s, "fmi2DoStep", s.c, 1.0 / 128, 1.0 / 128, 1, needle="")

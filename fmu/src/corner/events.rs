@@ -16,7 +16,7 @@
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, DiscreteUpdate, Rejection, Stop};
 
-use super::Corner;
+use super::{budget, Corner, MAX_STEPS_PER_CALL};
 use crate::step_outputs::StepOutputs;
 
 impl Corner {
@@ -24,21 +24,24 @@ impl Corner {
     /// current time, stopping there before its switch. From an event it goes past it.
     pub(super) fn advance_to_first_event(&mut self, target: f64, log: &Logger) -> Result<Advance, Rejection> {
         let start = self.experiment.start_time;
+        let continued = self.step_so_far();
         let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
         // An engine that fails on the way fails the same way when the step runs to the target.
-        let event = sim.first_event_before(target - start).unwrap_or(None);
-        let (step, advanced) = StepOutputs::advance(sim, event.unwrap_or(target - start));
+        // The search and the step share the work budget.
+        let half = MAX_STEPS_PER_CALL / 2;
+        let event = budget::within(sim, half, |sim| sim.first_event_before(target - start)).unwrap_or(None);
+        let mut step = continued.unwrap_or_else(|| StepOutputs::at(sim));
+        let advanced = budget::within(sim, half, |sim| step.watch(sim, event.unwrap_or(target - start)));
         let (time, events) = (start + sim.time(), sim.all_events() - events_before);
         self.outputs = None;
         self.step = Some(step);
         if log.logs("logEvents") {
             self.log_new_events(log, events);
         }
-        let stop = match (advanced, event) {
-            (Err(e), _) => Stop::Failed(e.to_string()),
-            (Ok(()), Some(_)) => Stop::Event,
-            (Ok(()), None) => Stop::Reached,
+        let stop = match (budget::stop_of(advanced), event) {
+            (Stop::Reached, Some(_)) => Stop::Event,
+            (stop, _) => stop,
         };
         Ok(Advance { time, stop })
     }

@@ -1,0 +1,100 @@
+//! Bounded work per call (docs/fmi3.md, "Bounded work"): every doStep runs the engine with a
+//! budget of integration steps, so that no call can run for long — a master cannot tell a long
+//! call from a hang. At rest the engine moves in time in O(1) (`Simulation::at_rest`), so a long
+//! step completes; in motion a step that needs more than the budget stops where it is spent:
+//! FMI 2.0 returns fmi2Discard with the outputs there, FMI 3.0 returns early there or (without
+//! early return) takes the step back ([`Corner::roll_back`]).
+//!
+//! The pieces of one communication step (an FMI 3.0 step that stops at events) add up to one
+//! set of step outputs.
+
+use brake_corner::model::Inputs;
+use brake_corner::sim::{Checkpoint, SimError, Simulation};
+use brake_corner::vehicle::coupling::InputHistory;
+use fmi_export::model::{Rejection, Stop};
+
+use super::Corner;
+use crate::step_outputs::StepOutputs;
+
+/// The integration steps (attempts, rejected ones included) one call may take: about 0.5 s on
+/// the machine the project is developed on (the stiffest row of tests/sweep.rs, a flywheel 10⁹
+/// times lighter than the rotor, takes 1e6 steps in 2.3 s there, single-threaded, with five
+/// other sessions at work). The paper's whole stop, 0–21 s in one call, takes ≈ 3 % of it.
+pub const MAX_STEPS_PER_CALL: u64 = 200_000;
+
+/// What a step that spends the budget goes back to (FMI 3.0 without early return).
+pub(super) struct Rollback {
+    sim: Option<Checkpoint>,
+    step: Option<StepOutputs>,
+    history: InputHistory<2>,
+    inputs: Inputs,
+    inputs_pending: bool,
+}
+
+impl Corner {
+    /// A communication step begins: its first piece starts fresh step outputs; `rollback`
+    /// keeps what [`Corner::roll_back`] needs (a copy of the engine without its event log).
+    pub(super) fn begin_step(&mut self, rollback: bool) {
+        self.pieces = Some(0);
+        self.rollback = rollback.then(|| Rollback {
+            sim: self.sim.as_ref().map(Simulation::checkpoint),
+            step: self.step,
+            history: self.history,
+            inputs: self.inputs,
+            inputs_pending: self.inputs_pending,
+        });
+    }
+
+    /// Back to where the communication step began.
+    pub(super) fn roll_back(&mut self) -> Result<(), Rejection> {
+        let saved = self.rollback.take().ok_or("no step to take back (none began with a rollback)")?;
+        match (saved.sim, self.sim.as_mut()) {
+            (Some(checkpoint), Some(sim)) => sim.restore(checkpoint),
+            (None, _) => self.sim = None,
+            (Some(_), None) => return Err("the engine of the step to take back is gone".into()),
+        }
+        self.step = saved.step;
+        self.history = saved.history;
+        self.inputs = saved.inputs;
+        self.inputs_pending = saved.inputs_pending;
+        self.outputs = None;
+        self.pieces = None;
+        Ok(())
+    }
+
+    /// The step outputs the next piece adds to: those so far when it continues a
+    /// communication step, none when it starts one.
+    pub(super) fn step_so_far(&mut self) -> Option<StepOutputs> {
+        let continued = matches!(self.pieces, Some(n) if n > 0);
+        self.pieces = self.pieces.map(|n| n + 1);
+        if continued {
+            self.step
+        } else {
+            None
+        }
+    }
+}
+
+/// Runs `work` on `sim` with `steps` integration steps at most.
+pub(super) fn within<T>(
+    sim: &mut Simulation,
+    steps: u64,
+    work: impl FnOnce(&mut Simulation) -> Result<T, SimError>,
+) -> Result<T, SimError> {
+    sim.set_work_budget(Some(sim.work_done().saturating_add(steps)));
+    let result = work(sim);
+    sim.set_work_budget(None);
+    result
+}
+
+/// How the engine's advance ended, for the layer.
+pub(super) fn stop_of(advanced: Result<(), SimError>) -> Stop {
+    match advanced {
+        Ok(()) => Stop::Reached,
+        Err(SimError::WorkBudget { .. }) => Stop::WorkBudget(format!(
+            "the work budget of one call is spent (MAX_STEPS_PER_CALL = {MAX_STEPS_PER_CALL} integration steps, \
+             docs/fmi3.md): the corner is stiff there, or moving through a long step"
+        )),
+        Err(e) => Stop::Failed(e.to_string()),
+    }
+}
