@@ -68,11 +68,11 @@
     </ScalarVariable>
     <!-- 3 -->
     <ScalarVariable name="b" valueReference="10" description="backlash half-width of the constant-velocity joint" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="0.006981317007977318"/>
+      <Real min="0" max="3.141592653589793" unit="rad" start="0.006981317007977318"/>
     </ScalarVariable>
     <!-- 4 -->
     <ScalarVariable name="Omega0" valueReference="11" description="initial speed of rotor and flywheel" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" displayUnit="rpm" start="109.95574287564276"/>
+      <Real min="0" unit="rad/s" displayUnit="rpm" start="109.95574287564276"/>
     </ScalarVariable>
     <!-- 5 -->
     <ScalarVariable name="clearance_model" valueReference="12" description="how the backlash enters: 1 exact events (method B), 2 tanh smoothing (method A), 3 no clearance (quasi-linear)" causality="parameter" variability="fixed" initial="exact">
@@ -80,35 +80,35 @@
     </ScalarVariable>
     <!-- 6 -->
     <ScalarVariable name="s" valueReference="13" description="tanh regularizing factor of method A (clearance_model = 2)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" start="1000000.0"/>
+      <Real min="0" unit="1/rad" start="1000000.0"/>
     </ScalarVariable>
     <!-- 7 -->
     <ScalarVariable name="p_nom" valueReference="14" description="nominal pressure that defines the normalizing torque Tr" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" start="170000.0"/>
+      <Real min="0" unit="Pa" start="170000.0"/>
     </ScalarVariable>
     <!-- 8 -->
     <ScalarVariable name="Td" valueReference="15" description="Coulomb drag torque on the flywheel" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m" start="8.278860922638367"/>
+      <Real min="0" unit="N.m" start="8.278860922638367"/>
     </ScalarVariable>
     <!-- 9 -->
     <ScalarVariable name="X[1]" valueReference="16" description="combined distortion amplitude of order 1 (finger side)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="6.53837584754388e-07"/>
+      <Real min="0" unit="m" start="6.53837584754388e-07"/>
     </ScalarVariable>
     <!-- 10 -->
     <ScalarVariable name="X[2]" valueReference="17" description="combined distortion amplitude of order 2 (finger side)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="3.2315742653906e-06"/>
+      <Real min="0" unit="m" start="3.2315742653906e-06"/>
     </ScalarVariable>
     <!-- 11 -->
     <ScalarVariable name="X[3]" valueReference="18" description="combined distortion amplitude of order 3 (finger side)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="8.429598815712464e-07"/>
+      <Real min="0" unit="m" start="8.429598815712464e-07"/>
     </ScalarVariable>
     <!-- 12 -->
     <ScalarVariable name="X[4]" valueReference="19" description="combined distortion amplitude of order 4 (finger side)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="9.556548044135422e-08"/>
+      <Real min="0" unit="m" start="9.556548044135422e-08"/>
     </ScalarVariable>
     <!-- 13 -->
     <ScalarVariable name="X[5]" valueReference="20" description="combined distortion amplitude of order 5 (finger side)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="2.625330474745385e-07"/>
+      <Real min="0" unit="m" start="2.625330474745385e-07"/>
     </ScalarVariable>
     <!-- 14 -->
     <ScalarVariable name="phi[1]" valueReference="21" description="combined distortion phase of order 1 (finger side)" causality="parameter" variability="fixed" initial="exact">
@@ -132,23 +132,23 @@
     </ScalarVariable>
     <!-- 19 -->
     <ScalarVariable name="Xp[1]" valueReference="26" description="piston-side distortion amplitude of order 1" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real min="0" unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 20 -->
     <ScalarVariable name="Xp[2]" valueReference="27" description="piston-side distortion amplitude of order 2" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real min="0" unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 21 -->
     <ScalarVariable name="Xp[3]" valueReference="28" description="piston-side distortion amplitude of order 3" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real min="0" unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 22 -->
     <ScalarVariable name="Xp[4]" valueReference="29" description="piston-side distortion amplitude of order 4" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real min="0" unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 23 -->
     <ScalarVariable name="Xp[5]" valueReference="30" description="piston-side distortion amplitude of order 5" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real min="0" unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 24 -->
     <ScalarVariable name="phip[1]" valueReference="31" description="piston-side distortion phase of order 1" causality="parameter" variability="fixed" initial="exact">
@@ -172,55 +172,55 @@
     </ScalarVariable>
     <!-- 29 -->
     <ScalarVariable name="shaft_length" valueReference="40" description="shaft length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.2"/>
+      <Real min="0" unit="m" start="1.2"/>
     </ScalarVariable>
     <!-- 30 -->
     <ScalarVariable name="shaft_radius" valueReference="41" description="shaft radius" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0136"/>
+      <Real min="0" unit="m" start="0.0136"/>
     </ScalarVariable>
     <!-- 31 -->
     <ScalarVariable name="G_shaft" valueReference="42" description="shear modulus of the shaft" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" start="79300000000.0"/>
+      <Real min="0" unit="Pa" start="79300000000.0"/>
     </ScalarVariable>
     <!-- 32 -->
     <ScalarVariable name="rotor_radius" valueReference="43" description="rotor radius (solid disc)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.16"/>
+      <Real min="0" unit="m" start="0.16"/>
     </ScalarVariable>
     <!-- 33 -->
     <ScalarVariable name="rotor_thickness" valueReference="44" description="rotor thickness" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.022"/>
+      <Real min="0" unit="m" start="0.022"/>
     </ScalarVariable>
     <!-- 34 -->
     <ScalarVariable name="rho_rotor" valueReference="45" description="rotor density" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" start="7300.0"/>
+      <Real min="0" unit="kg/m3" start="7300.0"/>
     </ScalarVariable>
     <!-- 35 -->
     <ScalarVariable name="inertia_ratio" valueReference="46" description="flywheel to rotor inertia ratio I2/I1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="100.0"/>
+      <Real min="0" start="100.0"/>
     </ScalarVariable>
     <!-- 36 -->
     <ScalarVariable name="zeta1" valueReference="47" description="shaft damping ratio" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.008"/>
+      <Real min="0" start="0.008"/>
     </ScalarVariable>
     <!-- 37 -->
     <ScalarVariable name="f_pad" valueReference="48" description="pad contact natural frequency with the rotor mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Hz" start="110.0"/>
+      <Real min="0" unit="Hz" start="110.0"/>
     </ScalarVariable>
     <!-- 38 -->
     <ScalarVariable name="zeta_pad" valueReference="49" description="pad contact damping ratio" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.006"/>
+      <Real min="0" start="0.006"/>
     </ScalarVariable>
     <!-- 39 -->
     <ScalarVariable name="mu" valueReference="50" description="friction coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.4"/>
+      <Real min="0" start="0.4"/>
     </ScalarVariable>
     <!-- 40 -->
     <ScalarVariable name="R" valueReference="51" description="effective friction radius (a gain on p_r*A)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.2013633088811764"/>
+      <Real min="0" unit="m" start="1.2013633088811764"/>
     </ScalarVariable>
     <!-- 41 -->
     <ScalarVariable name="piston_radius" valueReference="52" description="caliper piston radius" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0127"/>
+      <Real min="0" unit="m" start="0.0127"/>
     </ScalarVariable>
     <!-- 42 -->
     <ScalarVariable name="K12" valueReference="60" description="torsional stiffness of the shaft G*J/L" causality="calculatedParameter" variability="fixed" initial="calculated">

@@ -21,6 +21,11 @@ fn bad_parameters_are_named() {
     fails_naming(&["simulate", "--set", "rho_rotor=-7300"], "rho_rotor");
     fails_naming(&["simulate", "--set", "b=-0.001"], "`b`");
     fails_naming(&["simulate", "--set", "b=NaN"], "b");
+    // The physical ranges (issue 21): b below half a turn, the pads' distortions below the
+    // rotor's thickness; exit 2 like every bad input.
+    fails_naming(&["simulate", "--set", "b=4"], "`b`: must be < 3.14159");
+    fails_naming(&["simulate", "--set", "X[1]=0.015", "--set", "Xp[1]=0.015"], "rotor_thickness");
+    assert_eq!(brake_corner(&["simulate", "--set", "b=4"]).status.code(), Some(2));
     fails_naming(&["simulate", "--set", "clearance_model=7"], "clearance_model");
     fails_naming(&["simulate", "--set", "p_r=-1"], "p_r");
     fails_naming(&["simulate", "--rate", "0"], "--rate");

@@ -69,7 +69,20 @@ pub enum ParamProblem {
     /// A condition stated in words (the closed form's inputs, which are no `Params`).
     #[error("{0}")]
     Requirement(&'static str),
+    /// Above a physical upper bound (exclusive).
+    #[error("must be < {max} ({why}; got {value})")]
+    NotBelow { max: f64, value: f64, why: &'static str },
+    /// A check across parameters at initialization: the distortions of both pad sides
+    /// together must stay below the rotor's thickness.
+    #[error("the thickness variations sum(X) + sum(Xp) = {total} m must stay below rotor_thickness = {thickness} m")]
+    ThickerThanTheRotor { total: f64, thickness: f64 },
 }
+
+/// The physical upper bounds (exclusive) of single parameters: (name, bound, why). Lower bounds
+/// are the `> 0` and `>= 0` lists of `validate_one`; modelDescription.xml states both as
+/// min/max (tests/params_ranges.rs holds them to this).
+pub const UPPER_BOUNDS: [(&str, f64, &str); 1] =
+    [("b", std::f64::consts::PI, "a backlash half-width of half a turn or more is none")];
 
 impl ParamError {
     pub fn new(name: &str, problem: ParamProblem) -> ParamError {
@@ -409,15 +422,25 @@ impl NamedSlots for Params {
         if (name.starts_with("X[") || name.starts_with("Xp[")) && v < 0.0 {
             return Err(ParamError::new(name, ParamProblem::NegativeAmplitude(v)));
         }
+        if let Some(&(_, max, why)) = UPPER_BOUNDS.iter().find(|(n, _, _)| *n == name) {
+            if v >= max {
+                return Err(ParamError::new(name, ParamProblem::NotBelow { max, value: v, why }));
+            }
+        }
         Ok(())
     }
 }
 
 impl Params {
-    /// Checks every parameter; the first bad one is named.
+    /// Checks every parameter; the first bad one is named; then the checks across parameters.
     pub fn validate(&self) -> Result<(), ParamError> {
         for name in Params::names() {
             self.validate_one(&name)?;
+        }
+        let total = self.x.iter().chain(&self.xp).sum::<f64>();
+        if total >= self.rotor_thickness {
+            let problem = ParamProblem::ThickerThanTheRotor { total, thickness: self.rotor_thickness };
+            return Err(ParamError::new("X[1..5], Xp[1..5]", problem));
         }
         Ok(())
     }

@@ -113,3 +113,41 @@ def test_fmi3_beyond_the_budget_without_early_return_the_step_is_taken_back():
     assert s.fmu.doStep(0.0, 1.0)[3] == 1.0
     s.free()
 
+
+
+def range_corners():
+    """(name, value): each Real parameter just inside both ends of its range (the XML's
+    min/max; 10⁶ times its start value where it has no max)."""
+    from fmpy import read_model_description
+
+    from fmu_helpers import built_fmu
+
+    corners = []
+    for v in read_model_description(str(built_fmu())).modelVariables:
+        if v.causality != "parameter" or v.type != "Real" or v.min is None:
+            continue
+        low, start = float(v.min), float(v.start)
+        high = float(v.max) if v.max is not None else 1e6 * max(abs(start), 1.0)
+        nudge = 1e-9 * max(abs(high), 1.0)
+        corners += [(v.name, low + 1e-9 * max(abs(low), 1e-300) if low == 0 else low), (v.name, high - nudge)]
+    return corners
+
+
+def test_fmi2_a_1_s_step_at_the_corners_of_every_range_returns_completed_or_discarded():
+    corners = range_corners()
+    assert len(corners) >= 56
+    for name, value in corners:
+        with slave() as s:
+            vr = value_references()
+            f = s.fmu
+            f.setupExperiment(startTime=0.0)
+            f.enterInitializationMode()
+            assert call_status(f.setReal, [vr[name]], [value]) == FMI_OK, (name, value)
+            if call_status(f.exitInitializationMode) != FMI_OK:
+                # A combination the checks across parameters refuse, with the reason.
+                assert any("must stay below" in m for _, _, m in s.messages), (name, value, s.messages[-1:])
+                continue
+            status = call_status(f.doStep, 0.0, 1.0)
+            assert status in (FMI_OK, FMI_DISCARD), (name, value, status, s.messages[-1:])
+            if status == FMI_DISCARD:
+                assert f.getBooleanStatus(fmi2Terminated)
