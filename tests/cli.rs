@@ -23,7 +23,7 @@ fn bad_parameters_are_named() {
     fails_naming(&["simulate", "--set", "b=NaN"], "b");
     // The physical ranges (issue 21): b below half a turn, the pads' distortions below the
     // rotor's thickness; exit 2 like every bad input.
-    fails_naming(&["simulate", "--set", "b=4"], "`b`: must be < 3.14159");
+    fails_naming(&["simulate", "--set", "b=4"], "`b`: must be in [0, 3.14159");
     fails_naming(&["simulate", "--set", "X[1]=0.015", "--set", "Xp[1]=0.015"], "rotor_thickness");
     assert_eq!(brake_corner(&["simulate", "--set", "b=4"]).status.code(), Some(2));
     fails_naming(&["simulate", "--set", "clearance_model=7"], "clearance_model");

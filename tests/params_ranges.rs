@@ -4,7 +4,7 @@
 //! inside an open one) accepted, and a parameter without a bound takes any finite value. The
 //! check across parameters (thickness variations below the rotor's thickness) is no XML max.
 
-use brake_corner::model::{ParamProblem, Params};
+use brake_corner::model::{Bound, ParamKind, ParamProblem, Params, PARAMETERS};
 
 /// (name, min, max) of every Real parameter of the FMU's modelDescription.xml.
 fn xml_ranges() -> Vec<(String, Option<f64>, Option<f64>)> {
@@ -65,6 +65,22 @@ fn the_xml_ranges_are_the_parameter_checks() {
         }
     }
     assert!(bounded >= 28, "{bounded} parameters with a range");
+}
+
+#[test]
+fn the_xml_ranges_are_the_parameter_tables() {
+    let ranges = xml_ranges();
+    let value = |bound: Bound| match bound {
+        Bound::Unbounded => None,
+        Bound::Inclusive(v) | Bound::Exclusive(v) => Some(v),
+    };
+    let mut compared = 0;
+    for row in PARAMETERS.iter().filter(|r| matches!(r.kind, ParamKind::Continuous | ParamKind::Amplitude)) {
+        let Some((_, min, max)) = ranges.iter().find(|(n, _, _)| n == row.name) else { continue };
+        assert_eq!((*min, *max), (value(row.validity.min), value(row.validity.max)), "`{}`", row.name);
+        compared += 1;
+    }
+    assert!(compared >= 38, "{compared} parameters compared");
 }
 
 #[test]

@@ -18,7 +18,7 @@ const P_R: u32 = 0; // input `p_r`, Float64
 const CONTACT: u32 = 107; // output `contact`, Int32
 const STUCK: u32 = 112; // output `stuck`, Boolean
 const INERTIA_RATIO: u32 = 46; // parameter `inertia_ratio`
-const X1: u32 = 16; // parameter `X[1]`
+const F_PAD: u32 = 48; // parameter `f_pad`
 const TIME: u32 = fmi_export::fmi3::TIME_VR; // the independent variable `time`
 
 /// What a callback does at an event: `Some(t)` asks to return early at t.
@@ -652,14 +652,14 @@ fn refused_instantiations_return_null_and_say_why() {
 
 #[test]
 fn a_step_the_engine_cannot_finish_is_fmi3_error_and_terminates() {
-    // A distortion amplitude of 9e15 m: the integrator's step size falls below rounding.
+    // A pad contact at 1e12 Hz: the integrator's step size falls below rounding.
     let importer = Importer::default();
     let instance = in_phase(&importer, Phase::InitializationMode);
     unsafe {
-        assert_eq!(fmi3SetFloat64(instance, [X1].as_ptr(), 1, [9.0e15].as_ptr(), 1), fmi3OK);
+        assert_eq!(fmi3SetFloat64(instance, [F_PAD].as_ptr(), 1, [1e12].as_ptr(), 1), fmi3OK);
         assert_eq!(fmi3ExitInitializationMode(instance), fmi3OK);
     }
-    assert_eq!(do_step(instance, 0.0, 1.0).0, fmi3Error);
+    assert_eq!(do_step(instance, 0.0, 1.0 / 128.0).0, fmi3Error);
     assert!(importer.logged("too small"));
     assert_eq!(phase(instance), Phase::Terminated);
     let mut value = [0.0];

@@ -8,12 +8,11 @@
 //! The pieces of one communication step (an FMI 3.0 step that stops at events) add up to one
 //! set of step outputs.
 
-use brake_corner::model::Inputs;
 use brake_corner::sim::{Checkpoint, SimError, Simulation};
-use brake_corner::vehicle::coupling::InputHistory;
 use fmi_export::model::{Rejection, Stop};
+use fmu_adapter::StepStart;
 
-use super::Corner;
+use super::{Corner, Interface};
 use crate::step_outputs::StepOutputs;
 
 /// The integration steps (attempts, rejected ones included) one call may take: about 0.5 s on
@@ -26,9 +25,7 @@ pub const MAX_STEPS_PER_CALL: u64 = 200_000;
 pub(super) struct Rollback {
     sim: Option<Checkpoint>,
     step: Option<StepOutputs>,
-    history: InputHistory<2>,
-    inputs: Inputs,
-    inputs_pending: bool,
+    held: StepStart<2>,
 }
 
 impl Corner {
@@ -37,26 +34,24 @@ impl Corner {
     pub(super) fn begin_step(&mut self, rollback: bool) {
         self.pieces = Some(0);
         self.rollback = rollback.then(|| Rollback {
-            sim: self.sim.as_ref().map(Simulation::checkpoint),
-            step: self.step,
-            history: self.history,
-            inputs: self.inputs,
-            inputs_pending: self.inputs_pending,
+            sim: self.held.built().map(Simulation::checkpoint),
+            step: self.recorded_step(),
+            held: self.held.step_start(),
         });
     }
 
     /// Back to where the communication step began.
     pub(super) fn roll_back(&mut self) -> Result<(), Rejection> {
         let saved = self.rollback.take().ok_or("no step to take back (none began with a rollback)")?;
-        match (saved.sim, self.sim.as_mut()) {
+        match (saved.sim, self.held.built_mut()) {
             (Some(checkpoint), Some(sim)) => sim.restore(checkpoint),
-            (None, _) => self.sim = None,
-            (Some(_), None) => return Err("the engine of the step to take back is gone".into()),
+            (None, None) => {}
+            _ => return Err("the engine of the step to take back is gone".into()),
         }
-        self.step = saved.step;
-        self.history = saved.history;
-        self.inputs = saved.inputs;
-        self.inputs_pending = saved.inputs_pending;
+        self.held.take_back(saved.held);
+        if let Interface::CoSimulation { step } = &mut self.interface {
+            *step = saved.step;
+        }
         self.outputs = None;
         self.pieces = None;
         Ok(())
@@ -68,9 +63,16 @@ impl Corner {
         let continued = matches!(self.pieces, Some(n) if n > 0);
         self.pieces = self.pieces.map(|n| n + 1);
         if continued {
-            self.step
+            self.recorded_step()
         } else {
             None
+        }
+    }
+
+    fn recorded_step(&self) -> Option<StepOutputs> {
+        match &self.interface {
+            Interface::CoSimulation { step } => *step,
+            Interface::ModelExchange { .. } => None,
         }
     }
 }
