@@ -3,6 +3,11 @@
 
 fn main() {
     fmi_export::build::variable_table("../modelDescription.xml");
-    // The corner locates every event: early return, Event Mode and the intermediate update.
-    fmi_export::fmi3::build::model_description("../modelDescription.xml", fmi_export::model::Fmi3Capabilities::EVENTS);
+    // The corner locates every event: early return, Event Mode and the intermediate update; a
+    // master may set the external torque at an event inside a step (docs/fmi3.md).
+    let capabilities = fmi_export::model::Fmi3Capabilities {
+        intermediate_inputs: &["T_ext"],
+        ..fmi_export::model::Fmi3Capabilities::EVENTS
+    };
+    fmi_export::fmi3::build::model_description("../modelDescription.xml", capabilities);
 }

@@ -10,6 +10,7 @@ import re
 from ctypes import c_double
 from xml.etree import ElementTree
 
+import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
@@ -106,12 +107,13 @@ def marked_in_xml(fmi3):
     return {e.get("name") for e in root.find("ModelVariables") if e.get("intermediateUpdate") == "true"}
 
 
-def test_the_continuous_outputs_are_marked_intermediate_update(fmi3):
+def test_the_continuous_outputs_and_t_ext_are_marked_intermediate_update(fmi3):
     _, md = fmi3
     marked = marked_in_xml(fmi3)
     continuous = {v.name for v in md.modelVariables
                   if v.causality == "output" and v.type == "Float64" and v.variability == "continuous"}
-    assert marked == continuous and "T" in marked and "omega1" in marked
+    # … and the input a master may set in the callback.
+    assert marked == continuous | {"T_ext"} and "T" in marked and "omega1" in marked
     assert not {"contact", "events", "stuck", "impacts_step"} & marked
 
 
@@ -201,6 +203,48 @@ def test_an_unknown_value_reference_in_required_intermediate_variables_is_refuse
         slave3(fmi3, intermediateUpdate=lambda *_: None, requiredIntermediateVariables=[100, 9999],
                logMessage=lambda _e, status, category, message: messages.append((status, message.decode())))
     assert any(s == 3 and "unknown value reference 9999" in m for s, m in messages), messages
+
+
+def test_a_listed_intermediate_input_set_in_the_callback_acts_from_the_event_on(fmi3):
+    """T_ext is marked intermediateUpdate: listed, the callback is asked for it and may set it;
+    the rest of the step runs with it, as if the master had returned early at the event and
+    set it there."""
+    _, md = fmi3
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    reads = [vr[n] for n in ("T", "omega1", "omega2", "delta", "theta1")]
+    seen = []
+
+    def callback(_env, time, set_requested, get_allowed, *_):
+        if not seen:
+            seen.append((time, set_requested))
+            fmu.setFloat64([vr["T_ext"]], [50.0])
+
+    fmu = slave3(fmi3, intermediateUpdate=callback, requiredIntermediateVariables=[vr["T_ext"]])
+    fmu.enterInitializationMode(startTime=0.0, stopTime=21.0)
+    fmu.exitInitializationMode()
+    k = 0
+    while not seen:
+        fmu.doStep(k * H, H)
+        k += 1
+    event_time, set_requested = seen[0]
+    assert set_requested
+    assert fmu.getFloat64([vr["T_ext"]]) == [50.0]
+    after = fmu.getFloat64(reads)
+
+    early = slave3(fmi3, earlyReturnAllowed=True)
+    early.enterInitializationMode(startTime=0.0, stopTime=21.0)
+    early.exitInitializationMode()
+    t = 0.0
+    while True:
+        _, _, is_early, t = early.doStep(t, (np.floor(t / H) + 1) * H - t)
+        if is_early:
+            break
+    assert t == event_time
+    early.setFloat64([vr["T_ext"]], [50.0])
+    early.doStep(t, k * H - t)
+    assert early.getFloat64(reads) == after
+    early.freeInstance()
+    fmu.freeInstance()
 
 
 def test_in_the_callback_an_unlisted_variable_and_any_set_are_refused(fmi3):
