@@ -71,6 +71,11 @@ pub enum Stop {
     Event,
     /// The model could not go on (fmi2Discard: the simulation ends here).
     Failed(String),
+    /// The model spent its work budget for one call before the target (the reason names the
+    /// budget): the state at the time reached is valid, the step is not complete. FMI 2.0
+    /// treats it as [`Stop::Failed`]; FMI 3.0 returns early there where the importer allows
+    /// it, and otherwise rolls the step back ([`Model::roll_back_step`]) and returns fmi3Discard.
+    WorkBudget(String),
 }
 
 /// The result of [`Model::advance_to`]: the time reached and why it stopped there.
@@ -106,6 +111,10 @@ pub struct Fmi3Capabilities {
     pub provides_intermediate_update: bool,
     /// … and returns early where the callback asks it to (canReturnEarlyAfterIntermediateUpdate).
     pub can_return_early_after_intermediate_update: bool,
+    /// The continuous inputs marked intermediateUpdate = "true": an importer that lists them in
+    /// requiredIntermediateVariables may set them in the callback when it is asked to
+    /// (intermediateVariableSetRequested); the model takes them for the rest of the step.
+    pub intermediate_inputs: &'static [&'static str],
 }
 
 impl Fmi3Capabilities {
@@ -115,6 +124,7 @@ impl Fmi3Capabilities {
         has_event_mode: false,
         provides_intermediate_update: false,
         can_return_early_after_intermediate_update: false,
+        intermediate_inputs: &[],
     };
 
     /// A model that locates its events and stops at them: every flag.
@@ -123,6 +133,7 @@ impl Fmi3Capabilities {
         has_event_mode: true,
         provides_intermediate_update: true,
         can_return_early_after_intermediate_update: true,
+        intermediate_inputs: &[],
     };
 }
 
@@ -171,6 +182,17 @@ pub trait Model: Sized + Send + 'static {
     /// Co-Simulation: advances to `target` (> [`Model::time`]). An `Err` is a refusal that
     /// changed nothing; a step that went wrong on the way is [`Stop::Failed`].
     fn advance_to(&mut self, target: f64, until: Until, log: &Logger) -> Result<Advance, Rejection>;
+
+    /// The start of a communication step: each fmi2DoStep/fmi3DoStep calls it before its
+    /// first `advance_to` (the further `advance_to`s of an FMI 3.0 step that stops at events
+    /// continue the same step). `rollback`: keep what [`Model::roll_back_step`] needs.
+    fn begin_communication_step(&mut self, _rollback: bool) {}
+
+    /// Back to where the communication step began ([`Model::begin_communication_step`] with
+    /// `rollback`), as if it had not been taken.
+    fn roll_back_step(&mut self) -> Result<(), Rejection> {
+        Err("the model cannot take a step back".into())
+    }
 
     /// The model's part of an FMU state. The layer's envelope around it carries the phase,
     /// the experiment and the input values (read through the getters), with a version and a

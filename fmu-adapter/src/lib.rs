@@ -138,7 +138,26 @@ pub struct Held<E: Engine<N>, const N: usize> {
     engine: Option<E>,
 }
 
+/// What a step moves of [`Held`] besides the engine ([`Held::step_start`]): an adapter that
+/// takes a step back restores it with the engine it kept.
+#[derive(Clone, Copy, Debug)]
+pub struct StepStart<const N: usize> {
+    inputs: [f64; N],
+    pending: bool,
+    history: InputHistory<N>,
+}
+
 impl<E: Engine<N>, const N: usize> Held<E, N> {
+    /// What [`Held::take_back`] returns to (the engine aside).
+    pub fn step_start(&self) -> StepStart<N> {
+        StepStart { inputs: self.inputs, pending: self.pending, history: self.history }
+    }
+
+    /// Back to `start` (the caller restores the engine).
+    pub fn take_back(&mut self, start: StepStart<N>) {
+        (self.inputs, self.pending, self.history) = (start.inputs, start.pending, start.history);
+    }
+
     pub fn new(params: E::Params, inputs: [f64; N]) -> Self {
         Held {
             params,
