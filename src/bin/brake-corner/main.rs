@@ -4,6 +4,8 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod cli;
+mod fit;
+mod fit_report;
 mod regimes;
 mod report;
 mod sensitivity;
@@ -30,6 +32,7 @@ enum Command {
     Report(report::Args),
     Sweep(sweep::Args),
     Sensitivity(sensitivity::Args),
+    Fit(fit::Args),
 }
 
 fn main() {
@@ -41,6 +44,7 @@ fn main() {
         Command::Report(args) => report::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Sensitivity(args) => sensitivity::run(&args),
+        Command::Fit(args) => fit::run(&args),
     };
     // Usage errors exit 2 from clap; a failed run exits 2 as well.
     if let Err(message) = result {
