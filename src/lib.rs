@@ -32,6 +32,7 @@ pub mod fit;
 pub mod model;
 pub mod numeric;
 pub mod paper;
+pub mod params_file;
 pub mod record;
 #[cfg(feature = "report")]
 pub mod report;

@@ -10,7 +10,6 @@
 
 pub mod measurement;
 pub mod objective;
-pub mod params_file;
 pub mod record;
 pub mod ssv;
 pub mod synthetic;

@@ -62,7 +62,19 @@ impl Design {
 
     /// A design generated from TOML text ([`generate`]); `source` names it in messages.
     pub fn from_toml(text: &str, source: &str) -> Result<Design, SweepError> {
-        let (columns, rows) = generate::from_toml(text).map_err(|e| SweepError::Design(format!("{source}: {e}")))?;
+        let design_error = |e: String| SweepError::Design(format!("{source}: {e}"));
+        let (mut columns, mut rows) = generate::from_toml(text).map_err(design_error)?;
+        if let Some(file) = generate::params_key(text).map_err(design_error)? {
+            // The file's values as constant columns after the design's own (a design column
+            // wins), so that every face that runs rows (resume, Dask parts) carries them.
+            let path = Path::new(source).parent().unwrap_or(Path::new("")).join(file);
+            let pairs = crate::params_file::read(&path).map_err(|e| design_error(format!("params = {e}")))?;
+            let constants: Vec<(String, f64)> = pairs.into_iter().filter(|(name, _)| !columns.contains(name)).collect();
+            for row in &mut rows {
+                row.extend(constants.iter().map(|(_, value)| *value));
+            }
+            columns.extend(constants.into_iter().map(|(name, _)| name));
+        }
         Design::new(source, columns, rows)
     }
 
@@ -155,4 +167,30 @@ fn csv_error(path: &Path, error: SignalError) -> String {
         }
     }
     error.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_params_file_sets_every_stop_as_its_settings_would_and_a_design_column_wins() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("fitted.json"), r#"{"parameters": {"b": 0.0081, "zeta1": 0.0123}}"#).unwrap();
+        let toml = "design = \"grid\"\nparams = \"fitted.json\"\n[parameters]\nb = [0.006, 0.007]\n";
+        std::fs::write(dir.path().join("d.toml"), toml).unwrap();
+        let design = Design::load(&dir.path().join("d.toml")).unwrap();
+        assert_eq!(design.columns(), ["b", "zeta1"]);
+        let (params, _) = design.stop(1).unwrap();
+        let mut settings = Settings::paper();
+        settings.set("zeta1", 0.0123).unwrap();
+        settings.set("b", 0.007).unwrap();
+        assert_eq!(params, settings.into_parts().0);
+
+        std::fs::write(dir.path().join("bad.toml"), "design = \"grid\"\nparams = \"missing.json\"\n").unwrap();
+        let error = Design::load(&dir.path().join("bad.toml")).unwrap_err().to_string();
+        assert!(error.contains("bad.toml") && error.contains("params = ") && error.contains("missing.json"), "{error}");
+        std::fs::write(dir.path().join("num.toml"), "design = \"grid\"\nparams = 3\n").unwrap();
+        assert!(Design::load(&dir.path().join("num.toml")).unwrap_err().to_string().contains("params = 3"));
+    }
 }

@@ -5,6 +5,9 @@
 //! design = "monte-carlo"     # "grid", "latin-hypercube", "monte-carlo" or "sobol"
 //! stops = 500                # Latin hypercube and Monte Carlo: how many stops
 //! seed = 7                   # random designs and Sobol: the same seed, the same rows
+//! # params = "fitted.json"   # every stop starts from this parameter file (FITTED.json or a
+//!                            # flat object of names; relative to the design's folder): its
+//!                            # values are constant columns after the design's own
 //! # base = 1024              # Sobol: N base points (a power of 2), N·(D+2) rows
 //! # second_order = true      # Sobol: also the BA rows, N·(2D+2) rows
 //!
@@ -92,6 +95,13 @@ pub fn sobol_layout(text: &str) -> Result<sobol::Layout, String> {
     sobol_layout_of(&table, &columns, &specs)
 }
 
+/// The `params` key of a design's text: a parameter file (FITTED.json or a flat object of
+/// names) whose values every stop starts from, relative to the design's folder.
+pub fn params_key(text: &str) -> Result<Option<String>, String> {
+    let Parsed { table, .. } = parse(text)?;
+    Ok(table.get("params").and_then(Value::as_str).map(str::to_string))
+}
+
 /// A design's TOML read: its kind and its parameters' specifications, each allowed for the kind.
 struct Parsed {
     table: Table,
@@ -102,9 +112,14 @@ struct Parsed {
 
 fn parse(text: &str) -> Result<Parsed, String> {
     let table: Table = text.parse().map_err(|e: toml::de::Error| e.to_string().trim_end().to_string())?;
-    const KEYS: [&str; 6] = ["design", "stops", "seed", "base", "second_order", "parameters"];
+    const KEYS: [&str; 7] = ["design", "stops", "seed", "base", "second_order", "params", "parameters"];
     if let Some(key) = table.keys().find(|k| !KEYS.contains(&k.as_str())) {
-        return Err(format!("unknown key `{key}` (design, stops, seed, base, second_order and [parameters] are read)"));
+        return Err(format!(
+            "unknown key `{key}` (design, stops, seed, base, second_order, params and [parameters] are read)"
+        ));
+    }
+    if let Some(value) = table.get("params").filter(|v| !v.is_str()) {
+        return Err(format!("params = {value}: expected the path of a parameter file (a string)"));
     }
     const KINDS: &str = "\"grid\", \"latin-hypercube\", \"monte-carlo\" or \"sobol\"";
     let kind = match table.get("design").map(|v| (v, v.as_str())) {

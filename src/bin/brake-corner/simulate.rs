@@ -58,7 +58,7 @@ pub(crate) fn setting(text: &str) -> Result<Setting, String> {
 pub(crate) fn apply_settings(file: Option<&std::path::Path>, sets: &[Setting]) -> Result<(Params, Inputs), String> {
     let mut settings = Settings::paper();
     if let Some(path) = file {
-        for (name, value) in brake_corner::fit::params_file::read(path).map_err(|e| e.to_string())? {
+        for (name, value) in brake_corner::params_file::read(path).map_err(|e| format!("--params {e}"))? {
             settings.set(&name, value).map_err(|e| format!("--params {}: {e}", path.display()))?;
         }
     }

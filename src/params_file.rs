@@ -1,14 +1,13 @@
 //! `--params FILE`: a parameter set as JSON — FITTED.json (its `parameters` object) or a flat
 //! object of `brake-corner params` names — read as the `--set NAME=VALUE` pairs it stands for.
-
-use super::FitError;
+//! The command line's `--params`, a sweep design's `params` key and the Python package read it.
 
 /// The NAME=VALUE pairs of a parameter file (in key order; each sets its own parameter). A JSON number is read to the
 /// nearest f64 exactly as `--set NAME=VALUE` reads its text, so the two give the same bits.
-pub fn read(path: &std::path::Path) -> Result<Vec<(String, f64)>, FitError> {
+pub fn read(path: &std::path::Path) -> Result<Vec<(String, f64)>, String> {
     let source = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| FitError(format!("--params {source}: {e}")))?;
-    parse(&text).map_err(|e| FitError(format!("--params {source}: {e}")))
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{source}: {e}"))?;
+    parse(&text).map_err(|e| format!("{source}: {e}"))
 }
 
 /// The pairs of a parameter file's text; errors name the key.
