@@ -27,6 +27,7 @@
 //! The midpoint extrapolation is the FMUs' own (`brake_corner::vehicle::coupling`, their
 //! parameter input_extrapolation = 1): this study predicts what the masters do.
 
+use brake_corner::numeric::max_or_nan;
 use std::path::PathBuf;
 
 use brake_corner::analysis::regimes::{reading_window, regime_table, ContactKind};
@@ -271,8 +272,7 @@ fn own_table(run: &Run, reference: &Reference, b: f64) -> (String, Option<f64>) 
     let rows: Vec<_> = table.rows.iter().filter(|r| !r.startup).collect();
     let same = rows.len() == reference.regimes.len() && rows.iter().zip(&reference.regimes).all(|(r, q)| r.kind == q.0);
     if same {
-        let worst =
-            rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()).fold(0.0, f64::max);
+        let worst = max_or_nan(rows.iter().zip(&reference.regimes).map(|(r, q)| (r.t_norm_pp / q.3 - 1.0).abs()));
         (format!("same regimes, worst {:+.2} %", 100.0 * worst), Some(worst))
     } else {
         let kinds: Vec<&str> = rows.iter().map(|r| r.kind.label().split(' ').next().unwrap_or("")).collect();
@@ -292,7 +292,7 @@ fn report(scheme: Scheme, label: &str, h: f64, reference: &Reference, b: f64) ->
     let run = couple(scheme, h, reference)?;
     let errors = windowed_errors(&run, reference);
     let dv = (run.v.len() == reference.v.len())
-        .then(|| run.v.iter().zip(&reference.v).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max));
+        .then(|| max_or_nan(run.v.iter().zip(&reference.v).map(|(a, b)| (a - b).abs())));
     let stop = match run.standstill {
         Some(t) => format!("{t:>9.4} ({:+7.1} ms)", 1e3 * (t - reference.stop_time)),
         None => format!("{:>22}", "none"),

@@ -50,16 +50,6 @@ pub fn fresnel(z: f64) -> (f64, f64) {
     }
 }
 
-/// C(z) alone (see [`fresnel`]).
-pub fn fresnel_c(z: f64) -> f64 {
-    fresnel(z).0
-}
-
-/// S(z) alone (see [`fresnel`]).
-pub fn fresnel_s(z: f64) -> f64 {
-    fresnel(z).1
-}
-
 /// Power series for 0 ≤ z ≤ FRESNEL_SERIES_LIMIT. With x = πz²/2 and t_m = z·x^m/m!:
 /// C = Σ_{m even} (−1)^{m/2} t_m/(2m+1),  S = Σ_{m odd} (−1)^{(m−1)/2} t_m/(2m+1).
 fn fresnel_series(z: f64) -> (f64, f64) {
@@ -324,7 +314,6 @@ pub struct QuasiLinear {
     c0: f64,
     trf: f64,
     tr: f64,
-    k_gain: f64,
     orders: Vec<OrderTerm>,
 }
 
@@ -371,7 +360,7 @@ impl QuasiLinear {
                 }
             })
             .collect();
-        Ok(QuasiLinear { i1, k12, omega_n, lambda, omega0, c0, trf, tr, k_gain, orders })
+        Ok(QuasiLinear { i1, k12, omega_n, lambda, omega0, c0, trf, tr, orders })
     }
 
     /// Λ = (Trf + Td)/(I1 + I2) [rad/s²].
@@ -382,11 +371,6 @@ impl QuasiLinear {
     /// ωn = √(K12/I1) [rad/s] (the paper's ω1).
     pub fn omega_n(&self) -> f64 {
         self.omega_n
-    }
-
-    /// K of Eqs 25, 26 [rad/m].
-    pub fn gain_k(&self) -> f64 {
-        self.k_gain
     }
 
     /// Number of orders carried.

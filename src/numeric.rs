@@ -69,6 +69,12 @@ pub fn exact_square(z: f64) -> (f64, f64) {
     (square, error)
 }
 
+/// The largest of `values` and 0, or NaN if any value is NaN. Folding with `f64::max` drops a
+/// NaN, so a bound checked on its result would pass; on this one it fails.
+pub fn max_or_nan(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(0.0, |largest, v| if v.is_nan() || largest.is_nan() { f64::NAN } else { largest.max(v) })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +103,13 @@ mod tests {
             assert_eq!(hi, z * z);
             assert_eq!(lo, z.mul_add(z, -hi), "z = {z}");
         }
+    }
+
+    #[test]
+    fn a_nan_makes_the_maximum_nan() {
+        assert_eq!(super::max_or_nan([1.0, 3.0, 2.0]), 3.0);
+        assert_eq!(super::max_or_nan([]), 0.0);
+        assert!(super::max_or_nan([1.0, f64::NAN, 2.0]).is_nan());
+        assert!(super::max_or_nan([f64::NAN]).is_nan());
     }
 }

@@ -13,6 +13,7 @@ use brake_corner::analysis::signals::RunDown;
 use brake_corner::analysis::stft::StftConfig;
 use brake_corner::analysis::vold_kalman::{vkf_order_tracks, vold_kalman, TrackedOrder, VkfConfig};
 use brake_corner::model::{rpm_to_rad_s, Params};
+use brake_corner::numeric::max_or_nan;
 use brake_corner::record::record_stop;
 use brake_corner::sim::SolverOptions;
 
@@ -200,11 +201,7 @@ fn crossing_orders_of_two_shafts_are_kept_apart() {
     let worst = |away: f64, error: &dyn Fn(usize, usize) -> f64| {
         (0..2)
             .map(|k| {
-                (0..samples)
-                    .step_by(8)
-                    .filter(|&i| (time[i] - crossing).abs() > away)
-                    .map(|i| error(k, i))
-                    .fold(0.0, f64::max)
+                max_or_nan((0..samples).step_by(8).filter(|&i| (time[i] - crossing).abs() > away).map(|i| error(k, i)))
             })
             .collect::<Vec<f64>>()
     };
@@ -286,12 +283,10 @@ fn resampling_to_angle_keeps_the_orders() {
     // It stops at 30 rev/min, the end of the run-down: every revolution but the last sample's.
     assert!((revolutions - truth).abs() < 0.05, "{revolutions} of {truth}");
     // Away from the record's ends, where the kernel is cut.
-    let worst = (200..resampled.len() - 200)
-        .map(|m| {
-            let t = resampled.time[m];
-            (resampled.values[m] - 2.0 - orders_at(resampled.angle(m), t)).abs()
-        })
-        .fold(0.0, f64::max);
+    let worst = max_or_nan((200..resampled.len() - 200).map(|m| {
+        let t = resampled.time[m];
+        (resampled.values[m] - 2.0 - orders_at(resampled.angle(m), t)).abs()
+    }));
     println!("resampled to {revolutions:.1} revolutions; worst error {worst:.2e}");
     assert!(worst < 1e-4, "{worst}");
     assert!((resampled.rpm[0] - 1050.0).abs() < 1e-9);

@@ -3,6 +3,7 @@
 use brake_corner::analysis::orders::{order_tracks, OrderConfig, TABLE_2_RPM};
 use brake_corner::analysis::stft::StftConfig;
 use brake_corner::model::Params;
+use brake_corner::numeric::max_or_nan;
 use brake_corner::record::record_stop;
 use brake_corner::sim::SolverOptions;
 
@@ -21,6 +22,6 @@ fn order_2_peaks_near_635_and_order_3_near_445_rpm() {
     assert!((435.0..=455.0).contains(&rpm3), "order 3 peaks at {rpm3} rev/min");
     // The Table 2-style rows exist at both speeds, and order 2 dominates at 635 rev/min.
     let at_635 = tracks.amplitudes_at(TABLE_2_RPM[1]).unwrap();
-    assert!(at_635[1] > 5.0 * at_635.iter().enumerate().filter(|(i, _)| *i != 1).map(|(_, a)| *a).fold(0.0, f64::max));
+    assert!(at_635[1] > 5.0 * max_or_nan(at_635.iter().enumerate().filter(|(i, _)| *i != 1).map(|(_, a)| *a)));
     println!("975 rev/min: {:?}\n635 rev/min: {at_635:?}", tracks.amplitudes_at(TABLE_2_RPM[0]).unwrap());
 }

@@ -1,5 +1,6 @@
 //! Sweeps against the single-stop commands, reproducible random designs, resuming, bad designs.
 
+use brake_corner::numeric::max_or_nan;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -104,7 +105,7 @@ fn a_grid_gives_what_simulate_and_analyze_give_stop_by_stop() {
         let samples = std::fs::read_to_string(&csv).unwrap();
         let t_norm = samples.lines().next().unwrap().split(',').position(|c| c == "T_norm").unwrap();
         let largest = samples.lines().skip(1).map(|l| l.split(',').nth(t_norm).unwrap().parse::<f64>().unwrap().abs());
-        assert_eq!(number(row, "T_norm_abs_max"), largest.fold(0.0, f64::max), "row {i}");
+        assert_eq!(number(row, "T_norm_abs_max"), max_or_nan(largest), "row {i}");
         let analyzed = String::from_utf8(brake_corner(&["analyze", csv.to_str().unwrap()]).stdout).unwrap();
         // The order-2 value of the row that `label` starts (orders 1..5 follow the label).
         let printed = |label: &str| -> f64 {

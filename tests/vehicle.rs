@@ -1,5 +1,6 @@
 //! The quarter vehicle (docs/model.md §8) on its own: its physics and its stepping.
 
+use brake_corner::numeric::max_or_nan;
 use brake_corner::sim::{SimError, SolverOptions};
 use brake_corner::vehicle::{QuarterVehicle, VehicleOutputs, VehicleParams};
 
@@ -101,7 +102,7 @@ fn a_locked_wheel_stops_the_vehicle() {
 fn rocking(c_low: f64) -> f64 {
     let mut v = vehicle(VehicleParams { v0: 0.5, c_low, ..VehicleParams::default() });
     v.set_omega_w(0.0).unwrap();
-    run(&mut v, 1e-3, 10_000).iter().filter(|o| o.time > 8.0).map(|o| o.v.abs()).fold(0.0, f64::max)
+    max_or_nan(run(&mut v, 1e-3, 10_000).iter().filter(|o| o.time > 8.0).map(|o| o.v.abs()))
 }
 
 #[test]

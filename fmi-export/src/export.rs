@@ -13,9 +13,10 @@
 /// Interfaces: `Fmi2CoSimulation` (module `fmi2`: the common and co-simulation functions),
 /// `Fmi2ModelExchange` (module `fmi2_me`: the ten model-exchange functions; it comes with
 /// `Fmi2CoSimulation`, whose common functions serve both types: fmi2Instantiate picks the phase
-/// table by fmuType) and `Fmi3CoSimulation` (module `fmi3`: every function of fmi3Functions.h;
-/// Model Exchange where the model description declares it, Scheduled Execution refused). Function names are per version, so
-/// one library exports an FMI 2.0 and an FMI 3.0 set side by side.
+/// table by fmuType) and `Fmi3` (module `fmi3`: every function of fmi3Functions.h, Co-Simulation
+/// and Model Exchange, the latter served where the model description declares it; Scheduled
+/// Execution refused). Function names are per version, so one library exports an FMI 2.0 and an
+/// FMI 3.0 set side by side.
 #[macro_export]
 macro_rules! export_fmu {
     (@Fmi2CoSimulation $model:ty) => {
@@ -85,7 +86,7 @@ macro_rules! export_fmu {
             );
         }
     };
-    (@Fmi3CoSimulation $model:ty) => {
+    (@Fmi3 $model:ty) => {
         /// The FMI 3.0 functions of this FMU (Co-Simulation; the others refuse).
         #[allow(non_snake_case)]
         pub mod fmi3 {

@@ -3,7 +3,7 @@
 //! messages (status OK) only in the categories switched on.
 
 use crate::model::Rejection;
-use crate::phases::Status;
+use crate::status::Status;
 use crate::variables::Description;
 
 /// Where log messages go.

@@ -10,6 +10,7 @@ use crate::crc32::crc32;
 use crate::model::{Experiment, Rejection};
 use crate::phases::Phase;
 use crate::variables::Description;
+use state_bytes::{Reader, Writer};
 
 /// Bump when the layout changes; older bytes are then rejected, not misread.
 pub const FORMAT_VERSION: u32 = 1;
@@ -86,28 +87,20 @@ fn meta_len(inputs: usize) -> usize {
 }
 
 pub fn encode(description: &Description, meta: &Meta, model: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER_LEN + meta_len(meta.inputs.len()) + 8 + model.len() + 4);
-    out.extend_from_slice(&magic(description));
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    let mut out = Writer::starting_with(&magic(description));
+    out.u32(FORMAT_VERSION);
     let e = &meta.experiment;
-    out.push(meta.phase as u8);
-    out.push(e.stop_time.is_some() as u8 | (e.tolerance.is_some() as u8) << 1);
+    out.bytes(&[meta.phase as u8, e.stop_time.is_some() as u8 | (e.tolerance.is_some() as u8) << 1]);
     let numbers = [e.start_time, e.stop_time.unwrap_or(0.0), e.tolerance.unwrap_or(0.0)]
         .into_iter()
         .chain(meta.inputs.iter().copied())
         .chain([meta.last_successful_time]);
-    for v in numbers {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    out.extend_from_slice(&(model.len() as u64).to_le_bytes());
-    out.extend_from_slice(model);
-    let sum = crc32(&out);
-    out.extend_from_slice(&sum.to_le_bytes());
-    out
-}
-
-fn f64_at(bytes: &[u8], at: usize) -> f64 {
-    f64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"))
+    numbers.for_each(|v| out.f64(v));
+    out.u64(model.len() as u64);
+    out.bytes(model);
+    let sum = crc32(out.written());
+    out.u32(sum);
+    out.into_bytes()
 }
 
 /// Checks the envelope (size, magic, version, checksum, finite numbers) and returns the
@@ -121,31 +114,35 @@ pub fn decode<'a>(description: &Description, inputs: usize, bytes: &'a [u8]) -> 
             bytes.len()
         ));
     }
-    let version = u32::from_le_bytes(bytes[MAGIC_LEN..HEADER_LEN].try_into().expect("4 bytes"));
+    let mut header = Reader::new(&bytes[MAGIC_LEN..]);
+    let version = header.u32().expect("length checked");
     if version != FORMAT_VERSION {
         return Err(format!("FMU state format version {version}; this FMU reads version {FORMAT_VERSION}"));
     }
     let (body, tail) = bytes.split_at(bytes.len() - 4);
-    if crc32(body) != u32::from_le_bytes(tail.try_into().expect("4 bytes")) {
+    if crc32(body) != Reader::new(tail).u32().expect("4 bytes") {
         return Err("FMU state checksum mismatch (truncated or corrupted bytes)".into());
     }
-    let phase =
-        SAVED_PHASES.into_iter().find(|p| *p as u8 == body[HEADER_LEN]).ok_or("FMU state with an unknown phase")?;
-    let flags = body[HEADER_LEN + 1];
-    let number = |i: usize| f64_at(body, HEADER_LEN + 2 + 8 * i);
-    let model_len = u64::from_le_bytes(body[fixed - 8..fixed].try_into().expect("8 bytes"));
+    let mut r = Reader::new(&body[HEADER_LEN..]);
+    let [phase, flags] = r.take().expect("length checked");
+    let phase = SAVED_PHASES.into_iter().find(|p| *p as u8 == phase).ok_or("FMU state with an unknown phase")?;
+    let mut number = || r.f64().expect("length checked");
+    let (start_time, stop_time, tolerance) = (number(), number(), number());
+    let inputs: Vec<f64> = (0..inputs).map(|_| number()).collect();
+    let last_successful_time = number();
+    let model_len = r.u64().expect("length checked");
     if model_len != (body.len() - fixed) as u64 {
         return Err(format!("FMU state size {} does not match its model part of {model_len} bytes", bytes.len()));
     }
     let meta = Meta {
         phase,
         experiment: Experiment {
-            start_time: number(0),
-            stop_time: (flags & 1 != 0).then(|| number(1)),
-            tolerance: (flags & 2 != 0).then(|| number(2)),
+            start_time,
+            stop_time: (flags & 1 != 0).then_some(stop_time),
+            tolerance: (flags & 2 != 0).then_some(tolerance),
         },
-        inputs: (0..inputs).map(|i| number(3 + i)).collect(),
-        last_successful_time: number(3 + inputs),
+        inputs,
+        last_successful_time,
     };
     let e = &meta.experiment;
     let finite = [e.start_time, meta.last_successful_time]

@@ -7,9 +7,8 @@
 
 use std::collections::BTreeMap;
 
-use fmi_export::phases::{
-    table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext,
-};
+use fmi_export::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, TransitionContext};
+use fmi_export::status::Status;
 
 /// The allowed cells of one interface and their conditions.
 type Cells = BTreeMap<(Function, Phase), Option<Condition>>;

@@ -12,6 +12,7 @@ use brake_corner::sim::{Simulation, SolverOptions};
 use brake_corner::vehicle::coupling::{Extrapolation, InputHistory};
 use brake_corner::vehicle::{QuarterVehicle, VehicleParams};
 use fmi_export::model::{Experiment, Rejection, Stage};
+use state_bytes::{Reader, Writer};
 
 /// An engine an adapter drives, its inputs as `N` numbers in the order of the FMU's inputs.
 pub trait Engine<const N: usize>: Sized {
@@ -299,31 +300,30 @@ pub struct AdapterState {
 impl AdapterState {
     pub fn encode(&self, numbers: &[f64], engine: &[u8]) -> Vec<u8> {
         debug_assert_eq!(numbers.len(), self.count);
-        let mut bytes = Vec::with_capacity(8 * (numbers.len() + 3) + engine.len());
-        bytes.extend_from_slice(self.magic);
-        bytes.extend_from_slice(&self.version.to_le_bytes());
-        bytes.extend_from_slice(&(numbers.len() as u64).to_le_bytes());
-        numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
-        bytes.extend_from_slice(engine);
-        bytes
+        let mut bytes = Writer::starting_with(self.magic);
+        bytes.u64(self.version);
+        bytes.u64(numbers.len() as u64);
+        numbers.iter().for_each(|&v| bytes.f64(v));
+        bytes.bytes(engine);
+        bytes.into_bytes()
     }
 
     /// The numbers and the engine's bytes of [`AdapterState::encode`].
     pub fn decode<'a>(&self, bytes: &'a [u8]) -> Result<(Vec<f64>, &'a [u8]), Rejection> {
-        let word = |i: usize| -> Option<[u8; 8]> { bytes.get(8 * i..8 * i + 8).and_then(|w| w.try_into().ok()) };
-        if word(0).as_ref() != Some(self.magic) {
+        let mut r = Reader::new(bytes);
+        if r.take::<8>().as_ref() != Ok(self.magic) {
             return Err("not a state of this FMU (bad magic or too short)".into());
         }
-        let version = word(1).map(u64::from_le_bytes).ok_or("truncated state")?;
+        let version = r.u64().map_err(|_| "truncated state")?;
         if version != self.version {
             return Err(format!("adapter state version {version}, this build reads version {}", self.version));
         }
-        let count = word(2).map(u64::from_le_bytes);
+        let count = r.u64().ok();
         if count != Some(self.count as u64) || bytes.len() < 8 * (self.count + 3) {
             return Err(format!("corrupt adapter state ({count:?} numbers, {} bytes)", bytes.len()));
         }
-        let numbers = (3..3 + self.count).map(|i| f64::from_le_bytes(word(i).expect("length checked"))).collect();
-        Ok((numbers, &bytes[8 * (self.count + 3)..]))
+        let numbers = (0..self.count).map(|_| r.f64().expect("length checked")).collect();
+        Ok((numbers, r.rest()))
     }
 }
 

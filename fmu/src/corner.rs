@@ -23,7 +23,7 @@ use fmi_export::log::Logger;
 use fmi_export::model::{
     Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until,
 };
-use fmi_export::phases::Status;
+use fmi_export::status::Status;
 use fmi_export::variables::Description;
 use fmu_adapter::{extrapolation_from_number, AdapterState, Held};
 

@@ -8,7 +8,8 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use fmi_export::fmi2::types::fmi2EventInfo;
-use fmi_export::phases::{table, Function, Interface, Phase, Status, TransitionContext};
+use fmi_export::phases::{table, Function, Interface, Phase, TransitionContext};
+use fmi_export::status::Status;
 use BrakeCorner::corner::Corner;
 use BrakeCorner::fmi2::*;
 use BrakeCorner::fmi2_me::*;

@@ -3,6 +3,7 @@
 //! paper's stop stepped through it matches the engine stepped directly, bit for bit; through its
 //! Model Exchange importer, integrated here, it matches the engine to 1e-6 of each output.
 
+use brake_corner::numeric::max_or_nan;
 use std::path::PathBuf;
 
 use fmi::fmi2::import::Fmi2Import;
@@ -270,8 +271,8 @@ fn model_exchange_through_the_fmi_crate_with_runge_kutta_and_event_iteration_is_
     }
     let columns: Vec<&str> = reals.iter().chain(&integers[..2]).copied().collect();
     for (j, name) in columns.iter().enumerate() {
-        let scale = theirs.iter().map(|row| row[j].abs()).fold(0.0, f64::max);
-        let worst = ours.iter().zip(&theirs).map(|(a, b)| (a[j] - b[j]).abs()).fold(0.0, f64::max);
+        let scale = max_or_nan(theirs.iter().map(|row| row[j].abs()));
+        let worst = max_or_nan(ours.iter().zip(&theirs).map(|(a, b)| (a[j] - b[j]).abs()));
         assert!(worst <= 1e-6 * scale, "{name}: off by {worst:e}, its scale {scale:e}");
     }
     assert_eq!(ours.last().unwrap()[columns.len() - 1], 9.0, "contact switches in the first second");

@@ -559,6 +559,7 @@ pub fn angle_order_tracks(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::numeric::max_or_nan;
 
     #[test]
     fn the_kernel_is_a_windowed_sinc() {
@@ -583,7 +584,7 @@ mod tests {
                 .map(|j| 0.7 * (2.0 * std::f64::consts::PI * (100.0 + offset) * j as f64 / len as f64).sin())
                 .collect();
             spectrum.transform(&frame).unwrap();
-            let peak = (95..105).map(|k| spectrum.amplitude(k)).fold(0.0, f64::max);
+            let peak = max_or_nan((95..105).map(|k| spectrum.amplitude(k)));
             assert!((peak / 0.7 - 1.0).abs() < 2e-3, "{offset}: {peak}");
         }
     }

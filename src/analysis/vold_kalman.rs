@@ -35,6 +35,7 @@
 //! block, not by the record. With `knot_spacing: Some(1)` the solve is the classic
 //! Vold–Kalman at the sample rate.
 
+use crate::numeric::max_or_nan;
 use std::collections::VecDeque;
 
 use rustfft::num_complex::Complex;
@@ -658,14 +659,11 @@ pub fn vold_kalman(
             return Err(AnalysisError::LengthMismatch { what: "angle", expected: signal.len(), found: angle.len() });
         }
     }
-    let max_order_frequency = orders
-        .iter()
-        .filter_map(|o| angles.get(o.shaft).map(|a| (o.order, a)))
-        .map(|(order, angle)| {
-            let step = angle.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+    let max_order_frequency =
+        max_or_nan(orders.iter().filter_map(|o| angles.get(o.shaft).map(|a| (o.order, a))).map(|(order, angle)| {
+            let step = max_or_nan(angle.windows(2).map(|w| (w[1] - w[0]).abs()));
             order * step * sample_rate / (2.0 * std::f64::consts::PI)
-        })
-        .fold(0.0, f64::max);
+        }));
     let mut solver = BlockVoldKalman::new(config, sample_rate, orders, max_order_frequency)?;
     if angles.len() < solver.layout.shafts {
         return Err(AnalysisError::BadConfig(format!(
@@ -838,11 +836,12 @@ mod tests {
         }
         let whole = solver.finish().unwrap();
         assert_eq!(whole.len(), blocks.knots().len());
-        let worst = whole
-            .iter()
-            .zip(blocks.knots())
-            .flat_map(|(a, b)| a.envelopes.iter().zip(&b.envelopes).map(|(x, y)| (x - y).norm()))
-            .fold(0.0, f64::max);
+        let worst = max_or_nan(
+            whole
+                .iter()
+                .zip(blocks.knots())
+                .flat_map(|(a, b)| a.envelopes.iter().zip(&b.envelopes).map(|(x, y)| (x - y).norm())),
+        );
         assert!(worst < 1e-6, "{worst}");
     }
 

@@ -9,6 +9,7 @@ use std::collections::VecDeque;
 use super::{EventRecord, Segment, SegmentDense, SimError, Simulation, SolverOptions, EVENT_LOG_CAPACITY};
 use crate::model::{EventKind, InputError, Inputs, Mode, Model, Motion, Params, State};
 use crate::solver::{Checkpoint, Dense, Integrator, Method, Stats, MAX_DEGREE};
+use state_bytes::{checked_fnv1a, Reader, Truncated, Writer};
 
 const MAGIC: &[u8; 8] = b"BRKCORN\0";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
@@ -40,23 +41,27 @@ pub enum StateError {
     NonPhysical,
 }
 
-/// FNV-1a, 64 bit: enough to catch truncation and corruption (not an adversary).
-fn checksum(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+impl From<Truncated> for StateError {
+    fn from(_: Truncated) -> StateError {
+        StateError::Truncated
+    }
 }
 
-struct Writer(Vec<u8>);
+impl From<Truncated> for SimError {
+    fn from(truncated: Truncated) -> SimError {
+        StateError::from(truncated).into()
+    }
+}
 
-impl Writer {
-    fn f64(&mut self, v: f64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn i64(&mut self, v: i64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
+/// The engine's compound values in state bytes.
+trait WriteEngine {
+    fn state(&mut self, y: &State);
+    fn option_f64(&mut self, v: Option<f64>);
+    fn mode(&mut self, m: &Mode);
+    fn stats(&mut self, s: &Stats);
+}
+
+impl WriteEngine for Writer {
     fn state(&mut self, y: &State) {
         y.iter().for_each(|&v| self.f64(v));
     }
@@ -76,26 +81,14 @@ impl Writer {
     }
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
+trait ReadEngine {
+    fn state(&mut self) -> Result<State, StateError>;
+    fn option_f64(&mut self) -> Result<Option<f64>, StateError>;
+    fn mode(&mut self) -> Result<Mode, StateError>;
+    fn stats(&mut self) -> Result<Stats, StateError>;
 }
 
-impl<'a> Reader<'a> {
-    fn take8(&mut self) -> Result<[u8; 8], StateError> {
-        let slice = self.bytes.get(self.at..self.at + 8).ok_or(StateError::Truncated)?;
-        self.at += 8;
-        Ok(slice.try_into().expect("8 bytes"))
-    }
-    fn f64(&mut self) -> Result<f64, StateError> {
-        Ok(f64::from_le_bytes(self.take8()?))
-    }
-    fn u64(&mut self) -> Result<u64, StateError> {
-        Ok(u64::from_le_bytes(self.take8()?))
-    }
-    fn i64(&mut self) -> Result<i64, StateError> {
-        Ok(i64::from_le_bytes(self.take8()?))
-    }
+impl ReadEngine for Reader<'_> {
     fn state(&mut self) -> Result<State, StateError> {
         Ok(State::new(self.f64()?, self.f64()?, self.f64()?, self.f64()?))
     }
@@ -156,8 +149,7 @@ fn kind_of(code: u64) -> Result<Option<EventKind>, StateError> {
 impl<M: Method<4>> Simulation<M> {
     /// The whole state as versioned, checksummed bytes.
     pub fn save_state(&self) -> Vec<u8> {
-        let mut w = Writer(Vec::with_capacity(1024 + 64 * self.log.len()));
-        w.0.extend_from_slice(MAGIC);
+        let mut w = Writer::starting_with(MAGIC);
         w.u64(STATE_VERSION as u64);
         let names = Params::names();
         w.u64(names.len() as u64);
@@ -204,9 +196,7 @@ impl<M: Method<4>> Simulation<M> {
             w.mode(&e.mode);
             w.f64(e.delta);
         }
-        let sum = checksum(&w.0);
-        w.u64(sum);
-        w.0
+        w.finish_with_fnv1a()
     }
 
     /// A simulation from bytes of [`Simulation::save_state`]; wrong magic, version, size or
@@ -215,11 +205,8 @@ impl<M: Method<4>> Simulation<M> {
         if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC {
             return Err(StateError::NotAState.into());
         }
-        let (body, tail) = bytes.split_at(bytes.len() - 8);
-        if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
-            return Err(StateError::Checksum.into());
-        }
-        let mut r = Reader { bytes: body, at: MAGIC.len() };
+        let body = checked_fnv1a(bytes).ok_or(StateError::Checksum)?;
+        let mut r = Reader::new(&body[MAGIC.len()..]);
         let version = r.u64()?;
         if version != STATE_VERSION as u64 {
             return Err(StateError::Version { found: version }.into());
@@ -276,7 +263,7 @@ impl<M: Method<4>> Simulation<M> {
             let kind = kind_of(r.u64()?)?.ok_or(StateError::Corrupt("event record"))?;
             log.push_back(EventRecord { time, kind, mode: r.mode()?, delta: r.f64()? });
         }
-        if r.at != body.len() {
+        if !r.rest().is_empty() {
             return Err(StateError::Size.into());
         }
         let finite = time.is_finite() && t.is_finite() && h > 0.0 && y.iter().chain(f.iter()).all(|v| v.is_finite());

@@ -335,6 +335,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::numeric::max_or_nan;
 
     // ---- The tableau as dense matrices ------------------------------------------------------
 
@@ -445,14 +446,11 @@ mod tests {
 
     /// Largest |Σ w_i Φ_i(t) − θ^|t|/γ(t)| over the trees of one order.
     fn worst_residual(w: &[f64; STAGES], theta: f64, order: usize, a: &[[f64; STAGES]; STAGES]) -> f64 {
-        trees(order)
-            .iter()
-            .map(|t| {
-                let phi = t.phi(a);
-                let got: f64 = (0..STAGES).map(|i| w[i] * phi[i]).sum();
-                (got - theta.powi(order as i32) / t.gamma()).abs()
-            })
-            .fold(0.0, f64::max)
+        max_or_nan(trees(order).iter().map(|t| {
+            let phi = t.phi(a);
+            let got: f64 = (0..STAGES).map(|i| w[i] * phi[i]).sum();
+            (got - theta.powi(order as i32) / t.gamma()).abs()
+        }))
     }
 
     #[test]

@@ -10,15 +10,11 @@ use crate::solver::{Checkpoint, Control, Dense, Integrator, Stats, MAX_DEGREE};
 
 use super::sim::{tolerances, QuarterVehicle};
 use super::{VehicleModel, VehicleParams, VehicleState};
+use state_bytes::{checked_fnv1a, Reader, Writer};
 
 const MAGIC: &[u8; 8] = b"QVEHICLE";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
 pub const VEHICLE_STATE_VERSION: u64 = 1;
-
-/// FNV-1a, 64 bit, as the corner's state: catches truncation and corruption.
-fn checksum(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
-}
 
 impl QuarterVehicle {
     /// The whole state as versioned, checksummed bytes: the magic word, then every number as
@@ -45,11 +41,9 @@ impl QuarterVehicle {
                 numbers.extend(dense.coef.iter().flat_map(|c| c.iter().copied()));
             }
         }
-        let mut bytes = MAGIC.to_vec();
-        numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
-        let sum = checksum(&bytes);
-        bytes.extend_from_slice(&sum.to_le_bytes());
-        bytes
+        let mut bytes = Writer::starting_with(MAGIC);
+        numbers.iter().for_each(|&v| bytes.f64(v));
+        bytes.finish_with_fnv1a()
     }
 
     /// A vehicle from bytes of [`QuarterVehicle::save_state`]; wrong magic, version, size or
@@ -58,13 +52,9 @@ impl QuarterVehicle {
         if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC || !bytes.len().is_multiple_of(8) {
             return Err(StateError::NotAState.into());
         }
-        let (body, tail) = bytes.split_at(bytes.len() - 8);
-        if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
-            return Err(StateError::Checksum.into());
-        }
-        let mut numbers =
-            body[MAGIC.len()..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
-        let mut next = || numbers.next().ok_or(StateError::Truncated);
+        let body = checked_fnv1a(bytes).ok_or(StateError::Checksum)?;
+        let mut numbers = Reader::new(&body[MAGIC.len()..]);
+        let mut next = || numbers.f64().map_err(StateError::from);
         // A counter: a whole, non-negative number.
         let whole =
             |v: f64, what| if v >= 0.0 && v.fract() == 0.0 { Ok(v as u64) } else { Err(StateError::Corrupt(what)) };

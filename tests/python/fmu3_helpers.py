@@ -15,7 +15,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 
-from fmu_helpers import CLI, OUTPUTS, ROOT, built_cli, built_fmu
+from fmu_helpers import CLI, OUTPUTS, ROOT, built_cli, built_fmu, stale
 
 FMU3 = ROOT / "target" / "fmu" / "fmi3" / "BrakeCorner.fmu"
 H = 2.0 ** -11  # the default experiment's stepSize
@@ -26,7 +26,7 @@ SWITCHES_TO_STANDSTILL = 225  # contact switches up to the rotor's standstill (d
 
 def built_fmu3():
     """The FMI 3.0 archive: `cargo run --release -p fmu` writes both archives."""
-    if not FMU3.exists():
+    if stale(FMU3):
         subprocess.run(["cargo", "run", "--release", "-p", "fmu"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
     return FMU3
 

@@ -38,15 +38,31 @@ def _cargo(*args):
     subprocess.run(["cargo", *args], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
 
 
+# What the FMUs and the command line are built from: a built file older than any of these is stale.
+SOURCES = ["src", "data", "fmu", "fmu-adapter", "fmi-export", "vehicle-fmu", "modelDescription.xml", "Cargo.toml", "Cargo.lock"]
+
+
+def stale(built):
+    """Whether `built` is missing or older than a source file it is built from."""
+    if not built.exists():
+        return True
+    built_at = built.stat().st_mtime
+    for source in (ROOT / name for name in SOURCES):
+        files = [source] if source.is_file() else (f for f in source.rglob("*") if f.is_file())
+        if any(f.stat().st_mtime > built_at for f in files):
+            return True
+    return False
+
+
 def built_fmu():
-    """The packaged FMU (cargo run --release -p fmu when it is missing)."""
-    if not FMU.exists():
+    """The packaged FMU (cargo run --release -p fmu when it is missing or stale)."""
+    if stale(FMU):
         _cargo("run", "--release", "-p", "fmu")
     return FMU
 
 
 def built_cli():
-    if not CLI.exists():
+    if stale(CLI):
         _cargo("build", "--release", "--bin", "brake-corner")
     return CLI
 

@@ -234,7 +234,7 @@ def test_a_step_the_engine_cannot_finish_is_discarded_and_terminates():
         assert s.logged("gave up")
         terminated = c_int()
         assert s.raw("fmi2GetBooleanStatus", s.c, 3, byref(terminated)) == FMI_OK and terminated.value == 1
-        rejected(s, "fmi2DoStep", s.c, 1.0 / 128, 1.0 / 128, 1, needle="")
+        rejected(s, "fmi2DoStep", s.c, 1.0 / 128, 1.0 / 128, 1, needle="not allowed in phase stepFailed")
 
 
 def test_reset_gives_a_fresh_instance():

@@ -24,26 +24,32 @@ def sampled(h, sample_period):
         return s.run(h, round(STOP / h), every)
 
 
-def assert_same_outputs(a, b):
+def assert_same_outputs(a, b, of_scale):
+    """Every output within `of_scale` times its largest magnitude (0: bit for bit)."""
     assert a.shape == b.shape
     np.testing.assert_allclose(a[:, 0], b[:, 0], rtol=1e-12, atol=0)
     for j, name in enumerate(OUTPUTS, start=1):
+        if of_scale == 0:
+            assert a[:, j].tobytes() == b[:, j].tobytes(), f"{name}: not bit-identical"
+            continue
         scale = max(np.max(np.abs(a[:, j])), np.finfo(float).tiny)
         worst = np.max(np.abs(a[:, j] - b[:, j]))
-        assert worst <= 1e-9 * scale, f"{name}: differs by {worst:.3g} (scale {scale:.3g})"
+        assert worst <= of_scale * scale, f"{name}: differs by {worst:.3g} (scale {scale:.3g})"
     events = OUTPUTS.index("events") + 1
     assert np.array_equal(a[:, events], b[:, events]), "contact switch counts"
 
 
-def test_binary_steps_give_the_same_outputs():
+def test_binary_steps_give_bit_identical_outputs():
+    # README, "Events inside every step": h = 1/128, 1/1024, 2^-11 s bit-identical.
     coarse = sampled(1 / 128, 1 / 128)
-    assert_same_outputs(coarse, sampled(1 / 1024, 1 / 128))
-    assert_same_outputs(coarse, sampled(2.0**-11, 1 / 128))
+    assert_same_outputs(coarse, sampled(1 / 1024, 1 / 128), of_scale=0)
+    assert_same_outputs(coarse, sampled(2.0**-11, 1 / 128), of_scale=0)
     assert coarse[-1, OUTPUTS.index("events") + 1] >= 225
 
 
 def test_decimal_steps_give_the_same_outputs():
-    assert_same_outputs(sampled(1e-2, 1e-2), sampled(1e-3, 1e-2))
+    # README: 1e-2 vs 1e-3 s within 6e-13 of scale (measured 5.7e-13, on dtv).
+    assert_same_outputs(sampled(1e-2, 1e-2), sampled(1e-3, 1e-2), of_scale=6e-13)
 
 
 H = 1 / 256

@@ -1,6 +1,7 @@
 //! Drawing: the panels of the dashboard from the state of `App`. Nothing here computes
 //! physics; it places numbers the plant and the tracker produced.
 
+use brake_corner::numeric::max_or_nan;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
@@ -113,7 +114,7 @@ const PEAK_MARK: &str = "┃";
 
 impl OrderBars<'_> {
     pub fn full_scale(&self) -> f64 {
-        let largest = self.peak.iter().chain(self.now).copied().filter(|v| v.is_finite()).fold(0.0, f64::max);
+        let largest = max_or_nan(self.peak.iter().chain(self.now).copied().filter(|v| v.is_finite()));
         nice_full_scale(largest)
     }
 }

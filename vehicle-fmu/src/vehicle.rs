@@ -155,7 +155,7 @@ impl Model for Vehicle {
 mod tests {
     use super::*;
     use fmi_export::log::LogSink;
-    use fmi_export::phases::Status;
+    use fmi_export::status::Status;
 
     struct Silent;
 

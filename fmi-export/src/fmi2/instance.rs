@@ -13,11 +13,13 @@
 //!   setting an FMU state, reset and free remain.
 
 use super::types::{fmi2Boolean, fmi2Integer, FMI2_FALSE, FMI2_TRUE};
-use crate::args::{FmuStates, Guarded};
+use crate::fmu_state::FmuStates;
+use crate::guard::Guarded;
 use crate::log::{LogSink, Logger};
 use crate::model::{DiscreteUpdate, Instantiation, Model, Rejection, Stage, Stop, Until};
-use crate::phases::{table, Condition, Function, Interface, Phase, PhaseTable, Status, TransitionContext};
+use crate::phases::{table, Condition, Function, Interface, Phase, PhaseTable, TransitionContext};
 use crate::shared::{Core, Face};
+use crate::status::Status;
 use crate::variables::Kind;
 
 /// What a call returns when it is not rejected.

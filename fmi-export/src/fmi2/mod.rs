@@ -17,11 +17,14 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use instance::{Instance, Outcome, StatusKind};
 use types::*;
 
-use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, write_out, Guarded};
+use crate::args::{self, c_text, input_slice, output_slice, text, write_out};
+use crate::fmu_state;
+use crate::guard::{guarded, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
-use crate::phases::{Function, Interface, Status};
+use crate::phases::{Function, Interface};
 use crate::shared::Core;
+use crate::status::Status;
 
 /// The importer's logger. The message goes as the argument of a "%s" format, so a '%' in it
 /// is never read as a conversion.

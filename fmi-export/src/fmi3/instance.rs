@@ -12,12 +12,14 @@
 //! - events: see [`Instance::continue_step`].
 
 use super::{event_indicator_index, TIME_VR};
-use crate::args::{FmuStates, Guarded};
+use crate::fmu_state::FmuStates;
+use crate::guard::Guarded;
 use crate::log::{LogSink, Logger};
 use crate::model::{Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until};
-use crate::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, Status, TransitionContext};
+use crate::phases::{table, Condition, Function, Interface, Internal, Phase, PhaseTable, TransitionContext};
 use crate::shared::{self, Core, Face};
 use crate::state::{Meta, SavedPhase};
+use crate::status::Status;
 use crate::variables::Kind;
 
 /// What a call returns when it is not rejected.

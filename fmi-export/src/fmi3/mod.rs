@@ -22,11 +22,14 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use instance::{Importer, Instance, Outcome, Progress, StepResult};
 use types::*;
 
-use crate::args::{self, c_text, fmu_state, guarded, input_slice, output_slice, text, Guarded};
+use crate::args::{self, c_text, input_slice, output_slice, text};
+use crate::fmu_state;
+use crate::guard::{guarded, Guarded};
 use crate::log::LogSink;
 use crate::model::{Model, Rejection};
-use crate::phases::{Function, Interface, Status};
+use crate::phases::{Function, Interface};
 use crate::shared::Core;
+use crate::status::Status;
 
 /// The value reference of the independent variable `time` in every FMI 3.0 description the
 /// layer generates: the table's value references stay below it (`build`).

@@ -35,6 +35,7 @@ mod fmi2;
 mod fmi3;
 mod function;
 
+use crate::status::Status;
 use std::fmt;
 
 pub use function::Function;
@@ -59,10 +60,6 @@ impl Interface {
 
     pub fn is_fmi3(self) -> bool {
         matches!(self, Interface::Fmi3CoSimulation | Interface::Fmi3ModelExchange)
-    }
-
-    pub fn is_co_simulation(self) -> bool {
-        matches!(self, Interface::Fmi2CoSimulation | Interface::Fmi3CoSimulation)
     }
 }
 
@@ -245,18 +242,6 @@ impl fmt::Debug for PhaseSet {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_set().entries(self.iter()).finish()
     }
-}
-
-/// fmi2Status / fmi3Status with the standard's codes. fmi2Pending is not here: the layer's
-/// steps are synchronous (see [`Internal::StepPending`] for the table's side of it).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[repr(i32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
 }
 
 /// The condition under which a call is allowed in a phase, where the standard allows it only

@@ -10,7 +10,7 @@ use brake_corner::model::{modes, Inputs, Mode, Model, State, DELTA};
 use brake_corner::sim::{Outputs, Simulation};
 use fmi_export::log::Logger;
 use fmi_export::model::{DiscreteUpdate, Rejection};
-use fmi_export::phases::Status;
+use fmi_export::status::Status;
 
 /// Switches allowed at one instant before the corner is declared chattering (the engine's
 /// limit for its own cascades).
