@@ -1,4 +1,4 @@
-//! The engine against the paper's stop and against exact solutions (issue 2's acceptance).
+//! The engine against the paper's stop and against exact solutions.
 
 use brake_corner::analysis::regimes::{ContactKind, RegimeTable};
 use brake_corner::model::{ClearanceModel, EventKind, Inputs, Params, State, N_ORDERS};

@@ -1,4 +1,4 @@
-//! Order tracking beyond the STFT (issue 16) against known answers: Vold–Kalman envelopes of a
+//! Order tracking beyond the STFT against known answers: Vold–Kalman envelopes of a
 //! fast synthetic run-down and of two crossing shafts, its agreement with the STFT tracker on
 //! the paper's stop, and computed order tracking (resampling to shaft angle, order spectra,
 //! the rpm–order map) (docs/model.md §6).

@@ -1,4 +1,4 @@
-//! The paper-reproduction report (issue 6): the quasi-linear engine against the closed form,
+//! The paper-reproduction report: the quasi-linear engine against the closed form,
 //! the tables' contents, and `brake-corner report` writing every file.
 
 use std::path::Path;

@@ -21,7 +21,7 @@ use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Outputs, Simulation};
 use fmi_export::log::Logger;
 use fmi_export::model::{
-    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until,
+    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Until,
 };
 use fmi_export::status::Status;
 use fmi_export::variables::Description;
@@ -31,8 +31,11 @@ use crate::step_outputs::{self, StepOutputs};
 use crate::variables::{self, Binding};
 use exchange::{exactly, Exchange};
 
+mod budget;
 mod events;
 pub mod exchange;
+
+pub use budget::MAX_STEPS_PER_CALL;
 
 pub struct Corner {
     /// The parameters, the inputs [p_r, T_ext] as set by the importer (applied to the engine at
@@ -42,6 +45,11 @@ pub struct Corner {
     outputs: Option<Outputs>,
     /// What only the interface the instance was made for has.
     interface: Interface,
+    /// Co-Simulation: the pieces of the communication step so far (`budget.rs`); None
+    /// outside one.
+    pieces: Option<u32>,
+    /// Co-Simulation: what the step goes back to if it spends the work budget (`budget.rs`).
+    rollback: Option<budget::Rollback>,
 }
 
 /// The interface an instance was instantiated for.
@@ -85,6 +93,8 @@ impl Corner {
             held: Held::new(Params::paper(), [p_r, t_ext]),
             outputs: None,
             interface: Interface::new(model_exchange),
+            pieces: None,
+            rollback: None,
         }
     }
 
@@ -328,23 +338,29 @@ impl Model for Corner {
         }
         let start = self.held.experiment().start_time;
         let events_logged = log.logs("logEvents");
+        let continued = self.step_so_far();
         let sim = self.simulation_for_step(target)?;
         let events_before = sim.all_events();
-        let (step, advanced) = StepOutputs::advance(sim, target - start);
+        let mut step = continued.unwrap_or_else(|| StepOutputs::at(sim));
+        let advanced = budget::within(sim, MAX_STEPS_PER_CALL, |sim| step.watch(sim, target - start));
         let (time, events_after) = (start + sim.time(), sim.all_events());
         self.record_step(step);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
-        let stop = match advanced {
-            Ok(_) => Stop::Reached,
-            Err(e) => Stop::Failed(e.to_string()),
-        };
-        Ok(Advance { time, stop })
+        Ok(Advance { time, stop: budget::stop_of(advanced) })
     }
 
     fn fmi3_capabilities() -> Fmi3Capabilities {
         crate::FMI3_CAPABILITIES
+    }
+
+    fn begin_communication_step(&mut self, rollback: bool) {
+        self.begin_step(rollback);
+    }
+
+    fn roll_back_step(&mut self) -> Result<(), Rejection> {
+        self.roll_back()
     }
 
     /// Model Exchange: one step of the event iteration (`exchange.rs`). Co-Simulation: the
@@ -426,13 +442,15 @@ impl Model for Corner {
         }
         let (held, step) = Held::restore(&STATE, bytes, experiment, &[restored.p_r, restored.t_ext])?;
         let step = StepOutputs::from_numbers(&step).ok_or("corrupt step outputs")?;
-        Ok(Corner { held, outputs: None, interface: Interface::CoSimulation { step: Some(step) } })
+        let interface = Interface::CoSimulation { step: Some(step) };
+        Ok(Corner { held, outputs: None, interface, pieces: None, rollback: None })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi_export::model::Stop;
 
     #[test]
     fn a_restored_state_continues_bit_identically() {

@@ -20,7 +20,7 @@ use crate::phases::{table, Condition, Function, Interface, Internal, Phase, Phas
 use crate::shared::{self, Core, Face};
 use crate::state::{Meta, SavedPhase};
 use crate::status::Status;
-use crate::variables::Kind;
+use crate::variables::{Causality, Kind, Variability, Variable};
 
 /// What a call returns when it is not rejected.
 pub type Outcome = Result<Status, Rejection>;
@@ -70,6 +70,36 @@ impl Importer {
     }
 }
 
+/// Is `v` marked intermediateUpdate = "true" in the FMI 3.0 description (the generator's
+/// `build::marks_intermediate_update`): a continuous Float64 output, or a continuous input the
+/// model names in [`Fmi3Capabilities::intermediate_inputs`].
+pub fn intermediate_update(v: &Variable, capabilities: &Fmi3Capabilities) -> bool {
+    let continuous = v.kind == Kind::Real && v.variability == Variability::Continuous;
+    match v.causality {
+        Causality::Output => continuous,
+        Causality::Input => continuous && capabilities.intermediate_inputs.contains(&v.name),
+        _ => false,
+    }
+}
+
+/// What fmi3InstantiateCoSimulation's requiredIntermediateVariables asked for (FMI 3.0.2
+/// §4.2.2), checked there.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IntermediateVariables {
+    /// Every listed variable: readable in the callback.
+    readable: Vec<u32>,
+    /// The listed inputs marked intermediateUpdate = "true": settable in the callback when it
+    /// says intermediateVariableSetRequested.
+    settable: Vec<u32>,
+}
+
+/// What the current intermediate-update callback was told.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Callback {
+    get_allowed: bool,
+    set_requested: bool,
+}
+
 /// The output arguments of fmi3DoStep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepResult {
@@ -85,11 +115,18 @@ pub enum Progress {
     Done(StepResult),
     /// The model failed on the way (logged): fmi3DoStep returns fmi3Error.
     Failed,
+    /// The step spent the work budget and was taken back (logged): fmi3DoStep returns
+    /// fmi3Discard.
+    Discarded,
     /// Stopped at an event: the C layer calls the importer's callback, then
     /// [`Instance::intermediate_update_returned`].
     IntermediateUpdate {
         time: f64,
         can_return_early: bool,
+        /// intermediateVariableGetAllowed: the variables hold their values at `time`.
+        get_allowed: bool,
+        /// intermediateVariableSetRequested: the importer listed intermediate inputs.
+        set_requested: bool,
     },
 }
 
@@ -117,6 +154,9 @@ pub struct Instance<M: Model> {
     importer: Importer,
     core: Core<M>,
     step: Option<Step>,
+    intermediate: IntermediateVariables,
+    /// Inside the importer's callback: what it was told.
+    callback: Option<Callback>,
 }
 
 impl<M: Model> Instance<M> {
@@ -145,6 +185,8 @@ impl<M: Model> Instance<M> {
             importer,
             core: Core::new(FACE, model),
             step: None,
+            intermediate: IntermediateVariables::default(),
+            callback: None,
         })
     }
 
@@ -180,6 +222,72 @@ impl<M: Model> Instance<M> {
     fn internal_transition(&mut self, what: Internal) {
         self.phase =
             self.phase_table().after_internal(self.phase, what).expect("a transition of the FMI 3.0 CS machine");
+    }
+
+    /// Checks requiredIntermediateVariables: every value reference must be known (else the
+    /// instantiation fails). Variables the schema does not let be marked intermediateUpdate
+    /// (Int32 and Boolean outputs, parameters, `time`, the event indicators) are accepted with
+    /// a warning naming them: the callback reads their current values, before the event at
+    /// its instant is handled.
+    pub fn require_intermediate(&mut self, vrs: &[u32]) -> Result<(), Rejection> {
+        let capabilities = Self::capabilities();
+        let indicators = M::description().event_indicators;
+        let mut unmarked = Vec::new();
+        let mut wanted = IntermediateVariables::default();
+        for &vr in vrs {
+            if vr == TIME_VR {
+                unmarked.push(format!("`time` (value reference {vr})"));
+            } else if event_indicator_index(vr).is_some_and(|i| i < indicators) {
+                unmarked.push(format!("event indicator (value reference {vr})"));
+            } else {
+                let v = M::description()
+                    .by_vr(vr)
+                    .ok_or_else(|| format!("requiredIntermediateVariables: unknown value reference {vr}"))?;
+                if !intermediate_update(v, &capabilities) {
+                    unmarked.push(v.describe());
+                } else if v.causality == Causality::Input {
+                    wanted.settable.push(vr);
+                }
+            }
+            wanted.readable.push(vr);
+        }
+        if !unmarked.is_empty() {
+            let message = format!(
+                "requiredIntermediateVariables: {} not marked intermediateUpdate = \"true\" (the schema allows it \
+                 for continuous Float64 variables only); accepted: the intermediate-update callback reads their \
+                 current values",
+                unmarked.join(", ")
+            );
+            self.log(Status::Warning, "logStatusWarning", &message);
+        }
+        self.intermediate = wanted;
+        Ok(())
+    }
+
+    /// In Intermediate Update Mode only the listed variables may be read, and only when the
+    /// callback was told intermediateVariableGetAllowed; `set`: only listed intermediate inputs
+    /// when it was told intermediateVariableSetRequested (FMI 3.0.2 §4.2.2).
+    fn check_intermediate(&self, vrs: &[u32], set: bool) -> Result<(), Rejection> {
+        let Some(callback) = self.callback.filter(|_| self.phase == Phase::IntermediateUpdateMode) else {
+            return Ok(());
+        };
+        let (allowed, listed, what) = if set {
+            (callback.set_requested, &self.intermediate.settable, "intermediateVariableSetRequested")
+        } else {
+            (callback.get_allowed, &self.intermediate.readable, "intermediateVariableGetAllowed")
+        };
+        let mode = "in IntermediateUpdateMode";
+        if !allowed {
+            return Err(format!("{mode}: the intermediate-update callback was called with {what} = false"));
+        }
+        match vrs.iter().find(|vr| !listed.contains(vr)) {
+            Some(vr) if set => Err(format!(
+                "{mode}: value reference {vr} is no input with intermediateUpdate = \"true\" listed in \
+                 requiredIntermediateVariables"
+            )),
+            Some(vr) => Err(format!("{mode}: value reference {vr} is not listed in requiredIntermediateVariables")),
+            None => Ok(()),
+        }
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
@@ -228,6 +336,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         if !vrs.iter().any(|&vr| vr >= TIME_VR) {
             return self.core.get_reals(vrs, out).map(ok);
         }
@@ -240,9 +349,8 @@ impl<M: Model> Instance<M> {
             if vr == TIME_VR {
                 *slot = self.core.model.time()?;
             } else if let Some(i) = event_indicator_index(vr).filter(|&i| i < indicators) {
-                if self.interface != Interface::Fmi3ModelExchange {
-                    return Err(format!("value reference {vr} is an event indicator: Model Exchange only"));
-                }
+                // A local variable: readable in every interface (FMI 3.0.2 §2.4.7.4, one
+                // description holds ME and CS); in CS the event functions' current values.
                 if z.is_empty() {
                     z = vec![0.0; indicators];
                     self.core.event_indicators(&mut z)?;
@@ -258,14 +366,17 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         self.core.get_integers(vrs, out, |v| v.clamp(i32::MIN.into(), i32::MAX.into()) as i32).map(ok)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         self.core.get_booleans(vrs, out, |v| v).map(ok)
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
         self.core.get_strings(vrs).map(ok)
     }
 
@@ -279,21 +390,25 @@ impl<M: Model> Instance<M> {
 
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_reals(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_integers(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_booleans(self.stage(), vrs, values).map(ok)
     }
 
     pub fn set_string(&mut self, vrs: &[u32]) -> Outcome {
         Self::refuse_time(vrs)?;
+        self.check_intermediate(vrs, true)?;
         self.core.set_strings(self.stage(), vrs).map(ok)
     }
 
@@ -329,6 +444,8 @@ impl<M: Model> Instance<M> {
     /// fmi3DoStep's arguments, checked; the step then runs in [`Instance::continue_step`].
     pub fn begin_step(&mut self, point: f64, h: f64) -> Result<(), Rejection> {
         let end = self.core.step_end(point, h)?;
+        // Without early return a step that spends the work budget is rolled back (fmi3Discard).
+        self.core.model.begin_communication_step(!self.may_return_early());
         self.step = Some(Step { end, stop_at: end, event_time: None, events_inside: false });
         Ok(())
     }
@@ -358,6 +475,7 @@ impl<M: Model> Instance<M> {
                     let needed = step.events_inside && self.event_mode();
                     Ok(Progress::Done(self.finish(step.stop_at, needed)))
                 }
+                Stop::WorkBudget(why) => self.out_of_budget(step, advance.time, &why),
                 Stop::Failed(why) => {
                     self.step = None;
                     self.core.last_successful_time = advance.time;
@@ -374,7 +492,15 @@ impl<M: Model> Instance<M> {
                     self.internal_transition(Internal::IntermediateUpdate);
                     let can_return_early = self.importer.early_return_allowed
                         && Self::capabilities().can_return_early_after_intermediate_update;
-                    Ok(Progress::IntermediateUpdate { time: advance.time, can_return_early })
+                    let callback =
+                        Callback { get_allowed: true, set_requested: !self.intermediate.settable.is_empty() };
+                    self.callback = Some(callback);
+                    Ok(Progress::IntermediateUpdate {
+                        time: advance.time,
+                        can_return_early,
+                        get_allowed: callback.get_allowed,
+                        set_requested: callback.set_requested,
+                    })
                 }
                 Stop::Event if self.may_return_early() => self.return_at_event(advance.time),
                 Stop::Event => {
@@ -383,6 +509,29 @@ impl<M: Model> Instance<M> {
                 }
             };
         }
+    }
+
+    /// The step spent the model's work budget at `time` (docs/fmi3.md, "Bounded work"): with
+    /// early return allowed it returns early there (the state is valid; FMI 3.0.2 §4.2.1 lets
+    /// the FMU end a step before its end when the importer allows it); otherwise the step is
+    /// rolled back and fmi3Discard returned, which §2.2.3 defines as "not successful and the
+    /// FMU is in the same state as before the call" — the importer may retry with a shorter
+    /// step.
+    fn out_of_budget(&mut self, step: Step, time: f64, why: &str) -> Result<Progress, Rejection> {
+        if self.may_return_early() {
+            let message = format!("fmi3DoStep: returned early at {time} s, before {} s: {why}", step.stop_at);
+            self.log(Status::Warning, "logStatusWarning", &message);
+            return Ok(Progress::Done(self.finish(time, self.event_mode() && step.events_inside)));
+        }
+        self.core.model.roll_back_step()?;
+        self.step = None;
+        let message = format!(
+            "fmi3DoStep: the step to {} s stopped at {time} s and was taken back (fmi3Discard: the FMU is where \
+             it was before the call; a shorter step, or early return, goes on): {why}",
+            step.stop_at
+        );
+        self.log(Status::Discard, "logStatusDiscard", &message);
+        Ok(Progress::Discarded)
     }
 
     /// The importer's callback returned with its request; Ok(None): step on with
@@ -399,6 +548,7 @@ impl<M: Model> Instance<M> {
             ));
         }
         self.internal_transition(Internal::IntermediateUpdateReturned);
+        self.callback = None;
         let mut step = self.step.ok_or("no step is in progress")?;
         let event = step.event_time.take().ok_or("no event is being reported")?;
         let may_return =
@@ -506,15 +656,13 @@ impl<M: Model> Guarded for Instance<M> {
             Some(Condition::EventModeUsed) if !self.importer.event_mode_used => {
                 "fmi3InstantiateCoSimulation had eventModeUsed = false"
             }
-            Some(Condition::IntermediateGet | Condition::IntermediateSet) => {
-                "no variable has intermediateUpdate = \"true\" (nor can one be required at instantiation)"
-            }
             Some(Condition::HasStructuralParameters | Condition::HasTunableStructuralParameters) => {
                 "the FMU has no structural parameters"
             }
             Some(Condition::ProvidesEvaluateDiscreteStates) => "providesEvaluateDiscreteStates is false",
             Some(Condition::TunableClock) => "the FMU has no Clocks",
-            // The others concern single variables: the getters and setters check them.
+            // The others concern single variables: the getters and setters check them (in
+            // Intermediate Update Mode `check_intermediate`).
             _ => return Ok(()),
         };
         Err(format!("{function} is not allowed in phase {}: {refused}", self.phase.name(table.interface())))
