@@ -919,8 +919,8 @@ mod tests {
         assert_eq!(refused.to_string(), "input p_r = -1 Pa is negative");
         let refused = params_and_inputs([("T_ext", f64::NAN)]).unwrap_err();
         assert!(matches!(refused, SettingError::Input(_)), "{refused}");
-        let refused = params_and_inputs([("b", -1.0)]).unwrap_err();
-        assert_eq!(refused.to_string(), "parameter `b`: must be >= 0 (got -1)");
+        let refused = params_and_inputs([("zeta1", -1.0)]).unwrap_err();
+        assert_eq!(refused.to_string(), "parameter `zeta1`: must be >= 0 (got -1)");
         assert!(params_and_inputs([("nonsense", 1.0)]).is_err());
         let mut settings = Settings::paper();
         assert!(settings.set("p_r", -1.0).is_err());
