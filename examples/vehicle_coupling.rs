@@ -89,15 +89,6 @@ struct Reference {
     regimes: Vec<(ContactKind, f64, f64, f64)>,
 }
 
-fn kind_of(name: &str) -> Result<ContactKind, String> {
-    match name {
-        "full contact" => Ok(ContactKind::FullContact),
-        "single-sided" => Ok(ContactKind::SingleSided),
-        "double-sided" => Ok(ContactKind::DoubleSided),
-        other => Err(format!("unknown regime kind {other:?}")),
-    }
-}
-
 impl Reference {
     fn read(path: &PathBuf) -> Result<Reference, String> {
         let text = std::fs::read_to_string(path).map_err(|e| {
@@ -114,7 +105,7 @@ impl Reference {
             if row["startup"].as_bool() == Some(true) {
                 continue;
             }
-            let kind = kind_of(row["kind"].as_str().ok_or("a regime without kind")?)?;
+            let kind: ContactKind = row["kind"].as_str().ok_or("a regime without kind")?.parse()?;
             regimes.push((
                 kind,
                 number(&row["t_start"], "t_start")?,

@@ -31,6 +31,20 @@ pub enum ContactKind {
     DoubleSided,
 }
 
+impl std::str::FromStr for ContactKind {
+    type Err = String;
+
+    /// The kinds as the references' regime tables name them (tests/python/vehicle_reference.py).
+    fn from_str(name: &str) -> Result<ContactKind, String> {
+        match name {
+            "full contact" => Ok(ContactKind::FullContact),
+            "single-sided" => Ok(ContactKind::SingleSided),
+            "double-sided" => Ok(ContactKind::DoubleSided),
+            other => Err(format!("unknown regime kind {other:?}")),
+        }
+    }
+}
+
 impl ContactKind {
     pub fn label(self) -> &'static str {
         match self {

@@ -3,6 +3,8 @@
 use crate::model::params::NamedSlots;
 use crate::model::{ParamError, ParamProblem, Params};
 
+use super::{CommonParams, VehicleSpec};
+
 /// Inertia of the wheel and hub [kg·m²]: the corner's I2 in the coupled run (docs/model.md §8).
 pub const WHEEL_INERTIA: f64 = 1.0;
 
@@ -94,18 +96,7 @@ impl NamedSlots for VehicleParams {
     }
 
     fn validate_one(&self, name: &str) -> Result<(), ParamError> {
-        let v = self.get(name).ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?;
-        let problem = if !v.is_finite() {
-            Some(ParamProblem::NotFinite(v))
-        } else if name == "c_low" && v < 0.0 {
-            Some(ParamProblem::Negative(v))
-        } else if !["v0", "c_low"].contains(&name) && v <= 0.0 {
-            // D may be any positive peak factor; a zero radius, mass, σ or fade speed is no vehicle.
-            Some(ParamProblem::NotPositive(v))
-        } else {
-            None
-        };
-        problem.map_or(Ok(()), |problem| Err(ParamError::new(name, problem)))
+        check_vehicle_value(name, self.get(name))
     }
 }
 
@@ -119,6 +110,47 @@ impl VehicleParams {
     pub fn normal_force(&self) -> f64 {
         self.m * self.g
     }
+}
+
+impl VehicleSpec for VehicleParams {
+    const STATE_MAGIC: &'static [u8; 8] = b"QVEHICLE";
+
+    fn names() -> &'static [&'static str] {
+        &NAMES
+    }
+    fn get(&self, name: &str) -> Option<f64> {
+        VehicleParams::get(self, name)
+    }
+    fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        VehicleParams::set(self, name, value)
+    }
+    fn validate(&self) -> Result<(), ParamError> {
+        VehicleParams::validate(self)
+    }
+    fn common(&self) -> CommonParams {
+        let VehicleParams { r_w, m, sigma, v0, c_low, v_low, .. } = *self;
+        CommonParams { r_w, m, sigma, v0, c_low, v_low }
+    }
+    /// The Magic Formula Fz·D·sin(C·atan(B·κ)).
+    fn tire_force(&self, kappa: f64) -> f64 {
+        self.normal_force() * self.d * (self.c * (self.b * kappa).atan()).sin()
+    }
+}
+
+/// A vehicle parameter's value (`None`: no such name): finite, c_low ≥ 0, v0 of any sign, every
+/// other one positive (a zero radius, mass, stiffness, σ or fade speed is no vehicle).
+pub(super) fn check_vehicle_value(name: &str, value: Option<f64>) -> Result<(), ParamError> {
+    let v = value.ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?;
+    let problem = if !v.is_finite() {
+        Some(ParamProblem::NotFinite(v))
+    } else if name == "c_low" && v < 0.0 {
+        Some(ParamProblem::Negative(v))
+    } else if !["v0", "c_low"].contains(&name) && v <= 0.0 {
+        Some(ParamProblem::NotPositive(v))
+    } else {
+        None
+    };
+    problem.map_or(Ok(()), |problem| Err(ParamError::new(name, problem)))
 }
 
 /// The corner's parameters with its flywheel made the wheel: inertia_ratio = I_w/I1, the rest

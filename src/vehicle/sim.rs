@@ -10,7 +10,7 @@ use crate::sim::{check_advance_time, SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
 use crate::solver::{Dense, Integrator, Tolerances};
 
-use super::{VehicleModel, VehicleParams, VehicleState, DISTANCE, KAPPA, SPEED};
+use super::{VehicleModel, VehicleParams, VehicleSpec, VehicleState, DISTANCE, KAPPA, SPEED};
 
 /// The outputs at the current time (the vehicle FMU's output variables).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,10 +28,10 @@ pub struct VehicleOutputs {
     pub x: f64,
 }
 
-/// The quarter vehicle with its input ω_w held between changes.
+/// A quarter vehicle with its input ω_w held between changes; its tire is its parameter set's.
 #[derive(Clone, Debug)]
-pub struct QuarterVehicle {
-    pub(super) model: VehicleModel,
+pub struct VehicleSim<P: VehicleSpec> {
+    pub(super) model: VehicleModel<P>,
     pub(super) options: SolverOptions,
     pub(super) omega_w: f64,
     pub(super) time: f64,
@@ -53,20 +53,25 @@ fn check_omega(omega_w: f64) -> Result<(), SimError> {
     }
 }
 
-impl QuarterVehicle {
+/// The quarter vehicle of docs/model.md §8 (Magic-Formula tire).
+pub type QuarterVehicle = VehicleSim<VehicleParams>;
+/// The second partner: the brush-tire vehicle ([`super::BrushVehicleParams`]).
+pub type BrushVehicle = VehicleSim<super::BrushVehicleParams>;
+
+impl<P: VehicleSpec> VehicleSim<P> {
     /// The vehicle from its start (κ0 = 0, v0, x = 0) at t = 0, rolling freely: ω_w = v0/r_w
     /// until [`QuarterVehicle::set_omega_w`] says otherwise.
-    pub fn new(params: VehicleParams, options: SolverOptions) -> Result<Self, SimError> {
+    pub fn new(params: P, options: SolverOptions) -> Result<Self, SimError> {
         options.validate()?;
         let model = VehicleModel::new(params)?;
         let omega_w = model.free_rolling_omega();
         let y0 = model.initial_state();
         let integrator = Self::start_integrator(&model, &options, omega_w, 0.0, y0, None);
-        Ok(QuarterVehicle { model, options, omega_w, time: 0.0, integrator, step: None })
+        Ok(VehicleSim { model, options, omega_w, time: 0.0, integrator, step: None })
     }
 
     fn start_integrator(
-        model: &VehicleModel,
+        model: &VehicleModel<P>,
         options: &SolverOptions,
         omega_w: f64,
         t: f64,
@@ -77,10 +82,10 @@ impl QuarterVehicle {
         Integrator::new(&mut rhs, t, y, h_guess, tolerances(options), options.control())
     }
 
-    pub fn model(&self) -> &VehicleModel {
+    pub fn model(&self) -> &VehicleModel<P> {
         &self.model
     }
-    pub fn params(&self) -> &VehicleParams {
+    pub fn params(&self) -> &P {
         &self.model.params
     }
     pub fn time(&self) -> f64 {
@@ -143,7 +148,7 @@ impl QuarterVehicle {
             if steps > self.options.max_steps_per_advance {
                 return Err(SimError::TooMuchWork { t: self.integrator.t(), steps: steps - 1 });
             }
-            let QuarterVehicle { model, integrator, omega_w, .. } = self;
+            let VehicleSim { model, integrator, omega_w, .. } = self;
             let mut rhs = |_t: f64, y: &VehicleState| model.rhs(*omega_w, y);
             self.step = Some(integrator.step(&mut rhs)?.dense);
         }

@@ -8,10 +8,9 @@ use crate::sim::{SimError, SolverOptions};
 use crate::solver::dop853::Dop853;
 use crate::solver::{Checkpoint, Control, Dense, Integrator, Stats, MAX_DEGREE};
 
-use super::sim::{tolerances, QuarterVehicle};
-use super::{VehicleModel, VehicleParams, VehicleState};
+use super::sim::{tolerances, VehicleSim};
+use super::{VehicleModel, VehicleSpec, VehicleState};
 
-const MAGIC: &[u8; 8] = b"QVEHICLE";
 /// Bump when the layout changes; older bytes are then rejected, not misread.
 pub const VEHICLE_STATE_VERSION: u64 = 1;
 
@@ -20,14 +19,14 @@ fn checksum(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
-impl QuarterVehicle {
+impl<P: VehicleSpec> VehicleSim<P> {
     /// The whole state as versioned, checksummed bytes: the magic word, then every number as
     /// a little-endian f64 (the counters too: exact below 2⁵³), then the checksum.
     pub fn save_state(&self) -> Vec<u8> {
         let it = self.integrator.checkpoint();
         let params = &self.model.params;
         let mut numbers = vec![VEHICLE_STATE_VERSION as f64];
-        numbers.extend(VehicleParams::names().iter().map(|name| params.get(name).unwrap_or(f64::NAN)));
+        numbers.extend(P::names().iter().map(|name| params.get(name).unwrap_or(f64::NAN)));
         numbers.extend([self.options.rtol, self.options.max_step, self.options.max_steps_per_advance as f64]);
         numbers.extend([self.omega_w, self.time, it.t]);
         numbers.extend(it.y.iter().chain(it.f.iter()));
@@ -45,7 +44,7 @@ impl QuarterVehicle {
                 numbers.extend(dense.coef.iter().flat_map(|c| c.iter().copied()));
             }
         }
-        let mut bytes = MAGIC.to_vec();
+        let mut bytes = P::STATE_MAGIC.to_vec();
         numbers.iter().for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
         let sum = checksum(&bytes);
         bytes.extend_from_slice(&sum.to_le_bytes());
@@ -54,8 +53,9 @@ impl QuarterVehicle {
 
     /// A vehicle from bytes of [`QuarterVehicle::save_state`]; wrong magic, version, size or
     /// checksum, or values the model rejects, give an error and no vehicle.
-    pub fn restore_state(bytes: &[u8]) -> Result<QuarterVehicle, SimError> {
-        if bytes.len() < MAGIC.len() + 16 || &bytes[..MAGIC.len()] != MAGIC || !bytes.len().is_multiple_of(8) {
+    pub fn restore_state(bytes: &[u8]) -> Result<VehicleSim<P>, SimError> {
+        let magic = P::STATE_MAGIC;
+        if bytes.len() < magic.len() + 16 || &bytes[..magic.len()] != magic || !bytes.len().is_multiple_of(8) {
             return Err(StateError::NotAState.into());
         }
         let (body, tail) = bytes.split_at(bytes.len() - 8);
@@ -63,7 +63,7 @@ impl QuarterVehicle {
             return Err(StateError::Checksum.into());
         }
         let mut numbers =
-            body[MAGIC.len()..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
+            body[magic.len()..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
         let mut next = || numbers.next().ok_or(StateError::Truncated);
         // A counter: a whole, non-negative number.
         let whole =
@@ -71,8 +71,8 @@ impl QuarterVehicle {
         if whole(next()?, "vehicle state version")? != VEHICLE_STATE_VERSION {
             return Err(StateError::Corrupt("vehicle state version").into());
         }
-        let mut params = VehicleParams::default();
-        for name in VehicleParams::names() {
+        let mut params = P::default();
+        for name in P::names() {
             params.set(name, next()?)?;
         }
         let (rtol, max_step) = (next()?, next()?);
@@ -115,13 +115,14 @@ impl QuarterVehicle {
         let control = Control { max_step: options.max_step, ..Control::default() };
         let integrator: Integrator<Dop853<3>, 3> =
             Integrator::resume(Checkpoint { t, y, f, h, stats, last_error }, tolerances(&options), control);
-        Ok(QuarterVehicle { model, options, omega_w, time, integrator, step })
+        Ok(VehicleSim { model, options, omega_w, time, integrator, step })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::{QuarterVehicle, VehicleParams};
 
     #[test]
     fn a_restored_vehicle_continues_bit_identically_and_bad_bytes_are_refused() {

@@ -122,3 +122,20 @@ def test_rust_gauss_seidel_coupling_matches_the_reference(coupled, tmp_path):
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "check passed" in out.stdout
+
+
+def test_the_brush_tire_vehicle():
+    # The second partner (docs/model.md §8): slope C_x at 0, saturation at mu Fz with zero slope.
+    p, tire = vr.quarter_vehicle(vehicle="brush")
+    assert (tire.force(1e-7) - tire.force(-1e-7)) / 2e-7 == pytest.approx(tire.C_x, rel=1e-6)
+    sliding = 3 * tire.mu * tire.Fz / tire.C_x
+    assert tire.force(2 * sliding) == tire.mu * tire.Fz and tire.force(-sliding) == -tire.mu * tire.Fz
+    assert tire.force(0.99 * sliding) == pytest.approx(tire.mu * tire.Fz, rel=1e-5)
+    assert vr.initial_state(p, tire)[vr.V] == tire.r_w * p.Omega0
+    brush = vr.summary(vr.run_coupled(vehicle="brush"))
+    assert brush["vehicle"] == "brush"
+    rows = paper_rows(brush["regime_table"])
+    assert [r["kind"] for r in rows] == ["full contact", "single-sided", "double-sided", "full contact"]
+    # Another partner, another stop: the double-sided impacts are stronger than with the Magic Formula.
+    assert brush["stop_time"] == pytest.approx(18.710, abs=1e-3)
+    assert [r["t_norm_pp"] for r in rows] == pytest.approx([1.22, 4.89, 8.37, 2.87], rel=0.01)

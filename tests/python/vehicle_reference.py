@@ -20,11 +20,16 @@ rotor's standstill (omega1 = 0), where comparisons "over the stop" end (docs/mod
 The regime table (docs/model.md §6a) is computed here as well, from 2048 Hz samples, so that
 the reference does not lean on the Rust analysis either.
 
+The second partner (--vehicle brush, docs/model.md §8): a lighter car on a brush tire,
+    theta = C_x |kappa| / (3 mu Fz);  Fx = sign(kappa) mu Fz (1 - (1 - theta)^3) below theta = 1,
+    sign(kappa) mu Fz above,
+with the same transient slip and the same corner (src/vehicle/brush.rs has the Rust side).
+
 CLI:
-    python tests/python/vehicle_reference.py [--stiff] [--rtol 1e-9] [--json-out FILE]
-prints a summary and writes it as JSON (default target/vehicle_reference.json, or
-target/vehicle_reference_stiff.json with --stiff): stop time, contact switches, v at 5/10/15 s,
-the regime table.
+    python tests/python/vehicle_reference.py [--stiff | --vehicle brush] [--rtol 1e-9] [--json-out FILE]
+prints a summary and writes it as JSON (default target/vehicle_reference.json,
+target/vehicle_reference_stiff.json with --stiff, target/vehicle_reference_brush.json with
+--vehicle brush): stop time, contact switches, v at 5/10/15 s, the regime table.
 """
 from __future__ import annotations
 
@@ -57,8 +62,16 @@ MAX_STEPS = 2_000_000
 # parameters
 
 
+class _Vehicle:
+    """What every quarter vehicle has: r_w, m, sigma, g (dataclass fields of the subclasses)."""
+
+    @property
+    def Fz(self) -> float:
+        return self.m * self.g
+
+
 @dataclass(frozen=True)
-class Tire:
+class Tire(_Vehicle):
     """The quarter vehicle of docs/model.md §8 (names as in its table)."""
 
     r_w: float = 0.30
@@ -69,10 +82,6 @@ class Tire:
     sigma: float = 0.3
     g: float = 9.81
 
-    @property
-    def Fz(self) -> float:
-        return self.m * self.g
-
     def force(self, kappa: float) -> float:
         return self.Fz * self.D * math.sin(self.C * math.atan(self.B * kappa))
 
@@ -81,17 +90,42 @@ class Tire:
         return self.Fz * self.D * self.C * self.B
 
 
+@dataclass(frozen=True)
+class BrushTire(_Vehicle):
+    """The second partner: a 140 kg corner on a brush tire (src/vehicle/brush.rs)."""
+
+    r_w: float = 0.32
+    m: float = 140.0
+    C_x: float = 12.0 * 140.0 * 9.81  # slip stiffness dFx/dkappa at 0 [N]
+    mu: float = 0.9
+    sigma: float = 0.25
+    g: float = 9.81
+
+    def force(self, kappa: float) -> float:
+        limit = self.mu * self.Fz
+        theta = self.C_x * abs(kappa) / (3.0 * limit)
+        magnitude = limit * (1.0 - (1.0 - theta) ** 3) if theta < 1.0 else limit
+        return math.copysign(magnitude, kappa)
+
+    def slip_stiffness(self) -> float:
+        return self.C_x
+
+
 I_W = 1.0  # wheel + hub inertia [kg m^2]: the corner's I2 in the coupled run
+VEHICLES = ("magic-formula", "brush")
 
 
-def quarter_vehicle(stiff: bool = False, params_path=None) -> tuple[ss.Params, Tire]:
-    """The corner with the wheel as its flywheel, and the vehicle whose mass makes up the rest of
-    the rig's flywheel. stiff: the stiff-tire limit (B x 100, so B C D x 100; sigma = 3 mm)."""
+def quarter_vehicle(stiff: bool = False, params_path=None, vehicle: str = "magic-formula"):
+    """The corner with the wheel as its flywheel, and the vehicle: by default the one whose mass
+    makes up the rest of the rig's flywheel (stiff: the stiff-tire limit, B x 100, so B C D x 100;
+    sigma = 3 mm), or the brush-tire vehicle."""
     with open(params_path or ss.default_params_path()) as f:
         raw = json.load(f)
     rig = ss.derive_params(raw)
     raw = dict(raw, inertia_ratio=I_W / rig.I1)
     corner = ss.derive_params(raw)
+    if vehicle == "brush":
+        return corner, BrushTire()
     tire = Tire(m=(rig.I2 - I_W) / Tire.r_w**2)
     if stiff:
         tire = dataclasses.replace(tire, B=100.0 * tire.B, sigma=0.003)
@@ -194,9 +228,10 @@ def _beyond(dense, te, lev, direction):
     return te, np.asarray(dense(te), dtype=float)
 
 
-def run_coupled(stiff: bool = False, rtol: float = 1e-9, t_max: float = 60.0, params_path=None) -> Run:
+def run_coupled(stiff: bool = False, rtol: float = 1e-9, t_max: float = 60.0, params_path=None,
+                vehicle: str = "magic-formula") -> Run:
     """The coupled stop from the paper's start to the rotor's standstill (or t_max)."""
-    p, tire = quarter_vehicle(stiff, params_path)
+    p, tire = quarter_vehicle(stiff, params_path, vehicle)
     rhs = {c: make_rhs(p, tire, c) for c in ss.TRANSITIONS}
     atol = rtol * np.array(ATOL_SCALE)
     t0, y0, c = 0.0, initial_state(p, tire), 0
@@ -373,15 +408,18 @@ def pp_errors(table: dict, reference: dict) -> list:
 SPEED_TIMES = (5.0, 10.0, 15.0)
 
 
-def summary(run: Run) -> dict:
-    cols = sample(run)
+def summary(run: Run, rate: float = ss.SAMPLE_RATE_HZ) -> dict:
+    """The run's numbers, its regime table from samples at `rate` (a co-simulation sampled at its
+    communication points is compared with the reference sampled at the same rate)."""
+    cols = sample(run, rate)
     Y, _ = run.state_at(np.array(SPEED_TIMES))
     if np.min(cols["omega2"]) <= 0.0:
         # The drag Td is written for a forward-turning wheel (scipy_stop's rhs).
         raise RuntimeError("the wheel turned backwards before the rotor stopped")
     y_end, _ = run.state_at(np.array([run.t_end]))
     return {
-        "stiff_tire": run.tire.B != Tire.B,
+        "vehicle": "brush" if isinstance(run.tire, BrushTire) else "magic-formula",
+        "stiff_tire": isinstance(run.tire, Tire) and run.tire.B != Tire.B,
         "tire": dataclasses.asdict(run.tire),
         "inertia_ratio": run.p.I2 / run.p.I1,
         "stop_time": run.stop_time,
@@ -393,7 +431,7 @@ def summary(run: Run) -> dict:
         "kappa_abs_max": float(np.max(np.abs(cols["kappa"]))),
         "steps": len(run.steps),
         "wall_s": run.wall_s,
-        "sample_rate": ss.SAMPLE_RATE_HZ,
+        "sample_rate": rate,
         "regime_table": table_of(run, cols),
     }
 
@@ -410,11 +448,17 @@ def format_table(table: dict) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--stiff", action="store_true", help="stiff-tire limit (B x 100, sigma = 3 mm)")
+    ap.add_argument("--vehicle", choices=VEHICLES, default="magic-formula",
+                    help="the partner: the Magic-Formula vehicle (default) or the brush-tire one")
     ap.add_argument("--rtol", type=float, default=1e-9)
-    ap.add_argument("--json-out", default=None, help="default: target/vehicle_reference[_stiff].json")
+    ap.add_argument("--rate", type=float, default=ss.SAMPLE_RATE_HZ, help="sample rate of the regime table [Hz]")
+    ap.add_argument("--json-out", default=None, help="default: target/vehicle_reference[_stiff|_brush].json")
     a = ap.parse_args(argv)
-    out = summary(run_coupled(stiff=a.stiff, rtol=a.rtol))
-    path = Path(a.json_out or ROOT / "target" / f"vehicle_reference{'_stiff' if a.stiff else ''}.json")
+    if a.stiff and a.vehicle == "brush":
+        ap.error("--stiff is the Magic-Formula tire's limit")
+    out = summary(run_coupled(stiff=a.stiff, rtol=a.rtol, vehicle=a.vehicle), a.rate)
+    suffix = "_stiff" if a.stiff else "_brush" if a.vehicle == "brush" else ""
+    path = Path(a.json_out or ROOT / "target" / f"vehicle_reference{suffix}.json")
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1) + "\n")
     print(f"rotor standstill at {out['stop_time']:.6f} s after {out['contact_switches']} contact switches "
