@@ -38,6 +38,7 @@ use brake_corner::analysis::regimes::{regime_table, ContactKind};
 use brake_corner::model::{Inputs, Motion, Params, DELTA, OMEGA2, THETA1};
 use brake_corner::sim::{SimError, Simulation, SolverOptions};
 use brake_corner::vehicle::coupling::{Extrapolation, InputHistory};
+use brake_corner::vehicle::predictive::PredictiveFlange;
 use brake_corner::vehicle::{
     corner_as_wheel, BrushVehicleParams, VehicleParams, VehicleSim, VehicleSpec, WHEEL_INERTIA,
 };
@@ -150,6 +151,8 @@ struct CornerSide {
     port_pairs: VecDeque<(f64, f64)>,
     omega_history: VecDeque<f64>,
     switches_seen: u64,
+    /// `quad-res`: the library's own (brake_corner::vehicle::predictive, the FMU's coupling = 1).
+    flange: PredictiveFlange,
 }
 
 impl CornerSide {
@@ -160,6 +163,9 @@ impl CornerSide {
 
     /// What the corner's ω connector shows now, at the end of its step (before it receives T).
     fn omega_out(&mut self, h: f64) -> f64 {
+        if self.method == Method::QuadResidual {
+            return self.flange.flange_speed(&self.sim, h);
+        }
         let y = self.sim.state();
         let omega2 = y[OMEGA2];
         if !self.method.predicts() {
@@ -215,7 +221,8 @@ impl CornerSide {
             Method::Mid | Method::BothMid | Method::Predict | Method::PredictResidual => {
                 self.midpoint.held(Extrapolation::Midpoint, t, h, [torque])[0]
             }
-            Method::QuadResidual | Method::QuadResidualNepce => {
+            Method::QuadResidual => self.flange.held_torque(t, h, torque, None),
+            Method::QuadResidualNepce => {
                 let (value, rate) = self.torque_extrapolation();
                 let curvature = match (self.torques.get(1), self.torques.get(2)) {
                     (Some(&(t1, y1)), Some(&(t2, y2))) => {
@@ -319,6 +326,7 @@ fn couple<P: VehicleSpec>(method: Method, h: f64, vehicle_params: P) -> Result<(
         port_pairs: VecDeque::new(),
         omega_history: VecDeque::new(),
         switches_seen: 0,
+        flange: PredictiveFlange::default(),
     };
     let mut vehicle = VehicleSim::new(vehicle_params, options)?;
     let mut omega_midpoint = InputHistory::<1>::default();

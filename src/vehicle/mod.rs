@@ -18,6 +18,7 @@
 pub mod brush;
 pub mod coupling;
 pub mod params;
+pub mod predictive;
 pub mod sim;
 pub mod state;
 
