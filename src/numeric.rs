@@ -69,6 +69,43 @@ pub fn exact_square(z: f64) -> (f64, f64) {
     (square, error)
 }
 
+/// ẏ and ÿ of the flow ẏ = F(y) at y: ÿ = J·F by a central difference along F, of time
+/// step [`FLOW_STEP`]. Exact to (ω·FLOW_STEP)² ≈ 3e-8 for the shaft mode (ω ≈ 160 rad/s); the
+/// rounding error is ≈ 1e-16·|F|/FLOW_STEP.
+pub fn flow_rates<const N: usize>(
+    rhs: impl Fn(&nalgebra::SVector<f64, N>) -> nalgebra::SVector<f64, N>,
+    y: &nalgebra::SVector<f64, N>,
+) -> (nalgebra::SVector<f64, N>, nalgebra::SVector<f64, N>) {
+    let f = rhs(y);
+    let step = f * FLOW_STEP;
+    let second = (rhs(&(y + step)) - rhs(&(y - step))) / (2.0 * FLOW_STEP);
+    (f, second)
+}
+
+/// The time step of [`flow_rates`]' difference [s].
+pub const FLOW_STEP: f64 = 1e-6;
+
+/// The first and second time derivatives of outputs g(y) along the flow through y with
+/// ẏ = `f` and ÿ = `f2`: central differences of g on the Taylor curve y ± τ·f + ½τ²·f2 with
+/// τ = [`OUTPUT_STEP`] (the curve's τ³ error cancels in the second difference). For outputs
+/// that oscillate below ≈ 1e3 rad/s: truncation ≈ (ωτ)²/12, rounding ≈ 1e-16·|g|/τ².
+pub fn output_rates<const N: usize, const M: usize>(
+    g: impl Fn(&nalgebra::SVector<f64, N>) -> [f64; M],
+    y: &nalgebra::SVector<f64, N>,
+    f: &nalgebra::SVector<f64, N>,
+    f2: &nalgebra::SVector<f64, N>,
+) -> [[f64; M]; 2] {
+    let tau = OUTPUT_STEP;
+    let curve = |s: f64| y + f * s + f2 * (0.5 * s * s);
+    let (ahead, now, behind) = (g(&curve(tau)), g(y), g(&curve(-tau)));
+    let first = std::array::from_fn(|i| (ahead[i] - behind[i]) / (2.0 * tau));
+    let second = std::array::from_fn(|i| (ahead[i] - 2.0 * now[i] + behind[i]) / (tau * tau));
+    [first, second]
+}
+
+/// The time step of [`output_rates`]' differences [s].
+pub const OUTPUT_STEP: f64 = 1e-5;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +134,24 @@ mod tests {
             assert_eq!(hi, z * z);
             assert_eq!(lo, z.mul_add(z, -hi), "z = {z}");
         }
+    }
+
+    #[test]
+    fn flow_and_output_rates_of_an_oscillator() {
+        // ẏ = (y1, −ω²y0): y0 = cos ωt; g = y0² + y1 (a nonlinear output).
+        let omega = 160.0;
+        let rhs = |y: &nalgebra::Vector2<f64>| nalgebra::Vector2::new(y[1], -omega * omega * y[0]);
+        let t: f64 = 0.3;
+        let y = nalgebra::Vector2::new((omega * t).cos(), -omega * (omega * t).sin());
+        let (f, f2) = flow_rates(rhs, &y);
+        let exact_f2 = nalgebra::Vector2::new(-omega * omega * y[0], -omega * omega * y[1]);
+        assert!((f2 - exact_f2).norm() < 1e-6 * exact_f2.norm(), "{f2} vs {exact_f2}");
+        let [[dg], [d2g]] = output_rates(|y| [y[0] * y[0] + y[1]], &y, &f, &f2);
+        // g = cos² + y1: ġ = −ω sin 2ωt − ω² cos ωt, g̈ = −2ω² cos 2ωt + ω³ sin ωt.
+        let (c, s2, c2) = ((omega * t).cos(), (2.0 * omega * t).sin(), (2.0 * omega * t).cos());
+        let (s1, w2) = ((omega * t).sin(), omega * omega);
+        let exact = [-omega * s2 - w2 * c, -2.0 * w2 * c2 + w2 * omega * s1];
+        assert!((dg - exact[0]).abs() < 1e-6 * exact[0].abs().max(w2), "{dg} vs {}", exact[0]);
+        assert!((d2g - exact[1]).abs() < 1e-6 * (w2 * omega), "{d2g} vs {}", exact[1]);
     }
 }

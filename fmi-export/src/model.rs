@@ -172,6 +172,20 @@ pub trait Model: Sized + Send + 'static {
     /// changed nothing; a step that went wrong on the way is [`Stop::Failed`].
     fn advance_to(&mut self, target: f64, until: Until, log: &Logger) -> Result<Advance, Rejection>;
 
+    /// FMI 2.0 fmi2SetRealInputDerivatives (canInterpolateInputs="true"): the time derivatives
+    /// of Real inputs at the current communication point, for the next step (`orders[i]` ≥ 1
+    /// the order of `values[i]`). The layer has checked that every `vrs[i]` is a Real input.
+    fn set_input_derivatives(&mut self, _vrs: &[u32], _orders: &[u32], _values: &[f64]) -> Result<(), Rejection> {
+        Err("not supported (canInterpolateInputs=\"false\")".into())
+    }
+
+    /// fmi2GetRealOutputDerivatives / fmi3GetOutputDerivatives (maxOutputDerivativeOrder ≥ 1):
+    /// the `orders[i]`-th time derivative (≥ 1) of Real output `vrs[i]` now, the right limit
+    /// at an event. The layer has checked that every `vrs[i]` is a Real output.
+    fn get_output_derivatives(&mut self, _vrs: &[u32], _orders: &[u32], _values: &mut [f64]) -> Result<(), Rejection> {
+        Err("not provided (maxOutputDerivativeOrder is 0)".into())
+    }
+
     /// The model's part of an FMU state. The layer's envelope around it carries the phase,
     /// the experiment and the input values (read through the getters), with a version and a
     /// checksum.

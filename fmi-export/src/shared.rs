@@ -337,6 +337,31 @@ impl<M: Model> Core<M> {
         Err("String variables are not implemented".into())
     }
 
+    /// Input derivatives (FMI 2.0): every variable a Real input, every value finite.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[u32], values: &[f64]) -> Result<(), Rejection> {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let v = variable::<M>(&self.face, vr, Kind::Real)?;
+            if v.causality != Causality::Input {
+                return Err(format!("{} is not an input: it has no input derivatives", v.describe()));
+            }
+            if !value.is_finite() {
+                return Err(format!("{}: derivative {value} is not a finite number", v.describe()));
+            }
+        }
+        self.model.set_input_derivatives(vrs, orders, values)
+    }
+
+    /// Output derivatives: every variable a Real output.
+    pub fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[u32], out: &mut [f64]) -> Result<(), Rejection> {
+        for &vr in vrs {
+            let v = variable::<M>(&self.face, vr, Kind::Real)?;
+            if v.causality != Causality::Output {
+                return Err(format!("{} is not an output: it has no output derivatives", v.describe()));
+            }
+        }
+        self.model.get_output_derivatives(vrs, orders, out)
+    }
+
     // ---- FMU states ---------------------------------------------------------------------------
 
     /// Saves the current state (taken in `phase`) into the handle `existing` (one handed out

@@ -357,6 +357,17 @@ impl<M: Method<4>> Simulation<M> {
         Outputs::of_state(&self.model, &self.mode, &self.inputs, self.time, &self.state(), self.contact_switches)
     }
 
+    /// The first and second time derivatives of the outputs now, had the inputs just become
+    /// `inputs` (held from now on): [`Outputs::rates`].
+    pub fn output_rates(&self, inputs: &Inputs) -> [[f64; outputs::OUTPUT_COUNT]; 2] {
+        Outputs::rates(&self.model, &self.mode, inputs, &self.state())
+    }
+
+    /// ẏ and ÿ of the state now with `inputs` held (`crate::numeric::flow_rates`).
+    pub fn flow_rates(&self, inputs: &Inputs) -> (State, State) {
+        crate::numeric::flow_rates(|y| self.model.rhs(&self.mode, inputs, y), &self.state())
+    }
+
     /// Advances to time `t` (≥ the current time), switching at every event on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
         self.advance(t, false).map(|_| ())

@@ -6,6 +6,11 @@ use crate::model::{Inputs, Mode, Model, Motion, State, DELTA, OMEGA1, OMEGA2, TH
 pub const OUTPUT_NAMES: &[&str] =
     &["T", "T_norm", "theta1", "omega1", "theta2", "omega2", "delta", "contact", "events", "Tf", "p", "dtv", "stuck"];
 
+/// The position of output `name` in [`OUTPUT_NAMES`].
+fn output_index(name: &str) -> usize {
+    OUTPUT_NAMES.iter().position(|n| *n == name).expect("an output name")
+}
+
 /// Number of output variables.
 pub const OUTPUT_COUNT: usize = OUTPUT_NAMES.len();
 
@@ -57,6 +62,29 @@ impl Outputs {
             dtv: obs.distortion,
             stuck: mode.rotor == Motion::Stuck,
         }
+    }
+
+    /// The first and second time derivatives of every output in [`OUTPUT_NAMES`] order, at
+    /// state `y` in `mode` with the inputs held (the right limit at an event): the states' from
+    /// the flow, the others by differences along it (`crate::numeric`); 0 for the discrete
+    /// ones (contact, events, stuck).
+    pub fn rates(model: &Model, mode: &Mode, inputs: &Inputs, y: &State) -> [[f64; OUTPUT_COUNT]; 2] {
+        let (f, f2) = crate::numeric::flow_rates(|y| model.rhs(mode, inputs, y), y);
+        let values = |y: &State| Outputs::of_state(model, mode, inputs, 0.0, y, 0).values();
+        let mut rates = crate::numeric::output_rates(values, y, &f, &f2);
+        for (rates, flow) in rates.iter_mut().zip([f, f2]) {
+            let states = [
+                ("theta1", flow[THETA1]),
+                ("omega1", flow[OMEGA1]),
+                ("theta2", flow[THETA1] - flow[DELTA]),
+                ("omega2", flow[OMEGA2]),
+                ("delta", flow[DELTA]),
+            ];
+            for (name, rate) in states.into_iter().chain(["contact", "events", "stuck"].map(|name| (name, 0.0))) {
+                rates[output_index(name)] = rate;
+            }
+        }
+        rates
     }
 
     /// The outputs as numbers in [`OUTPUT_NAMES`] order.

@@ -81,14 +81,10 @@ impl PredictiveFlange {
             None => (sim.inputs().t_ext, 0.0),
         };
         let (model, mode) = (sim.model(), sim.mode());
-        let inputs = Inputs { t_ext, ..sim.inputs() };
-        let f = model.rhs(&mode, &inputs, &y);
-        // ω̈2: the shaft torque's rate along the flow (a difference quotient of the right-hand
-        // side, exact to O(ε) for the smooth contact laws) and T_ext's own rate.
-        let eps = 1e-7;
-        let shaft_rate = (model.rhs(&mode, &inputs, &(y + f * eps))[OMEGA2] - f[OMEGA2]) / eps;
+        let (f, f2) = sim.flow_rates(&Inputs { t_ext, ..sim.inputs() });
+        // ω̈2: the shaft torque's rate along the flow and T_ext's own rate.
         let torque_rate = if mode.flywheel == Motion::Stuck { 0.0 } else { rate / model.derived.i2 };
-        let mut speed = mean_over_step(y[OMEGA2], f[OMEGA2], 0.5 * (shaft_rate + torque_rate), h);
+        let mut speed = mean_over_step(y[OMEGA2], f[OMEGA2], 0.5 * (f2[OMEGA2] + torque_rate), h);
         if let Some((t_sent, theta_sent, value)) = self.sent.filter(|s| t > s.0) {
             speed += ((theta2 - theta_sent) - (t - t_sent) * value) / h;
         }

@@ -184,6 +184,14 @@ impl<M: Model> Instance<M> {
         self.core.set_strings(self.stage(), vrs).map(ok)
     }
 
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[u32], values: &[f64]) -> Outcome {
+        self.core.set_input_derivatives(vrs, orders, values).map(ok)
+    }
+
+    pub fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[u32], out: &mut [f64]) -> Outcome {
+        self.core.get_output_derivatives(vrs, orders, out).map(ok)
+    }
+
     pub fn do_step(&mut self, point: f64, h: f64) -> Outcome {
         let end = self.core.step_end(point, h)?;
         let advance = self.core.model.advance_to(end, Until::Target, &self.logger)?;

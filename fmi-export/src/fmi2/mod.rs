@@ -385,26 +385,40 @@ pub unsafe fn get_directional_derivative<M: Model>(
 
 pub unsafe fn set_real_input_derivatives<M: Model>(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2SetRealInputDerivatives, |_| {
-        Err("not supported (canInterpolateInputs=\"false\")".into())
+    with_instance::<M>(c, Function::Fmi2SetRealInputDerivatives, |inst| {
+        let vrs = input_slice(vr, nvr, "vr[]")?;
+        let orders = derivative_orders(input_slice(order, nvr, "order[]")?)?;
+        let values = input_slice(value, nvr, "value[]")?;
+        inst.set_input_derivatives(vrs, &orders, values)
     })
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance::<M>(c, Function::Fmi2GetRealOutputDerivatives, |_| {
-        Err("not provided (maxOutputDerivativeOrder is 0)".into())
+    with_instance::<M>(c, Function::Fmi2GetRealOutputDerivatives, |inst| {
+        let vrs = input_slice(vr, nvr, "vr[]")?;
+        let orders = derivative_orders(input_slice(order, nvr, "order[]")?)?;
+        let out = output_slice(value, nvr, "value[]")?;
+        inst.get_output_derivatives(vrs, &orders, out)
     })
+}
+
+/// The orders of fmi2Set/GetReal…Derivatives: each at least 1.
+fn derivative_orders(orders: &[fmi2Integer]) -> Result<Vec<u32>, Rejection> {
+    orders
+        .iter()
+        .map(|&k| u32::try_from(k).ok().filter(|&k| k >= 1).ok_or_else(|| format!("derivative order {k} must be ≥ 1")))
+        .collect()
 }
 
 // ---- co-simulation --------------------------------------------------------------------------
