@@ -12,13 +12,19 @@
 //! - `predict-res`: `predict`, plus the residual between the angle the vehicle integrated from
 //!   the sent values and the corner's own Δθ2 over the last step, fed back over the next;
 //! - `quad-res`: `predict-res` with T_ext's quadratic extrapolation from the last three
-//!   values: the held value is its mean over the step, (23·T_k − 16·T_{k−1} + 5·T_{k−2})/12;
+//!   values: the held value is its mean over the step, (23·T_k − 16·T_{k−1} + 5·T_{k−2})/12
+//!   (the first choice; unstable from 2⁻⁸ s);
 //! - `quad-res-nepce`: `quad-res` with the energy exchanged through the port balanced
 //!   (NEPCE): the work the corner received over the last step, T̂·Δθ2, against what the vehicle
 //!   delivered, ½(T_k + T_{k+1})·h·ω̂, the difference fed back into the next step's T_ext;
 //! - `port`: `predict-res` with T_ext's mean over the step from a port model identified online,
 //!   Ṫ ≈ Ṫ_k − K·(ω2 − ω2,k): K by regularized least squares over the last steps'
-//!   changes of the backward differences of T against those of ω2, reset at contact switches.
+//!   changes of the backward differences of T against those of ω2, reset at contact switches;
+//! - `implicit` (the chosen one, brake_corner::vehicle::predictive, the FMU's coupling = 1): the
+//!   port's answer to the corner's own sent speed, identified online: a partner holding ω̂
+//!   changes its torque rate by −K·Δω̂ (K by least squares with forgetting on the changes of T's
+//!   rate against those of the values sent), so the held T_ext and the next ω̂ are solved
+//!   together with the response to ω̂ itself (an implicit coupling step), with the residual.
 //!
 //! Scored as the masters are: the regime table (brake_corner::analysis::regimes) of T_norm,
 //! ω1 and δ sampled at the communication points, against the monolithic reference's table from
@@ -68,10 +74,11 @@ enum Method {
     QuadResidual,
     QuadResidualNepce,
     Port,
+    Implicit,
 }
 
 impl Method {
-    const ALL: [Method; 9] = [
+    const ALL: [Method; 10] = [
         Method::GaussSeidel,
         Method::Hold,
         Method::Mid,
@@ -81,6 +88,7 @@ impl Method {
         Method::QuadResidual,
         Method::QuadResidualNepce,
         Method::Port,
+        Method::Implicit,
     ];
     fn key(self) -> &'static str {
         match self {
@@ -93,6 +101,7 @@ impl Method {
             Method::QuadResidual => "quad-res",
             Method::QuadResidualNepce => "quad-res-nepce",
             Method::Port => "port",
+            Method::Implicit => "implicit",
         }
     }
     fn predicts(self) -> bool {
@@ -151,7 +160,7 @@ struct CornerSide {
     port_pairs: VecDeque<(f64, f64)>,
     omega_history: VecDeque<f64>,
     switches_seen: u64,
-    /// `quad-res`: the library's own (brake_corner::vehicle::predictive, the FMU's coupling = 1).
+    /// `implicit`: the library's own (brake_corner::vehicle::predictive, the FMU's coupling = 1).
     flange: PredictiveFlange,
 }
 
@@ -163,7 +172,7 @@ impl CornerSide {
 
     /// What the corner's ω connector shows now, at the end of its step (before it receives T).
     fn omega_out(&mut self, h: f64) -> f64 {
-        if self.method == Method::QuadResidual {
+        if self.method == Method::Implicit {
             return self.flange.flange_speed(&self.sim, h);
         }
         let y = self.sim.state();
@@ -221,8 +230,8 @@ impl CornerSide {
             Method::Mid | Method::BothMid | Method::Predict | Method::PredictResidual => {
                 self.midpoint.held(Extrapolation::Midpoint, t, h, [torque])[0]
             }
-            Method::QuadResidual => self.flange.held_torque(t, h, torque, None),
-            Method::QuadResidualNepce => {
+            Method::Implicit => self.flange.held_torque(t, h, torque, None),
+            Method::QuadResidual | Method::QuadResidualNepce => {
                 let (value, rate) = self.torque_extrapolation();
                 let curvature = match (self.torques.get(1), self.torques.get(2)) {
                     (Some(&(t1, y1)), Some(&(t2, y2))) => {

@@ -1,109 +1,140 @@
 //! The corner's side of a co-simulation with a partner that holds its input over a
-//! communication step (docs/model.md §8, "Coupling on the corner's side"): chosen by
-//! measurement (examples/corner_coupling.rs) among extrapolation, a predicted flange speed, an
-//! online port model and an energy correction.
+//! communication step (docs/model.md §8, "Coupling on the corner's side alone"): chosen by
+//! measurement (examples/corner_coupling.rs) among input extrapolation, a predicted flange
+//! speed, online port models and an energy correction.
 //!
-//! - **The flange speed it sends** is the mean of ω2 it predicts over the coming step, of the
-//!   size of the last one, from the Taylor polynomial at the communication point,
-//!   ω2 + ½h·ω̇2 + ⅙h²·ω̈2 (ω̇2 with T_ext extrapolated to now, ω̈2 from the engine's right-hand
-//!   side along its own flow), plus the residual of the last step: the corner's own Δθ2 minus the
-//!   angle the partner integrated from the value sent. A partner that holds the value then
-//!   turns its side of the tire through the corner's angle, step by step.
-//! - **The torque it holds** is the mean over the step of the quadratic through the last three
-//!   received values of T_ext ((23·T_k − 16·T_{k−1} + 5·T_{k−2})/12 for equal steps), or of the
-//!   polynomial of the derivatives a master sent with it (FMI 2.0 fmi2SetRealInputDerivatives).
+//! A partner that holds the flange speed ω̂ it is sent integrates its side of the tire spring
+//! with it, so its torque's rate over a step answers the value sent: Ṫ changes by −K·Δω̂ from
+//! one step to the next, K = −∂Ṫ/∂ω̂ (for a tire r_w²·C_x/σ). The corner identifies K online
+//! by least squares with forgetting on the changes of the torque's rate between received
+//! values against the changes of the values it sent (nothing of the partner is modelled, K ≥ 0,
+//! regularized), and then solves the coming step with the partner's answer to its own value:
 //!
-//! Nothing of the partner is modelled: the tire port's stiffness shows only through the
-//! history of T_ext. A step that does not continue the history (a state set back in time)
-//! starts it again.
+//! - **the torque it holds** over [t_k, t_k + h] is T_k + ½h·Ṫ, with Ṫ the rate of the last
+//!   step, its unexplained change (the partner's own drift, extrapolated) and −K·(ω̂_k − ω̂_{k−1});
+//! - **the flange speed it sends** is the mean of ω2 it predicts over the coming step,
+//!   ω2 + ½h·ω̇2 + ⅙h²·ω̈2 (ω̇2 with T_ext extrapolated to now, ω̈2 from the engine's flow and
+//!   T_ext's rate), where T_ext's rate answers ω̂ itself: a linear equation in ω̂ (an implicit
+//!   coupling step, stable where extrapolation is not); plus the residual of the last step,
+//!   the corner's own Δθ2 minus the angle the partner integrated from the value sent.
+//!
+//! Derivatives a master sends with T_ext (FMI 2.0 fmi2SetRealInputDerivatives) replace the
+//! rate's estimate for that step. The steps are taken to be of about equal size; a step that
+//! does not continue the history (a state set back in time) starts it again.
 
 use crate::model::{Inputs, Motion, OMEGA2};
 use crate::sim::Simulation;
 
-/// The mean over [0, h] of the polynomial c0 + c1·s + c2·s² (a Taylor or Newton form).
-fn mean_over_step(c0: f64, c1: f64, c2: f64, h: f64) -> f64 {
-    c0 + 0.5 * h * c1 + h * h / 3.0 * c2
-}
+/// The forgetting factor of the identification per step (a memory of ≈ 10 steps).
+const FORGETTING: f64 = 0.9;
+/// Regularization of K's least squares [(rad/s)²]: below this the sent values carry no
+/// information and K fades to 0 (the scheme is then an extrapolation of T's rate).
+const REGULARIZATION: f64 = 1e-6;
 
 /// What the corner's side of the coupling remembers between communication points.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PredictiveFlange {
-    /// T_ext received at the last three communication points, newest first: (t, T).
-    torques: [Option<(f64, f64)>; 3],
-    /// The time, θ2 and flange speed of the last value sent.
-    sent: Option<(f64, f64, f64)>,
+    /// The last torque received: (t, T).
+    torque: Option<(f64, f64)>,
+    /// T's mean rate over the last two steps between received values, newest first.
+    rates: [Option<f64>; 2],
+    /// The flange speeds sent at the last three communication points, newest first.
+    sent: [Option<f64>; 3],
+    /// The time and θ2 of the last value sent.
+    sent_at: Option<(f64, f64)>,
+    /// Least squares with forgetting: Σ Δω̂·ΔṪ and Σ Δω̂².
+    sxy: f64,
+    sxx: f64,
+    /// The partner's stiffness seen through the port, K = −∂Ṫ/∂ω̂ [N·m/rad].
+    k: f64,
+    /// T's rate expected over the step being taken, and the unexplained change of the rate per step.
+    rate_now: f64,
+    drift: f64,
 }
 
 /// How many numbers [`PredictiveFlange::to_numbers`] gives.
-pub const NUMBERS: usize = 3 * 3 + 4;
+pub const NUMBERS: usize = 3 + 2 * 2 + 3 * 2 + 3 + 5;
 
 impl PredictiveFlange {
-    /// The quadratic through the received torques as (T, Ṫ, ½T̈) at the newest point (lower
-    /// degrees while fewer are known).
-    fn torque_polynomial(&self) -> Option<(f64, [f64; 3])> {
-        let (t0, y0) = self.torques[0]?;
-        let Some((t1, y1)) = self.torques[1] else { return Some((t0, [y0, 0.0, 0.0])) };
-        let d1 = (y0 - y1) / (t0 - t1);
-        let d2 = match self.torques[2] {
-            Some((t2, y2)) => (d1 - (y1 - y2) / (t1 - t2)) / (t0 - t2),
-            None => 0.0,
-        };
-        Some((t0, [y0, d1 + d2 * (t0 - t1), d2]))
-    }
-
     /// The torque to hold over the step [t, t + h], given the value received at t (and its
-    /// derivatives d/dt, d²/dt² if the master sent them: they replace the extrapolation).
+    /// derivatives d/dt, d²/dt² if the master sent them: they replace the estimate).
     pub fn held_torque(&mut self, t: f64, h: f64, torque: f64, derivatives: Option<[f64; 2]>) -> f64 {
-        if self.torques[0].is_some_and(|(t0, _)| t <= t0) {
-            // Not a continuation of the history: start again from this point.
-            *self = PredictiveFlange::default();
+        match self.torque {
+            Some((t0, _)) if t <= t0 => *self = PredictiveFlange::default(),
+            Some((t0, before)) => self.rates = [Some((torque - before) / (t - t0)), self.rates[0]],
+            None => {}
         }
-        self.torques = [Some((t, torque)), self.torques[0], self.torques[1]];
-        match derivatives {
-            Some([rate, second]) => mean_over_step(torque, rate, 0.5 * second, h),
-            None => {
-                let (_, [c0, c1, c2]) = self.torque_polynomial().expect("just pushed");
-                mean_over_step(c0, c1, c2, h)
+        self.torque = Some((t, torque));
+        if let ([Some(r0), Some(r1)], [_, Some(w1), Some(w2)]) = (self.rates, self.sent) {
+            // The rate over the last step answered ω̂_{k−1}, the one before ω̂_{k−2}.
+            let (dw, dr) = (w1 - w2, r0 - r1);
+            self.sxy = FORGETTING * self.sxy + dw * dr;
+            self.sxx = FORGETTING * self.sxx + dw * dw;
+            self.k = (-self.sxy / (self.sxx + REGULARIZATION)).max(0.0);
+            self.drift = dr + self.k * dw;
+        }
+        let change = match self.sent {
+            [Some(w0), Some(w1), _] => w0 - w1,
+            _ => 0.0,
+        };
+        self.rate_now = match (derivatives, self.rates[0]) {
+            (Some([rate, second]), _) => {
+                self.drift = h * second;
+                rate + 0.5 * h * second
             }
+            (None, Some(r0)) => r0 + self.drift - self.k * change,
+            (None, None) => 0.0,
+        };
+        match derivatives {
+            Some([rate, second]) => torque + 0.5 * h * rate + h * h / 6.0 * second,
+            None => torque + 0.5 * h * self.rate_now,
         }
     }
 
     /// The flange speed to send at the communication point the engine stands at, the end of a
     /// step of size `h` (the coming one is taken to be as long).
     pub fn flange_speed(&mut self, sim: &Simulation, h: f64) -> f64 {
-        let (t, y) = (sim.time(), sim.state());
+        let (t, omega2) = (sim.time(), sim.state()[OMEGA2]);
         let theta2 = sim.outputs().theta2;
-        let (t_ext, rate) = match self.torque_polynomial() {
-            Some((t0, [c0, c1, c2])) => {
-                let dt = t - t0;
-                (c0 + (c1 + c2 * dt) * dt, c1 + 2.0 * c2 * dt)
-            }
-            None => (sim.inputs().t_ext, 0.0),
-        };
-        let (model, mode) = (sim.model(), sim.mode());
+        let t_ext = self.torque.map_or(sim.inputs().t_ext, |(t0, y0)| y0 + (t - t0) * self.rate_now);
         let (f, f2) = sim.flow_rates(&Inputs { t_ext, ..sim.inputs() });
-        // ω̈2: the shaft torque's rate along the flow and T_ext's own rate.
-        let torque_rate = if mode.flywheel == Motion::Stuck { 0.0 } else { rate / model.derived.i2 };
-        let mut speed = mean_over_step(y[OMEGA2], f[OMEGA2], 0.5 * (f2[OMEGA2] + torque_rate), h);
-        if let Some((t_sent, theta_sent, value)) = self.sent.filter(|s| t > s.0) {
-            speed += ((theta2 - theta_sent) - (t - t_sent) * value) / h;
+        // T_ext reaches the flywheel only while it turns.
+        let reach = if sim.mode().flywheel == Motion::Stuck { 0.0 } else { 1.0 / sim.model().derived.i2 };
+        let previous = self.sent[0].unwrap_or(omega2);
+        // ω̂ = ω2 + ½h·ω̇2 + ⅙h²·(ω̈2 of the shaft + reach·Ṫ), Ṫ = rate_now + drift − K·(ω̂ − previous).
+        let rate = self.rate_now + self.drift + self.k * previous;
+        let mut explicit = omega2 + 0.5 * h * f[OMEGA2] + h * h / 6.0 * (f2[OMEGA2] + reach * rate);
+        if let (Some((t_sent, theta_sent)), Some(value)) = (self.sent_at.filter(|s| t > s.0), self.sent[0]) {
+            explicit += ((theta2 - theta_sent) - (t - t_sent) * value) / h;
         }
-        self.sent = Some((t, theta2, speed));
+        let speed = explicit / (1.0 + h * h / 6.0 * reach * self.k);
+        self.sent = [Some(speed), self.sent[0], self.sent[1]];
+        self.sent_at = Some((t, theta2));
         speed
     }
 
-    /// As numbers, for an FMU state: per torque [present, t, T], then [present, t, θ2, ω].
+    /// The stiffness identified so far, K [N·m/rad] (0 before there is anything to go by).
+    pub fn port_stiffness(&self) -> f64 {
+        self.k
+    }
+
+    /// As numbers, for an FMU state: each optional value as [present, value…], then the sums.
     pub fn to_numbers(&self) -> [f64; NUMBERS] {
-        let mut numbers = [0.0; NUMBERS];
-        for (i, torque) in self.torques.iter().enumerate() {
-            if let Some((t, y)) = torque {
-                numbers[3 * i..3 * i + 3].copy_from_slice(&[1.0, *t, *y]);
-            }
+        let mut numbers = Vec::with_capacity(NUMBERS);
+        let mut optional = |value: Option<&[f64]>, width: usize| match value {
+            Some(v) => numbers.extend(std::iter::once(1.0).chain(v.iter().copied())),
+            None => numbers.extend(std::iter::repeat_n(0.0, width + 1)),
+        };
+        optional(self.torque.map(|(t, y)| [t, y]).as_ref().map(|v| &v[..]), 2);
+        for rate in self.rates {
+            optional(rate.as_ref().map(std::slice::from_ref), 1);
         }
-        if let Some((t, theta, value)) = self.sent {
-            numbers[9..].copy_from_slice(&[1.0, t, theta, value]);
+        for sent in self.sent {
+            optional(sent.as_ref().map(std::slice::from_ref), 1);
         }
-        numbers
+        optional(self.sent_at.map(|(t, y)| [t, y]).as_ref().map(|v| &v[..]), 2);
+        numbers.extend([self.sxy, self.sxx, self.k, self.rate_now, self.drift]);
+        numbers.try_into().expect("NUMBERS counts them")
     }
 
     /// The flange from [`PredictiveFlange::to_numbers`] (`None`: not such numbers).
@@ -112,14 +143,33 @@ impl PredictiveFlange {
         if !numbers.iter().all(|v| v.is_finite()) {
             return None;
         }
-        let present = |flag: f64| (flag == 0.0 || flag == 1.0).then_some(flag == 1.0);
-        let mut flange = PredictiveFlange::default();
-        for (i, torque) in flange.torques.iter_mut().enumerate() {
-            let [flag, t, y] = [numbers[3 * i], numbers[3 * i + 1], numbers[3 * i + 2]];
-            *torque = present(flag)?.then_some((t, y));
-        }
-        flange.sent = present(numbers[9])?.then_some((numbers[10], numbers[11], numbers[12]));
-        Some(flange)
+        let mut at = 0;
+        let mut optional = |width: usize| -> Option<Option<&[f64]>> {
+            let (flag, values) = (numbers[at], &numbers[at + 1..at + 1 + width]);
+            at += width + 1;
+            match flag {
+                0.0 => Some(None),
+                1.0 => Some(Some(values)),
+                _ => None,
+            }
+        };
+        let pair = |v: Option<&[f64]>| v.map(|v| (v[0], v[1]));
+        let torque = pair(optional(2)?);
+        let rates = [optional(1)?.map(|v| v[0]), optional(1)?.map(|v| v[0])];
+        let sent = [optional(1)?.map(|v| v[0]), optional(1)?.map(|v| v[0]), optional(1)?.map(|v| v[0])];
+        let sent_at = pair(optional(2)?);
+        let [sxy, sxx, k, rate_now, drift] = numbers[NUMBERS - 5..] else { return None };
+        (sxx >= 0.0 && k >= 0.0).then_some(PredictiveFlange {
+            torque,
+            rates,
+            sent,
+            sent_at,
+            sxy,
+            sxx,
+            k,
+            rate_now,
+            drift,
+        })
     }
 }
 
@@ -129,30 +179,42 @@ mod tests {
     use crate::model::Params;
     use crate::sim::SolverOptions;
 
+    /// A partner that holds ω̂: its torque rate is −K·(ω̂ − ω_ref), T integrating it exactly.
+    struct Spring {
+        k: f64,
+        omega_ref: f64,
+        torque: f64,
+    }
+
     #[test]
-    fn the_held_torque_is_the_step_mean_of_a_quadratic_and_derivatives_replace_it() {
-        let quadratic = |t: f64| 3.0 - 2.0 * t + 40.0 * t * t;
-        let mean = |t: f64, h: f64| {
-            let antiderivative = |s: f64| 3.0 * s - s * s + 40.0 / 3.0 * s * s * s;
-            (antiderivative(t + h) - antiderivative(t)) / h
-        };
+    fn it_identifies_a_spring_partner_and_holds_its_mean_torque() {
+        let mut spring = Spring { k: 9.7e3, omega_ref: 100.0, torque: 20.0 };
         let mut flange = PredictiveFlange::default();
-        // Unequal steps: the history's own spacing.
-        let times = [0.0, 0.1, 0.15, 0.35, 0.4];
-        for (k, pair) in times.windows(2).enumerate() {
-            let (t, h) = (pair[0], pair[1] - pair[0]);
-            let held = flange.held_torque(t, h, quadratic(t), None);
-            if k >= 2 {
-                assert!((held - mean(t, h)).abs() < 1e-12, "{held} vs {} at {t}", mean(t, h));
-            }
+        let h = 1.0 / 1024.0;
+        let (mut errors, mut holding) = (Vec::new(), Vec::new());
+        for k in 0..40 {
+            let t = k as f64 * h;
+            // The value sent: something that moves, as ω2 does in the shaft mode.
+            let sent = 100.0 + 0.3 * (150.0 * t).sin();
+            flange.sent = [Some(sent), flange.sent[0], flange.sent[1]];
+            let held = flange.held_torque(t, h, spring.torque, None);
+            let rate = -spring.k * (sent - spring.omega_ref);
+            let mean = spring.torque + 0.5 * h * rate;
+            spring.torque += h * rate;
+            errors.push((held - mean).abs());
+            holding.push((spring.torque - h * rate - mean).abs());
         }
-        let exact = [-2.0 + 80.0 * 0.4, 80.0];
-        assert!((flange.held_torque(0.4, 0.1, quadratic(0.4), Some(exact)) - mean(0.4, 0.1)).abs() < 1e-12);
-        // Back in time (a restored state): the history starts again, the value is held.
-        assert_eq!(flange.held_torque(0.2, 0.1, 7.0, None), 7.0);
+        // Exact but for the regularization's pull toward 0.
+        assert!((flange.port_stiffness() / 9.7e3 - 1.0).abs() < 1e-3, "K = {}", flange.port_stiffness());
+        assert!(errors[39] < 1e-3 * holding[39], "{} against holding's {}", errors[39], holding[39]);
         assert_eq!(PredictiveFlange::from_numbers(&flange.to_numbers()), Some(flange));
         assert_eq!(PredictiveFlange::from_numbers(&[0.0; NUMBERS - 1]), None);
         assert_eq!(PredictiveFlange::from_numbers(&[2.0; NUMBERS]), None);
+        // Back in time (a restored state): the history starts again, the value is held.
+        assert_eq!(flange.held_torque(0.0, h, 7.0, None), 7.0);
+        // Derivatives from a master replace the estimate: the mean of their Taylor polynomial.
+        let held = flange.held_torque(0.5, 0.1, 5.0, Some([10.0, 60.0]));
+        assert!((held - (5.0 + 0.5 + 0.1)).abs() < 1e-12);
     }
 
     #[test]

@@ -122,6 +122,24 @@ impl<P: VehicleSpec> VehicleSim<P> {
         }
     }
 
+    /// The first and second time derivatives of the outputs now with the wheel speed held at
+    /// `omega_w` from now on, as [T_wheel, v, κ, Fx, x] (`crate::numeric`).
+    pub fn output_rates(&self, omega_w: f64) -> [[f64; 5]; 2] {
+        let model = &self.model;
+        let y = self.state();
+        let (f, f2) = crate::numeric::flow_rates(|y| model.rhs(omega_w, y), &y);
+        let values = |y: &VehicleState| {
+            let fx = model.longitudinal_force(omega_w, y);
+            [model.wheel_torque(fx), y[SPEED], y[KAPPA], fx, y[DISTANCE]]
+        };
+        let mut rates = crate::numeric::output_rates(values, &y, &f, &f2);
+        for (rates, flow) in rates.iter_mut().zip([f, f2]) {
+            // The states' own rates, exact (x grows too large for differences of its values).
+            (rates[1], rates[2], rates[4]) = (flow[SPEED], flow[KAPPA], flow[DISTANCE]);
+        }
+        rates
+    }
+
     /// Sets the wheel speed ω_w [rad/s], held until the next change; a change restarts the
     /// integrator at the current time (an unchanged value keeps the step sequence).
     pub fn set_omega_w(&mut self, omega_w: f64) -> Result<(), SimError> {
