@@ -9,8 +9,8 @@
 //! - `both-mid`: `mid`, and the vehicle extrapolates ω_w the same way (the cooperating partner);
 //! - `predict`: `mid`, and the corner sends the mean of ω2 it predicts over the coming step from
 //!   ω2, ω̇2 and ω̈2 at the communication point (T_ext extrapolated linearly for them);
-//! - `predict-res`: `predict`, plus the residual between the angle the vehicle integrated from
-//!   the sent values and the corner's own Δθ2 over the last step, fed back over the next;
+//! - `predict-res`: `predict`, plus the angle residual: θ2 minus the angle the vehicle
+//!   integrated from the values sent, fed back over the next step;
 //! - `quad-res`: `predict-res` with T_ext's quadratic extrapolation from the last three
 //!   values: the held value is its mean over the step, (23·T_k − 16·T_{k−1} + 5·T_{k−2})/12
 //!   (the first choice; unstable from 2⁻⁸ s);
@@ -148,7 +148,7 @@ struct CornerSide {
     /// T_ext received at the last communication points, newest first: (t, T).
     torques: VecDeque<(f64, f64)>,
     midpoint: InputHistory<1>,
-    /// θ2 at the last communication point and the ω value sent there.
+    /// The last communication point, the partner's angle there and the ω value sent there.
     last: Option<(f64, f64, f64)>,
     /// The held T_ext of the step just taken.
     held: f64,
@@ -194,15 +194,15 @@ impl CornerSide {
             shaft_rate + rate / model.params.derived().i2 * if mode.flywheel == Motion::Stuck { 0.0 } else { 1.0 };
         let mut out = omega2 + 0.5 * h * f[OMEGA2] + h * h / 6.0 * jerk;
         let theta2 = self.theta2();
+        // The partner's angle: what it integrated from the values sent (from θ2 at the first).
+        let partner = match self.last {
+            Some((t_before, angle, sent)) if t_now > t_before => angle + (t_now - t_before) * sent,
+            _ => theta2,
+        };
         if self.method.residual() {
-            if let Some((t_before, theta_before, sent)) = self.last {
-                let step = t_now - t_before;
-                if step > 0.0 {
-                    out += ((theta2 - theta_before) - step * sent) / h;
-                }
-            }
+            out += (theta2 - partner) / h;
         }
-        self.last = Some((t_now, theta2, out));
+        self.last = Some((t_now, partner, out));
         out
     }
 

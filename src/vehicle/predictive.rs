@@ -15,8 +15,8 @@
 //! - **the flange speed it sends** is the mean of ω2 it predicts over the coming step,
 //!   ω2 + ½h·ω̇2 + ⅙h²·ω̈2 (ω̇2 with T_ext extrapolated to now, ω̈2 from the engine's flow and
 //!   T_ext's rate), where T_ext's rate answers ω̂ itself: a linear equation in ω̂ (an implicit
-//!   coupling step, stable where extrapolation is not); plus the residual of the last step,
-//!   the corner's own Δθ2 minus the angle the partner integrated from the value sent.
+//!   coupling step, stable where extrapolation is not); plus the angle residual: θ2 minus the
+//!   angle the partner integrated from the values sent, over one step.
 //!
 //! Derivatives a master sends with T_ext (FMI 2.0 fmi2SetRealInputDerivatives) replace the
 //! rate's estimate for that step. The steps are taken to be of about equal size; a step that
@@ -40,7 +40,8 @@ pub struct PredictiveFlange {
     rates: [Option<f64>; 2],
     /// The flange speeds sent at the last three communication points, newest first.
     sent: [Option<f64>; 3],
-    /// The time and θ2 of the last value sent.
+    /// The time of the last value sent and the angle the partner had turned its side to then
+    /// (the sum of the values sent times their steps, from θ2 at the first).
     sent_at: Option<(f64, f64)>,
     /// Least squares with forgetting: Σ Δω̂·ΔṪ and Σ Δω̂².
     sxy: f64,
@@ -104,12 +105,17 @@ impl PredictiveFlange {
         // ω̂ = ω2 + ½h·ω̇2 + ⅙h²·(ω̈2 of the shaft + reach·Ṫ), Ṫ = rate_now + drift − K·(ω̂ − previous).
         let rate = self.rate_now + self.drift + self.k * previous;
         let mut explicit = omega2 + 0.5 * h * f[OMEGA2] + h * h / 6.0 * (f2[OMEGA2] + reach * rate);
-        if let (Some((t_sent, theta_sent)), Some(value)) = (self.sent_at.filter(|s| t > s.0), self.sent[0]) {
-            explicit += ((theta2 - theta_sent) - (t - t_sent) * value) / h;
-        }
+        // The partner's angle now: what it integrated from the values sent. The whole lag of its
+        // angle behind θ2 goes into the next value, so it does not add up (a lag fed back per
+        // step only would ring at the Nyquist frequency, undamped).
+        let partner = match (self.sent_at, self.sent[0]) {
+            (Some((t_sent, angle)), Some(value)) if t > t_sent => angle + (t - t_sent) * value,
+            _ => theta2,
+        };
+        explicit += (theta2 - partner) / h;
         let speed = explicit / (1.0 + h * h / 6.0 * reach * self.k);
         self.sent = [Some(speed), self.sent[0], self.sent[1]];
-        self.sent_at = Some((t, theta2));
+        self.sent_at = Some((t, partner));
         speed
     }
 
