@@ -11,10 +11,11 @@
 //! smooth enough for the integrator. The transient slip, the mass and the low-speed damping are
 //! the quarter vehicle's ([`super::VehicleModel`]).
 
-use crate::model::params::NamedSlots;
+use crate::model::params::{
+    field, row, row_of, set_field, validate_fields, Access, FitRange, FromPaper, ParamKind, ParamSpec, Validity,
+};
 use crate::model::{ParamError, Params};
 
-use super::params::check_vehicle_value;
 use super::{CommonParams, VehicleSpec};
 
 /// The quarter vehicle with a brush tire.
@@ -40,7 +41,35 @@ pub struct BrushVehicleParams {
     pub v_low: f64,
 }
 
-const NAMES: [&str; 9] = ["r_w", "m", "C_x", "mu", "sigma", "g", "v0", "c_low", "v_low"];
+const HALF_TO_TWICE: Option<FitRange> = Some(FitRange::Relative(0.5, 2.0));
+
+/// Every parameter of [`BrushVehicleParams`], one row each (as the Magic-Formula vehicle's
+/// `VEHICLE_PARAMETERS`); the defaults are [`BrushVehicleParams::default`]'s.
+#[rustfmt::skip]
+pub const BRUSH_VEHICLE_PARAMETERS: [ParamSpec<BrushVehicleParams>; 9] = {
+    use FromPaper::Computed;
+    [
+        row!("r_w", "m", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(r_w), "rolling radius"),
+        row!("m", "kg", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(m), "vehicle mass carried by the wheel (Fz = m*g)"),
+        row!("C_x", "N", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(c_x), "longitudinal slip stiffness dFx/dkappa at kappa = 0"),
+        row!("mu", "", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(mu), "friction coefficient of the tread on the road"),
+        row!("sigma", "m", Continuous, POSITIVE, HALF_TO_TWICE, Computed, field!(sigma), "relaxation length of the transient slip"),
+        row!("g", "m/s2", Continuous, POSITIVE, None, Computed, field!(g), "gravity"),
+        row!("v0", "m/s", Continuous, ANY, HALF_TO_TWICE, Computed, field!(v0), "start speed; the default rolls freely at the corner's Omega0"),
+        row!("c_low", "N.s/m", Continuous, NON_NEGATIVE, None, Computed, field!(c_low), "low-speed damping on the slip velocity at rest; 0 turns it off (the default)"),
+        row!("v_low", "m/s", Continuous, POSITIVE, None, Computed, field!(v_low), "speed below which the low-speed damping fades in"),
+    ]
+};
+
+const NAMES: [&str; BRUSH_VEHICLE_PARAMETERS.len()] = {
+    let mut names = [""; BRUSH_VEHICLE_PARAMETERS.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = BRUSH_VEHICLE_PARAMETERS[i].name;
+        i += 1;
+    }
+    names
+};
 
 impl Default for BrushVehicleParams {
     /// A 140 kg corner on a 0.32 m wheel, C_x = 12·Fz, μ = 0.9, σ = 0.25 m, rolling freely at
@@ -61,33 +90,6 @@ impl Default for BrushVehicleParams {
     }
 }
 
-impl BrushVehicleParams {
-    fn slot(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "r_w" => &mut self.r_w,
-            "m" => &mut self.m,
-            "C_x" => &mut self.c_x,
-            "mu" => &mut self.mu,
-            "sigma" => &mut self.sigma,
-            "g" => &mut self.g,
-            "v0" => &mut self.v0,
-            "c_low" => &mut self.c_low,
-            "v_low" => &mut self.v_low,
-            _ => return None,
-        })
-    }
-}
-
-impl NamedSlots for BrushVehicleParams {
-    fn slot(&mut self, name: &str) -> Option<&mut f64> {
-        BrushVehicleParams::slot(self, name)
-    }
-
-    fn validate_one(&self, name: &str) -> Result<(), ParamError> {
-        check_vehicle_value(name, self.get(name))
-    }
-}
-
 impl VehicleSpec for BrushVehicleParams {
     const STATE_MAGIC: &'static [u8; 8] = b"BRUSHVEH";
 
@@ -95,13 +97,13 @@ impl VehicleSpec for BrushVehicleParams {
         &NAMES
     }
     fn get(&self, name: &str) -> Option<f64> {
-        self.clone().slot(name).map(|v| *v)
+        row_of(&BRUSH_VEHICLE_PARAMETERS, name).and_then(|row| row.field(self))
     }
     fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        self.set_checked(name, value)
+        set_field(&BRUSH_VEHICLE_PARAMETERS, self, name, value)
     }
     fn validate(&self) -> Result<(), ParamError> {
-        NAMES.iter().try_for_each(|name| self.validate_one(name))
+        validate_fields(&BRUSH_VEHICLE_PARAMETERS, self)
     }
     fn common(&self) -> CommonParams {
         let BrushVehicleParams { r_w, m, sigma, v0, c_low, v_low, .. } = *self;
