@@ -22,7 +22,8 @@
   <CoSimulation
     modelIdentifier="BrakeCorner"
     canHandleVariableCommunicationStepSize="true"
-    canInterpolateInputs="false"
+    canInterpolateInputs="true"
+    maxOutputDerivativeOrder="2"
     canBeInstantiatedOnlyOncePerProcess="false"
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="true"
@@ -358,6 +359,14 @@
     <ScalarVariable name="der(omega2)" valueReference="121" description="flywheel acceleration (derivative of omega2)" causality="local" variability="continuous">
       <Real unit="rad/s2" derivative="58"/>
     </ScalarVariable>
+    <!-- 76 -->
+    <ScalarVariable name="coupling" valueReference="54" description="the corner's side of a co-simulation with a partner that holds its input: 0 off (default), 1 the predictive flange (T_ext held at its estimated mean over the step with the partner's identified answer to omega2_pred; for masters that step all FMUs at once; then input_extrapolation acts on p_r only)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- 77 -->
+    <ScalarVariable name="omega2_pred" valueReference="122" description="the flange speed to send to the partner's wheel speed: with coupling = 1 the mean of omega2 predicted over the coming step (plus the last step's angle residual), held over it; with coupling = 0 omega2" causality="output" variability="continuous">
+      <Real unit="rad/s" displayUnit="rpm"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -379,6 +388,7 @@
       <Unknown index="69"/>
       <Unknown index="70"/>
       <Unknown index="71"/>
+      <Unknown index="77"/>
     </Outputs>
     <Derivatives>
       <Unknown index="72" dependencies="56"/>
@@ -420,6 +430,7 @@
       <Unknown index="73"/>
       <Unknown index="74"/>
       <Unknown index="75"/>
+      <Unknown index="77"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,26 +1,29 @@
 #!/usr/bin/env python3
-"""The coupling error of BrakeCornerVehicle against the communication step (docs/model.md §8):
-the three open masters (fmpy, libcosim, ecos: Jacobi, both FMUs extrapolating their inputs)
-and a Gauss–Seidel loop over the same two FMUs (the corner first, then the vehicle with the
-corner's new ω2; no extrapolation), at h = 2⁻¹³, 2⁻¹¹, 2⁻⁹, 2⁻⁷ and 1e-2 s, against the
-monolithic reference (tests/python/vehicle_reference.py).
+"""The coupling error of the corner with a vehicle that holds its input, against the
+communication step (docs/model.md §8): the three open masters (fmpy.ssp, libcosim from the SSP,
+ecos: all Jacobi) and a Gauss–Seidel loop over the same FMUs (the corner first, then the vehicle
+with the corner's new plain ω2), for both vehicles (QuarterVehicle, BrushVehicle), at
+h = 2⁻¹³ … 2⁻⁷ and 1e-2 s, against the monolithic references (tests/python/vehicle_reference.py).
 
-Per run: T̄pp error per regime from the step outputs T_norm_max/min over the reference's
-windows (docs/model.md §6a), the standstill, and where the coupling failed; per master the
-largest step within 2 % in every regime. For Gauss–Seidel, also the regime table that
-`brake-corner regimes` reads from the step outputs alone. The tests check 2⁻¹¹ s only
-(tests/python/test_vehicle_masters.py); this is the study. A few minutes.
+Corner-side methods (the vehicle's input_extrapolation stays 0: a partner that does nothing):
+  defaults       coupling 0, input_extrapolation 0
+  extrapolation  input_extrapolation 1 (T_ext at the midpoint of its linear extrapolation)
+  coupling       coupling 1, what the SSP binds (the corner's predictive flange)
+and, for comparison, `both` (both FMUs extrapolating: the project's cooperating vehicle).
 
-    cargo run --release -p fmu && cargo build --release --bin brake-corner
+Per run: the worst T̄pp error over the regimes, read by the regime table on T_norm, omega1 and
+delta sampled at the communication points against the reference's table sampled at the same
+rate, and the standstill (the first sample with omega1 <= 0). The tests check 2⁻¹¹ s only
+(tests/python/test_vehicle_masters.py); this is the study. Several minutes (fmpy's loop is
+Python).
+
+    cargo run --release -p fmu
     python examples/vehicle_masters_study.py [--master fmpy|libcosim|ecos|gs ...] [--h 2^-9 ...]
+        [--method coupling ...] [--vehicle QuarterVehicle|BrushVehicle ...]
 """
 
 import argparse
-import csv
-import json
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -31,129 +34,125 @@ sys.path.insert(0, str(ROOT / "tests" / "python"))
 import test_vehicle_masters as masters  # noqa: E402  (the README's snippets)
 import vehicle_reference as vr  # noqa: E402
 
-STEPS = {"2^-13": 2.0**-13, "2^-11": 2.0**-11, "2^-9": 2.0**-9, "2^-7": 2.0**-7, "1e-2": 1e-2}
-WITHIN = 0.02
+STEPS = {"2^-13": 2.0**-13, "2^-11": 2.0**-11, "2^-10": 2.0**-10, "2^-9": 2.0**-9, "2^-7": 2.0**-7, "1e-2": 1e-2}
 STOP = 21.0
-
-
-def gauss_seidel_run(h, stop):
-    """The corner steps first; the vehicle then steps with the corner's new ω2."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    params = {p.name: p.value for p in masters.ssp_parameters(masters.SSP).parameters}
-    slaves = {}
-    for name, file in (("corner", "BrakeCorner.fmu"), ("vehicle", "QuarterVehicle.fmu")):
-        path = str(masters.FMU_DIR / file)
-        md = read_model_description(path)
-        s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName=name)
-        s.instantiate()
-        s.setupExperiment(startTime=0.0)
-        vr_of = {v.name: v.valueReference for v in md.modelVariables}
-        slaves[name] = (s, vr_of)
-    corner, cv = slaves["corner"]
-    vehicle, vv = slaves["vehicle"]
-    corner.setReal([cv["inertia_ratio"]], [float(params["corner.inertia_ratio"])])
-    for s, _ in slaves.values():
-        s.enterInitializationMode()
-        s.exitInitializationMode()
-    reals = ["T_norm", "omega1", "omega2", "T_norm_max", "T_norm_min"]
-    rows, torque = [], vehicle.getReal([vv["T_wheel"]])[0]
-    for k in range(round(stop / h)):
-        corner.setReal([cv["T_ext"]], [torque])
-        corner.doStep(k * h, h)
-        values = corner.getReal([cv[n] for n in reals])
-        vehicle.setReal([vv["omega_w"]], [values[2]])
-        vehicle.doStep(k * h, h)
-        torque, v = vehicle.getReal([vv["T_wheel"], vv["v"]])
-        counts = [corner.getInteger([cv["impacts_step"]])[0]] + [float(b) for b in
-                                                                 corner.getBoolean([cv["contact_pos_step"], cv["free_step"]])]
-        rows.append([(k + 1) * h] + values + [v] + counts)
-    for s, _ in slaves.values():
-        s.terminate()
-        s.freeInstance()
-    return dict(zip(["time"] + reals + ["v"] + masters.STEP_COUNTS, np.array(rows).T))
-
-
-RUNNERS = {
-    "fmpy": lambda h: masters.fmpy_run(masters.SSP, h, STOP),
-    "libcosim": lambda h: masters.libcosim_run(masters.SSP, h, STOP),
-    "ecos": lambda h: masters.ecos_run(masters.SSP, h, STOP),
-    "gs": lambda h: gauss_seidel_run(h, STOP),
-}
-TITLES = {
-    "fmpy": "fmpy.ssp (Jacobi, extrapolated inputs; connections start at 0)",
-    "libcosim": "libcosim from the SSP (Jacobi, extrapolated inputs; integer-nanosecond clock)",
-    "ecos": "ecos (Jacobi, extrapolated inputs)",
-    "gs": "Gauss-Seidel over the FMUs (corner first; inputs held)",
+# method: the Integer parameters (corner and vehicle) that differ from the FMUs' defaults
+METHODS = {
+    "defaults": {},
+    "extrapolation": {"corner.input_extrapolation": 1},
+    "coupling": {"corner.coupling": 1},
+    "both": {"corner.input_extrapolation": 1, "vehicle.input_extrapolation": 1},
 }
 
 
-def step_table(run):
-    """`brake-corner regimes` on the step outputs alone."""
-    columns = ["time", "T_norm_max", "T_norm_min", "omega1"] + masters.STEP_COUNTS
-    path = Path(tempfile.mkdtemp()) / "steps.csv"
-    with open(path, "w", newline="") as f:
-        out = csv.writer(f)
-        out.writerow(columns)
-        out.writerows(zip(*[np.asarray(run[c], dtype=float).tolist() for c in columns]))
-    cli = ROOT / "target" / "release" / "brake-corner"
-    return json.loads(subprocess.run([str(cli), "regimes", "--json", str(path)], check=True, capture_output=True,
-                                     text=True).stdout)
+def parameters(ssp, method):
+    """The SSP's inertia_ratio binding and the method's Integer parameters (the SSP's own
+    coupling binding replaced)."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    bound = [p for p in masters.ssp_parameters(ssp).parameters if p.name == "corner.inertia_ratio"]
+    return ParameterSet(parameters=bound + [Parameter(name=n, type="Integer", value=str(v))
+                                            for n, v in METHODS[method].items()])
 
 
-def study(master, steps, reference):
-    expected = np.array([r["t_norm_pp"] for r in masters.reference_regimes(reference)])
-    print(f"\n{TITLES[master]}")
-    print(f"{'h':<7} {'standstill [s]':>22} {'T̄pp error per regime [%] (full, single, double, full)':>58}")
-    largest, broken = None, False
-    for label, h in sorted(steps.items(), key=lambda s: s[1]):
-        wall = time.perf_counter()
-        try:
-            run = RUNNERS[master](h)
-            failure = None
-        except Exception as e:  # a master that gives up reports it its own way
-            run, failure = None, f"{type(e).__name__}: {str(e).splitlines()[0][:80]}"
-        wall = time.perf_counter() - wall
-        if run is None or len(run["time"]) == 0:
-            print(f"{label:<7} failed ({failure}) [{wall:.1f} s]")
-            broken = True
-            continue
-        stopped = np.flatnonzero(run["omega1"] <= 0.0)
-        standstill = run["time"][stopped[0]] if stopped.size else None
-        reached = run["time"][-1] >= min(STOP, reference["stop_time"]) - 1e-9
-        errors = masters.pp_per_regime(run, reference, low="T_norm_min", high="T_norm_max") / expected - 1.0 \
-            if reached and standstill and standstill > masters.reference_regimes(reference)[-1]["t_start"] else None
-        stop = "none" if standstill is None else f"{standstill:9.4f} ({1e3 * (standstill - reference['stop_time']):+7.1f} ms)"
-        pp = "-" if errors is None else "".join(f"{100 * e:+9.2f}" for e in errors)
-        ok = errors is not None and np.all(np.abs(errors) < WITHIN)
-        broken |= not ok
-        if not broken:
-            largest = label
-        note = "" if errors is not None else "  unstable: false standstill or failed run"
-        print(f"{label:<7} {stop:>22} {pp:>58}  [{wall:.1f} s]{note}")
-        if master == "gs" and errors is not None:
-            table = step_table(run)
-            rows = [r for r in table["rows"] if not r["startup"]]
-            own = [r["t_norm_pp"] for r in rows]
-            same = len(own) == len(expected)
-            worst = max(abs(a / b - 1) for a, b in zip(own, expected)) if same else None
-            print(f"        regime table of the step outputs: {', '.join(f'{v:.3f}' for v in own)}"
-                  + (f" (worst {100 * worst:+.2f} %)" if same else " (other regimes)"))
-    print(f"largest step within {100 * WITHIN:.0f} % in every regime (from the smallest up): {largest or 'none'}")
+def fmpy_run(ssp, h, method):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    result = simulate_ssp(str(ssp), stop_time=STOP, step_size=h, parameter_set=parameters(ssp, method))
+    return {"time": result["time"] + h, **{n: result[f"corner.{n}"] for n in ("T_norm", "omega1", "delta")}}
+
+
+def libcosim_run(ssp, h, method):
+    """libcosim applies the SSP's bindings; the method's values are set as initial values."""
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(h * 1e9))
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    variables = {name: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for name, i in index.items()}
+    settings = {"corner.coupling": 0, **METHODS[method]}
+    for name, value in settings.items():
+        slave, variable = name.split(".")
+        execution.integer_initial_value(index[slave], variables[slave][variable], value)
+    steps = round(STOP / h)
+    observer = CosimObserver.create_time_series(buffer_size=steps + 10)
+    execution.add_observer(observer)
+    for n in ("T_norm", "omega1", "delta"):
+        observer.start_time_series(index["corner"], variables["corner"][n], CosimVariableType.REAL)
+    execution.simulate_until(round(STOP * 1e9))
+    out = {}
+    for n in ("T_norm", "omega1", "delta"):
+        times, _, values = observer.time_series_real_samples(index["corner"], variables["corner"][n], from_step=1,
+                                                             sample_count=steps + 5)
+        out[n], out["time"] = np.array(values), np.array(times) * 1e-9
+    return out
+
+
+def ecos_run(ssp, h, method):
+    """ecos applies the set `coupled` (the SSP's); the method's values are set before init."""
+    from ecospy import EcosSimulation
+
+    sim = EcosSimulation(ssp_path=str(ssp), step_size=h)
+    for name, value in {"corner.coupling": 0, **METHODS[method]}.items():
+        sim.set_integer(name.replace(".", "::"), value)
+    sim.init(parameter_set="coupled")
+    names = [f"corner::{n}" for n in ("T_norm", "omega1", "delta")]
+    rows = [[sim.step()] + [sim.get_real(n) for n in names] for _ in range(round(STOP / h))]
+    sim.terminate()
+    return dict(zip(["time", "T_norm", "omega1", "delta"], np.array(rows).T))
+
+
+def gs_run(system, h, method):
+    ssp, _, vehicle_fmu, _ = masters.SYSTEMS[system]
+    params = {p.name: p.value for p in masters.ssp_parameters(ssp).parameters}
+    return masters.gauss_seidel_run(vehicle_fmu, h, STOP, params)
+
+
+RUNNERS = {"fmpy": fmpy_run, "libcosim": libcosim_run, "ecos": ecos_run}
+
+
+def cell(run, reference):
+    errors, stop = masters.table_errors(run, reference)
+    off = "" if stop is None else f"{1e3 * (stop - reference['stop_time']):+.0f} ms"
+    if stop is not None and stop < reference["stop_time"] - 0.5:
+        return f"false standstill {stop:.1f} s"
+    if errors is None:
+        return f"regimes lost; {off or 'no standstill'}"
+    return f"{100 * max(abs(e) for e in errors):.2f} %; {off or 'no standstill'}"
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--master", action="append", choices=list(RUNNERS))
+    ap.add_argument("--master", action="append", choices=list(RUNNERS) + ["gs"])
     ap.add_argument("--h", action="append", choices=list(STEPS))
+    ap.add_argument("--method", action="append", choices=list(METHODS))
+    ap.add_argument("--vehicle", action="append", choices=list(masters.SYSTEMS))
     a = ap.parse_args(argv)
-    reference = vr.summary(vr.run_coupled())
-    regimes = " / ".join(f"{r['t_norm_pp']:.3f}" for r in masters.reference_regimes(reference))
-    print(f"reference: standstill {reference['stop_time']:.4f} s, T̄pp {regimes}")
-    for master in a.master or list(RUNNERS):
-        study(master, {k: STEPS[k] for k in (a.h or STEPS)}, reference)
+    steps = {k: STEPS[k] for k in (a.h or STEPS)}
+    for system in a.vehicle or masters.SYSTEMS:
+        ssp, _, _, vehicle = masters.SYSTEMS[system]
+        run = vr.run_coupled(vehicle=vehicle)
+        references = {label: vr.summary(run, 1.0 / h) for label, h in steps.items()}
+        print(f"\n{system}: reference standstill {run.stop_time:.4f} s; cells: worst T̄pp error per regime, "
+              "standstill error")
+        print("| master | method | " + " | ".join(steps) + " |")
+        print("|---|---|" + "---|" * len(steps))
+        for master in a.master or list(RUNNERS) + ["gs"]:
+            for method in (["-"] if master == "gs" else a.method or list(METHODS)):
+                cells = []
+                for label, h in steps.items():
+                    wall = time.perf_counter()
+                    try:
+                        out = gs_run(system, h, method) if master == "gs" else RUNNERS[master](ssp, h, method)
+                        text = cell(out, references[label])
+                    except Exception as e:  # a master that gives up reports it its own way
+                        text = f"failed ({type(e).__name__})"
+                    cells.append(text)
+                    print(f"  {master} {method} {label}: {text} [{time.perf_counter() - wall:.1f} s]", file=sys.stderr)
+                print(f"| {master} | {method} | " + " | ".join(cells) + " |", flush=True)
     return 0
 
 

@@ -14,6 +14,7 @@
     modelIdentifier="QuarterVehicle"
     canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="false"
+    maxOutputDerivativeOrder="2"
     canBeInstantiatedOnlyOncePerProcess="false"
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="true"

@@ -10,7 +10,7 @@
 use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
 use brake_corner::vehicle::coupling::{Extrapolation, InputHistory};
-use brake_corner::vehicle::{QuarterVehicle, VehicleParams};
+use brake_corner::vehicle::{VehicleSim, VehicleSpec};
 use fmi_export::model::{Experiment, Rejection, Stage};
 
 /// An engine an adapter drives, its inputs as `N` numbers in the order of the FMU's inputs.
@@ -66,13 +66,13 @@ impl Engine<2> for Simulation {
     }
 }
 
-/// The quarter vehicle: input [ω_w].
-impl Engine<1> for QuarterVehicle {
-    type Params = VehicleParams;
+/// A quarter vehicle (either tire): input [ω_w].
+impl<P: VehicleSpec> Engine<1> for VehicleSim<P> {
+    type Params = P;
 
-    fn start(params: &VehicleParams, [omega_w]: [f64; 1], options: SolverOptions) -> Result<Self, Rejection> {
+    fn start(params: &P, [omega_w]: [f64; 1], options: SolverOptions) -> Result<Self, Rejection> {
         let mut vehicle =
-            QuarterVehicle::new(params.clone(), options).map_err(|e| format!("cannot start the vehicle: {e}"))?;
+            VehicleSim::new(params.clone(), options).map_err(|e| format!("cannot start the vehicle: {e}"))?;
         vehicle.set_omega_w(omega_w).map_err(|e| e.to_string())?;
         Ok(vehicle)
     }
@@ -85,12 +85,12 @@ impl Engine<1> for QuarterVehicle {
         [self.omega_w()]
     }
 
-    fn params(&self) -> &VehicleParams {
-        QuarterVehicle::params(self)
+    fn params(&self) -> &P {
+        VehicleSim::params(self)
     }
 
     fn time(&self) -> f64 {
-        QuarterVehicle::time(self)
+        VehicleSim::time(self)
     }
 
     fn save(&self) -> Vec<u8> {
@@ -98,7 +98,7 @@ impl Engine<1> for QuarterVehicle {
     }
 
     fn restore(bytes: &[u8]) -> Result<Self, Rejection> {
-        QuarterVehicle::restore_state(bytes).map_err(|e| format!("vehicle {e}"))
+        VehicleSim::restore_state(bytes).map_err(|e| format!("vehicle {e}"))
     }
 }
 
@@ -227,10 +227,24 @@ impl<E: Engine<N>, const N: usize> Held<E, N> {
     /// moved on. A refused value changes nothing in the engine; the inputs fall back to its.
     #[inline]
     pub fn engine_for_step(&mut self, target: f64) -> Result<&mut E, Rejection> {
+        self.engine_for_step_with(target, false, |_, _, _, held| held)
+    }
+
+    /// [`Held::engine_for_step`] with the held inputs decided by the adapter:
+    /// `decide(now, h, as_set, extrapolated)` gives them; `moves`: they may differ from the
+    /// engine's although nothing was set (input derivatives, the corner's coupling).
+    #[inline]
+    pub fn engine_for_step_with(
+        &mut self,
+        target: f64,
+        moves: bool,
+        decide: impl FnOnce(f64, f64, [f64; N], [f64; N]) -> [f64; N],
+    ) -> Result<&mut E, Rejection> {
         let now = self.time()?;
         let mut history = self.history;
-        let held = history.held(self.extrapolation, now, target - now, self.inputs);
-        let pass_on = self.pending || self.extrapolation != Extrapolation::Hold;
+        let extrapolated = history.held(self.extrapolation, now, target - now, self.inputs);
+        let held = decide(now, target - now, self.inputs, extrapolated);
+        let pass_on = self.pending || moves || self.extrapolation != Extrapolation::Hold;
         let engine = self.engine.as_mut().expect("built by time()");
         if pass_on {
             let applied = engine.hold(held);

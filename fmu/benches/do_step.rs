@@ -2,7 +2,9 @@
 //! once through fmi2DoStep (in-process, the exported functions called directly) and once
 //! through `Simulation::advance_to` in the same increments. Prints both and their ratio
 //! (goal: the FMI layer adds under 5 %); a second line adds reading every output per step,
-//! which an importer like fmpy does.
+//! which an importer like fmpy does. A last pair drives T_ext with a value that changes every
+//! step (a partner's torque) and compares the corner's `coupling` = 1 with
+//! `input_extrapolation` = 1 in the same run (goal: under 10 % more per step).
 //!
 //! `cargo bench -p fmu --bench do_step`
 
@@ -77,6 +79,38 @@ fn fmu_stop(read_outputs: bool) {
     std::hint::black_box(&values);
 }
 
+/// The value reference of variable `name`.
+fn vr_of(name: &str) -> u32 {
+    VARIABLES.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}")).vr
+}
+
+/// A stop with T_ext changing every step (a tire's torque ringing at the wheel mode) and one
+/// Integer parameter set; it reads omega2_pred and T_ext back as a master would.
+fn fmu_driven_stop(parameter: &str) {
+    let name = CString::new("bench").unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let callbacks = fmi2CallbackFunctions::default();
+    let (t_ext, flange, setting) = ([vr_of("T_ext")], [vr_of("omega2_pred")], [vr_of(parameter)]);
+    let mut speed = [0.0];
+    unsafe {
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 21.0), 0);
+        assert_eq!(fmi2SetInteger(c, setting.as_ptr(), 1, [1].as_ptr()), 0);
+        assert_eq!(fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        for k in 0..STEPS {
+            let t = f64::from(k) * H;
+            let torque = [20.0 + 5.0 * (100.0 * t).sin()];
+            assert_eq!(fmi2SetReal(c, t_ext.as_ptr(), 1, torque.as_ptr()), 0);
+            assert_eq!(fmi2DoStep(c, t, H, 1), 0);
+            assert_eq!(fmi2GetReal(c, flange.as_ptr(), 1, speed.as_mut_ptr()), 0);
+        }
+        fmi2FreeInstance(c);
+    }
+    std::hint::black_box(&speed);
+}
+
 fn main() {
     // Warm up caches and the allocator once.
     engine_stop();
@@ -91,4 +125,14 @@ fn main() {
         (fmu / engine - 1.0) * 1e2
     );
     println!("  fmi2DoStep + fmi2GetReal(all)   {:8.2} ms   ratio {:.3}", fmu_read * 1e3, fmu_read / engine);
+    let [extrapolated, coupled] =
+        best_of([&mut || fmu_driven_stop("input_extrapolation"), &mut || fmu_driven_stop("coupling")]);
+    println!("T_ext changing every step (SetReal T_ext, DoStep, GetReal omega2_pred):");
+    println!("  input_extrapolation = 1         {:8.2} ms", extrapolated * 1e3);
+    println!(
+        "  coupling = 1                    {:8.2} ms   ratio {:.3} ({:+.1} % per step; goal under +10 %)",
+        coupled * 1e3,
+        coupled / extrapolated,
+        (coupled / extrapolated - 1.0) * 1e2
+    );
 }

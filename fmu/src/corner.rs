@@ -12,6 +12,9 @@
 //!   extrapolation from the last two communication points (`brake_corner::vehicle::coupling`;
 //!   a pressure extrapolated below zero holds at zero): for masters that step every FMU at
 //!   once. Results then depend on the communication step, by definition.
+//! - With `coupling` = 1 (`crate::coupling`) T_ext is held at the corner's own estimate of its
+//!   mean over the step and `omega2_pred` is the flange speed predicted for the coming one; T_ext's
+//!   derivatives from fmi2SetRealInputDerivatives override both extrapolations for one step.
 //! - Model Exchange (`exchange.rs`): the engine builds the start at the end of initialization,
 //!   then the importer integrates the state; outputs are read from it in the current mode.
 //! - The state bytes are the engine's own (versioned, checksummed) behind the adapter's
@@ -27,8 +30,10 @@ use fmi_export::phases::Status;
 use fmi_export::variables::Description;
 use fmu_adapter::{extrapolation_from_number, AdapterState, Held};
 
+use crate::coupling::{self, CornerSide, Coupling};
 use crate::step_outputs::{self, StepOutputs};
 use crate::variables::{self, Binding};
+use brake_corner::model::InputSlot;
 use exchange::{exactly, Exchange};
 
 mod events;
@@ -42,6 +47,8 @@ pub struct Corner {
     outputs: Option<Outputs>,
     /// What only the interface the instance was made for has.
     interface: Interface,
+    /// The corner's side of a vehicle co-simulation: `coupling`, `omega2_pred`, T_ext's derivatives.
+    side: CornerSide,
 }
 
 /// The interface an instance was instantiated for.
@@ -75,8 +82,10 @@ impl Interface {
     }
 }
 
-/// The adapter's part of a state: the extrapolation code, the input history, the step outputs.
-const STATE: AdapterState = AdapterState { magic: b"CORNRFMU", version: 1, count: 5 + step_outputs::NUMBERS };
+/// The adapter's part of a state: the extrapolation code, the input history, the step outputs,
+/// the coupling's side.
+const STATE: AdapterState =
+    AdapterState { magic: b"CORNRFMU", version: 2, count: 5 + step_outputs::NUMBERS + coupling::NUMBERS };
 
 impl Corner {
     fn new(model_exchange: bool) -> Corner {
@@ -85,6 +94,7 @@ impl Corner {
             held: Held::new(Params::paper(), [p_r, t_ext]),
             outputs: None,
             interface: Interface::new(model_exchange),
+            side: CornerSide::default(),
         }
     }
 
@@ -124,9 +134,13 @@ impl Corner {
         }
     }
 
-    /// Keeps what a Co-Simulation step did.
-    fn record_step(&mut self, done: StepOutputs) {
+    /// Keeps what a Co-Simulation step did, `taken` long: the step outputs, the coupling's
+    /// flange speed for the next.
+    fn record_step(&mut self, done: StepOutputs, taken: f64) {
         self.outputs = None;
+        if let Some(sim) = self.held.built() {
+            self.side.after_step(sim, taken);
+        }
         if let Interface::CoSimulation { step } = &mut self.interface {
             *step = Some(done);
         }
@@ -137,7 +151,11 @@ impl Corner {
     fn simulation_for_step(&mut self, target: f64) -> Result<&mut Simulation, Rejection> {
         // A refused input falls back to the engine's: the outputs are read again.
         self.outputs = None;
-        self.held.engine_for_step(target)
+        // The coupling's side decides T_ext (and takes up the torque, its derivatives).
+        let Corner { held, side, .. } = self;
+        held.engine_for_step_with(target, side.moves_torque(), |now, h, [_, t_ext], [p_r, extrapolated]| {
+            [p_r, side.held_torque(now, h, t_ext, extrapolated)]
+        })
     }
 
     fn current_outputs(&mut self) -> Result<Outputs, Rejection> {
@@ -171,18 +189,20 @@ impl Corner {
         // Outputs and derived parameters are computed once per call, and only if asked for
         // (without allocating: this runs after every step).
         let (mut needs_outputs, mut needs_derived, mut needs_step) = (false, false, false);
-        let mut needs_derivatives = false;
+        let (mut needs_derivatives, mut needs_flange) = (false, false);
         for &vr in vrs {
             let (_, binding) = variables::by_vr(vr)?;
             needs_outputs |= matches!(binding, Binding::Output(_));
             needs_derived |= binding == Binding::Calculated;
             needs_step |= matches!(binding, Binding::Step(_));
             needs_derivatives |= matches!(binding, Binding::Derivative(_));
+            needs_flange |= binding == Binding::FlangeSpeed;
         }
         let outputs = if needs_outputs { Some(self.current_outputs()?.values()) } else { None };
         let step = if needs_step { Some(self.step_outputs()?) } else { None };
         let derivatives = if needs_derivatives { Some(self.state_derivatives()?) } else { None };
         let derived = needs_derived.then(|| self.held.params().derived());
+        let flange_speed = if needs_flange { Some(self.flange_speed()?) } else { None };
         let inputs = self.inputs();
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let (v, binding) = variables::by_vr(vr)?;
@@ -192,6 +212,8 @@ impl Corner {
                     self.held.params().value(id).expect("a parameter's row, bound while compiling")
                 }
                 Binding::Extrapolation => self.held.extrapolation().code() as f64,
+                Binding::Coupling => self.side.coupling.code(),
+                Binding::FlangeSpeed => flange_speed.expect("read above"),
                 Binding::Calculated => {
                     derived.as_ref().expect("computed above").get(v.name).expect("names checked while compiling")
                 }
@@ -202,6 +224,15 @@ impl Corner {
             *slot = convert(value);
         }
         Ok(())
+    }
+
+    /// `omega2_pred`: the coupling's flange speed; in Model Exchange (no steps) ω2.
+    fn flange_speed(&mut self) -> Result<f64, Rejection> {
+        if self.interface.exchange().is_some() {
+            return Ok(self.current_outputs()?.omega2);
+        }
+        let side = self.side;
+        Ok(side.flange_speed(self.held.engine()?))
     }
 
     /// d/dt [θ1, δ, ω1, ω2] now: of the importer's state in Model Exchange, else of the engine's.
@@ -219,9 +250,16 @@ impl Corner {
         let mut params = self.held.params().clone();
         let mut inputs = self.inputs();
         let mut extrapolation = self.held.extrapolation();
+        let mut side = self.side;
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
-                (_, Binding::Input(slot)) => slot.set(&mut inputs, value),
+                (_, Binding::Input(slot)) => {
+                    slot.set(&mut inputs, value);
+                    if slot == InputSlot::ExternalTorque {
+                        side.torque_set();
+                    }
+                }
+                (_, Binding::Coupling) if stage == Stage::Setup => side.coupling = Coupling::from_number(value)?,
                 (_, Binding::Extrapolation) if stage == Stage::Setup => {
                     extrapolation = extrapolation_from_number(value)?
                 }
@@ -233,6 +271,7 @@ impl Corner {
         }
         // A negative pressure is refused here, at the call that sets it, not one step later.
         inputs.validate()?;
+        self.side = side;
         if self.held.take(params, [inputs.p_r, inputs.t_ext], extrapolation, stage) {
             self.outputs = None;
             if stage == Stage::Setup {
@@ -329,10 +368,10 @@ impl Model for Corner {
         let start = self.held.experiment().start_time;
         let events_logged = log.logs("logEvents");
         let sim = self.simulation_for_step(target)?;
-        let events_before = sim.all_events();
+        let (events_before, step_start) = (sim.all_events(), sim.time());
         let (step, advanced) = StepOutputs::advance(sim, target - start);
-        let (time, events_after) = (start + sim.time(), sim.all_events());
-        self.record_step(step);
+        let (time, events_after, taken) = (start + sim.time(), sim.all_events(), sim.time() - step_start);
+        self.record_step(step, taken);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
@@ -405,14 +444,51 @@ impl Model for Corner {
         Ok(())
     }
 
+    /// T_ext's derivatives (orders 1, 2) for the next step (`crate::coupling`).
+    fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[u32], values: &[f64]) -> Result<(), Rejection> {
+        if let Interface::ModelExchange { .. } = self.interface {
+            return Err("input derivatives are a Co-Simulation call".into());
+        }
+        let mut side = self.side;
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            match variables::by_vr(vr)? {
+                (_, Binding::Input(InputSlot::ExternalTorque)) => side.set_torque_derivative(order, value)?,
+                (v, _) => return Err(format!("{} takes no derivatives (T_ext does)", v.describe())),
+            }
+        }
+        self.side = side;
+        Ok(())
+    }
+
+    /// The outputs' derivatives now with the inputs held (`Outputs::rates`; the right limit
+    /// at an event); 0 for the step outputs and `omega2_pred`, constant over a step.
+    fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[u32], out: &mut [f64]) -> Result<(), Rejection> {
+        if let Interface::ModelExchange { .. } = self.interface {
+            return Err("output derivatives are a Co-Simulation call".into());
+        }
+        if let Some(&order) = orders.iter().find(|&&k| k > 2) {
+            return Err(format!("derivative order {order}: maxOutputDerivativeOrder is 2"));
+        }
+        let inputs = self.inputs();
+        let rates = self.held.engine()?.output_rates(&inputs);
+        for ((slot, &vr), &order) in out.iter_mut().zip(vrs).zip(orders) {
+            *slot = match variables::by_vr(vr)? {
+                (_, Binding::Output(i)) => rates[order as usize - 1][i],
+                _ => 0.0,
+            };
+        }
+        Ok(())
+    }
+
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
         if let Interface::ModelExchange { .. } = self.interface {
             return Err(
                 "FMU states of a Model Exchange instance are not provided (canGetAndSetFMUstate=\"false\")".into()
             );
         }
-        let step = self.step_outputs()?.to_numbers();
-        self.held.save(&STATE, &step)
+        let mut numbers = self.step_outputs()?.to_numbers().to_vec();
+        numbers.extend(self.side.to_numbers());
+        self.held.save(&STATE, &numbers)
     }
 
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Corner, Rejection> {
@@ -424,9 +500,11 @@ impl Model for Corner {
         for (slot, &value) in variables::input_slots().zip(inputs) {
             slot.set(&mut restored, value);
         }
-        let (held, step) = Held::restore(&STATE, bytes, experiment, &[restored.p_r, restored.t_ext])?;
-        let step = StepOutputs::from_numbers(&step).ok_or("corrupt step outputs")?;
-        Ok(Corner { held, outputs: None, interface: Interface::CoSimulation { step: Some(step) } })
+        let (held, numbers) = Held::restore(&STATE, bytes, experiment, &[restored.p_r, restored.t_ext])?;
+        let (step, side) = numbers.split_at(step_outputs::NUMBERS);
+        let step = StepOutputs::from_numbers(step).ok_or("corrupt step outputs")?;
+        let side = CornerSide::from_numbers(side)?;
+        Ok(Corner { held, outputs: None, interface: Interface::CoSimulation { step: Some(step) }, side })
     }
 }
 

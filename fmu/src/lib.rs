@@ -9,6 +9,7 @@
 #![allow(non_snake_case)]
 
 pub mod corner;
+pub mod coupling;
 pub mod step_outputs;
 pub mod variables;
 

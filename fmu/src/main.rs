@@ -1,6 +1,7 @@
-//! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu, target/fmu/QuarterVehicle.fmu,
-//! the system of both, target/fmu/BrakeCornerVehicle.ssp, and its OSP system structure in
-//! target/fmu/osp/ (docs/model.md §8); BrakeCorner.fmu holds the FMI 2.0 and FMI 3.0 faces
+//! `cargo run --release -p fmu`: writes target/fmu/BrakeCorner.fmu, the vehicles
+//! target/fmu/QuarterVehicle.fmu and target/fmu/BrushVehicle.fmu, the systems of the corner with
+//! each, target/fmu/BrakeCornerVehicle.ssp and BrakeCornerBrushVehicle.ssp, and their OSP system
+//! structures in target/fmu/osp/ and target/fmu/osp-brush/ (docs/model.md §8); BrakeCorner.fmu holds the FMI 2.0 and FMI 3.0 faces
 //! as its archives say (`BrakeCorner::ARCHIVES`).
 
 mod system;
@@ -18,22 +19,24 @@ fn directories() -> Result<(PathBuf, PathBuf), String> {
     Ok((profile_dir, fmu_dir))
 }
 
-/// The partner FMU and the systems, once BrakeCorner.fmu is written.
-fn vehicle_and_systems() -> Result<(), String> {
+/// The vehicle FMUs and the systems, once BrakeCorner.fmu is written.
+fn vehicles_and_systems() -> Result<(), String> {
     let (profile_dir, fmu_dir) = directories()?;
-    // Built every time: cargo builds only this package's library with this binary.
-    build_cdylib("vehicle-fmu", &profile_dir, true)?;
-    let library = system::VEHICLE_FMU.library_in(&profile_dir);
-    let vehicle = fmu_dir.join("QuarterVehicle.fmu");
-    system::VEHICLE_FMU.write(&library, &vehicle).map_err(|e| format!("cannot write {}: {e}", vehicle.display()))?;
-    println!("{}", vehicle.display());
-    let coupled = system::brake_corner_vehicle();
-    let ssp = fmu_dir.join(system::SSP);
-    coupled.write_ssp(&fmu_dir, &ssp).map_err(|e| format!("cannot write {}: {e}", ssp.display()))?;
-    println!("{}", ssp.display());
-    let osp = fmu_dir.join(system::OSP_DIR);
-    coupled.write_osp(&osp, "../").map_err(|e| format!("cannot write {}: {e}", osp.display()))?;
-    println!("{}", Path::new(&osp).join("OspSystemStructure.xml").display());
+    for vehicle in &system::VEHICLES {
+        // Built every time: cargo builds only this package's library with this binary.
+        build_cdylib(vehicle.package, &profile_dir, true)?;
+        let library = vehicle.fmu.library_in(&profile_dir);
+        let file = fmu_dir.join(vehicle.file);
+        vehicle.fmu.write(&library, &file).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+        println!("{}", file.display());
+        let coupled = system::brake_corner_vehicle(vehicle);
+        let ssp = fmu_dir.join(vehicle.ssp);
+        coupled.write_ssp(&fmu_dir, &ssp).map_err(|e| format!("cannot write {}: {e}", ssp.display()))?;
+        println!("{}", ssp.display());
+        let osp = fmu_dir.join(vehicle.osp_dir);
+        coupled.write_osp(&osp, "../").map_err(|e| format!("cannot write {}: {e}", osp.display()))?;
+        println!("{}", Path::new(&osp).join("OspSystemStructure.xml").display());
+    }
     Ok(())
 }
 
@@ -42,7 +45,7 @@ fn main() -> ExitCode {
     if corner != ExitCode::SUCCESS {
         return corner;
     }
-    match vehicle_and_systems() {
+    match vehicles_and_systems() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("fmu: {e}");

@@ -16,6 +16,10 @@ pub enum Binding {
     Parameter(ParamId),
     /// `input_extrapolation`: how the adapter holds the inputs over a step (not the engine's).
     Extrapolation,
+    /// `coupling`: the corner's side of a vehicle co-simulation (`crate::coupling`).
+    Coupling,
+    /// `omega2_pred`: the flange speed the coupling sends.
+    FlangeSpeed,
     /// A field of `Derived`, under the variable's name (one of `Derived::NAMES`).
     Calculated,
     /// An index into `brake_corner::sim::OUTPUT_NAMES` and `Outputs::values()`.
@@ -120,8 +124,10 @@ const fn binding_of(v: &Variable) -> Binding {
     match v.causality {
         Causality::Input => Binding::Input(input_slot(v.name)),
         Causality::Parameter if same(v.name, "input_extrapolation") => Binding::Extrapolation,
+        Causality::Parameter if same(v.name, "coupling") => Binding::Coupling,
         Causality::Parameter => parameter(v.name),
         Causality::CalculatedParameter => derived(v.name),
+        Causality::Output if same(v.name, "omega2_pred") => Binding::FlangeSpeed,
         Causality::Output => match step_slot(v.name) {
             Some(slot) => Binding::Step(slot),
             None => Binding::Output(output_index(v.name)),

@@ -12,6 +12,10 @@ pub mod vehicle;
 
 use fmi_export::package::{Fmu, Platform};
 
+/// The vehicle this FMU simulates: its parameters name its tire (brush-vehicle-fmu compiles the
+/// same adapter with its own).
+pub type Spec = brake_corner::vehicle::VehicleParams;
+
 fmi_export::export_fmu!(crate::vehicle::Vehicle, [Fmi2CoSimulation]);
 
 /// What goes into QuarterVehicle.fmu: the model description this library was built from.

@@ -84,7 +84,7 @@ pub fn start_of(binding: Binding) -> f64 {
 mod tests {
     use super::*;
     use brake_corner::sim::SolverOptions;
-    use brake_corner::vehicle::VehicleParams;
+    use brake_corner::vehicle::VehicleSpec;
 
     fn parameters() -> impl Iterator<Item = &'static Variable> {
         VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| *b == Binding::Parameter).map(|(v, _)| v)
@@ -92,7 +92,7 @@ mod tests {
 
     #[test]
     fn the_parameters_are_the_vehicles_with_its_default_values() {
-        let defaults = VehicleParams::default();
+        let defaults = crate::Spec::default();
         for v in parameters() {
             let value = defaults.get(v.name).unwrap_or_else(|| panic!("`{}` is not a vehicle parameter", v.name));
             // Bit-identical: the XML carries shortest round-trip numbers of the library's values.
@@ -104,7 +104,7 @@ mod tests {
                 v.start
             );
         }
-        for name in VehicleParams::names() {
+        for name in crate::Spec::names() {
             assert!(parameters().any(|v| v.name == *name), "vehicle parameter `{name}` is not in the XML");
         }
         assert_eq!(start_of(Binding::Extrapolation), 0.0, "input extrapolation is off by default");
@@ -112,7 +112,7 @@ mod tests {
 
     #[test]
     fn the_wheel_speed_starts_at_free_rolling() {
-        let p = VehicleParams::default();
+        let p = crate::Spec::default().common();
         let free_rolling = p.v0 / p.r_w;
         assert!((start_of(Binding::WheelSpeed) - free_rolling).abs() < 1e-12 * free_rolling);
     }
@@ -122,7 +122,7 @@ mod tests {
         assert_eq!(DEFAULT_STOP_TIME, Some(21.0));
         assert_eq!(DEFAULT_STEP_SIZE, Some(2f64.powi(-11)));
         assert_eq!(DEFAULT_TOLERANCE, Some(SolverOptions::default().rtol));
-        assert_eq!(MODEL_IDENTIFIER, "QuarterVehicle");
+        assert_eq!(MODEL_IDENTIFIER, env!("CARGO_CRATE_NAME"));
         for v in &VARIABLES {
             assert_eq!(by_vr(v.vr).map(|(w, _)| w.name), Ok(v.name));
         }

@@ -9,10 +9,16 @@
 //!   unchanged ω_w does not restart the integrator, so results do not depend on the
 //!   communication step. With 1, the step holds the midpoint of ω_w's linear extrapolation
 //!   (`brake_corner::vehicle::coupling`), which depends on the step by definition.
+//! - ω_w's derivatives from fmi2SetRealInputDerivatives (orders 1, 2) hold until the next step,
+//!   which then holds ω_w at the mean of their Taylor polynomial over it (overriding
+//!   `input_extrapolation`); an fmi2SetReal of ω_w clears them. fmi2GetRealOutputDerivatives
+//!   gives every output's first two derivatives with ω_w held (`VehicleSim::output_rates`).
 //! - The state bytes are the vehicle's own (versioned, checksummed) behind the adapter's input
-//!   history; the layer keeps the input and the experiment around them.
+//!   history and ω_w's derivatives; the layer keeps the input and the experiment around them.
+//! - One adapter for every vehicle FMU: `crate::Spec` names the vehicle (QuarterVehicle's
+//!   Magic-Formula tire here; brush-vehicle-fmu compiles this file with its brush tire).
 
-use brake_corner::vehicle::{QuarterVehicle, VehicleOutputs, VehicleParams};
+use brake_corner::vehicle::{VehicleOutputs, VehicleSim, VehicleSpec};
 use fmi_export::log::Logger;
 use fmi_export::model::{Advance, Experiment, Instantiation, Model, Rejection, Stage, Stop, Until};
 use fmi_export::variables::Description;
@@ -23,15 +29,18 @@ use crate::variables::{self, Binding, Output};
 pub struct Vehicle {
     /// The parameters, ω_w as set by the importer (the vehicle takes it at the next step), the
     /// vehicle built from them, its extrapolation and input history.
-    held: Held<QuarterVehicle, 1>,
+    held: Held<VehicleSim<crate::Spec>, 1>,
+    /// dω_w/dt and d²ω_w/dt² for the next step, as a master set them.
+    omega_derivatives: Option<[f64; 2]>,
 }
 
-/// The adapter's part of a state: the extrapolation code, then the input history.
-const STATE: AdapterState = AdapterState { magic: b"QVEHFMU\0", version: 1, count: 4 };
+/// The adapter's part of a state: the extrapolation code, the input history, ω_w's derivatives.
+const STATE: AdapterState = AdapterState { magic: b"QVEHFMU\0", version: 2, count: 7 };
 
 impl Vehicle {
     fn new() -> Vehicle {
-        Vehicle { held: Held::new(VehicleParams::default(), [variables::start_of(Binding::WheelSpeed)]) }
+        let held = Held::new(crate::Spec::default(), [variables::start_of(Binding::WheelSpeed)]);
+        Vehicle { held, omega_derivatives: None }
     }
 
     fn omega_w(&self) -> f64 {
@@ -50,7 +59,9 @@ impl Vehicle {
             let (v, binding) = variables::by_vr(vr)?;
             let value = match binding {
                 Binding::WheelSpeed => self.omega_w(),
-                Binding::Parameter => self.held.params().get(v.name).expect("parameter names are checked by the tests"),
+                Binding::Parameter => {
+                    VehicleSpec::get(self.held.params(), v.name).expect("parameter names are checked by the tests")
+                }
                 Binding::Extrapolation => self.held.extrapolation().code() as f64,
                 Binding::Output(output) => {
                     let o = outputs.as_ref().expect("read above");
@@ -72,19 +83,21 @@ impl Vehicle {
     fn write(&mut self, vrs: &[u32], values: impl Iterator<Item = f64>, stage: Stage) -> Result<(), Rejection> {
         let (mut params, mut extrapolation, mut omega_w) =
             (self.held.params().clone(), self.held.extrapolation(), self.omega_w());
+        let mut omega_derivatives = self.omega_derivatives;
         for (&vr, value) in vrs.iter().zip(values) {
             match variables::by_vr(vr)? {
-                (_, Binding::WheelSpeed) => omega_w = value,
+                (_, Binding::WheelSpeed) => (omega_w, omega_derivatives) = (value, None),
                 (_, Binding::Extrapolation) if stage == Stage::Setup => {
                     extrapolation = extrapolation_from_number(value)?
                 }
                 (v, Binding::Parameter) if stage == Stage::Setup => {
-                    params.set(v.name, value).map_err(|e| e.to_string())?
+                    VehicleSpec::set(&mut params, v.name, value).map_err(|e| e.to_string())?
                 }
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
         }
         self.held.take(params, [omega_w], extrapolation, stage);
+        self.omega_derivatives = omega_derivatives;
         Ok(())
     }
 }
@@ -133,7 +146,13 @@ impl Model for Vehicle {
     /// No events: it always reaches the target, unless the integrator gives up.
     fn advance_to(&mut self, target: f64, _: Until, _: &Logger) -> Result<Advance, Rejection> {
         let start = self.held.experiment().start_time;
-        let sim = self.held.engine_for_step(target)?;
+        let derivatives = self.omega_derivatives.take();
+        let sim = self.held.engine_for_step_with(target, derivatives.is_some(), |_, h, [omega_w], extrapolated| {
+            match derivatives {
+                Some([rate, second]) => [omega_w + 0.5 * h * rate + h * h / 6.0 * second],
+                None => extrapolated,
+            }
+        })?;
         let stop = match sim.advance_to(target - start) {
             Ok(()) => Stop::Reached,
             Err(e) => Stop::Failed(e.to_string()),
@@ -141,13 +160,56 @@ impl Model for Vehicle {
         Ok(Advance { time: start + sim.time(), stop })
     }
 
+    /// ω_w's derivatives (orders 1, 2) for the next step.
+    fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[u32], values: &[f64]) -> Result<(), Rejection> {
+        let mut derivatives = self.omega_derivatives.unwrap_or([0.0; 2]);
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            match (variables::by_vr(vr)?, order) {
+                ((_, Binding::WheelSpeed), 1 | 2) => derivatives[order as usize - 1] = value,
+                ((v, _), _) => return Err(format!("{}: omega_w takes derivatives of order 1 and 2", v.describe())),
+            }
+        }
+        self.omega_derivatives = Some(derivatives);
+        Ok(())
+    }
+
+    /// Every output's first two derivatives now with ω_w held.
+    fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[u32], out: &mut [f64]) -> Result<(), Rejection> {
+        if let Some(&order) = orders.iter().find(|&&k| k > 2) {
+            return Err(format!("derivative order {order}: maxOutputDerivativeOrder is 2"));
+        }
+        let omega_w = self.omega_w();
+        let rates = self.held.engine()?.output_rates(omega_w);
+        for ((slot, &vr), &order) in out.iter_mut().zip(vrs).zip(orders) {
+            let index = match variables::by_vr(vr)? {
+                (_, Binding::Output(Output::WheelTorque)) => 0,
+                (_, Binding::Output(Output::Speed)) => 1,
+                (_, Binding::Output(Output::Slip)) => 2,
+                (_, Binding::Output(Output::Force)) => 3,
+                (_, Binding::Output(Output::Distance)) => 4,
+                (v, _) => return Err(format!("{} is not an output", v.describe())),
+            };
+            *slot = rates[order as usize - 1][index];
+        }
+        Ok(())
+    }
+
     fn save_state(&mut self) -> Result<Vec<u8>, Rejection> {
-        self.held.save(&STATE, &[])
+        let derivatives = match self.omega_derivatives {
+            Some([d1, d2]) => [1.0, d1, d2],
+            None => [0.0; 3],
+        };
+        self.held.save(&STATE, &derivatives)
     }
 
     fn restore_state(bytes: &[u8], experiment: &Experiment, inputs: &[f64]) -> Result<Vehicle, Rejection> {
-        let (held, _) = Held::restore(&STATE, bytes, experiment, inputs)?;
-        Ok(Vehicle { held })
+        let (held, extra) = Held::restore(&STATE, bytes, experiment, inputs)?;
+        let omega_derivatives = match extra[..] {
+            [0.0, ..] => None,
+            [1.0, d1, d2] if d1.is_finite() && d2.is_finite() => Some([d1, d2]),
+            _ => return Err("corrupt input derivatives".into()),
+        };
+        Ok(Vehicle { held, omega_derivatives })
     }
 }
 
@@ -222,6 +284,40 @@ mod tests {
         assert_eq!(go_on(&mut vehicle), go_on(&mut restored));
         assert!(Vehicle::restore_state(&bytes[..bytes.len() - 1], vehicle.held.experiment(), &[0.0]).is_err());
         assert!(Vehicle::restore_state(&bytes, vehicle.held.experiment(), &[]).is_err());
+    }
+
+    #[test]
+    fn output_derivatives_follow_the_outputs_and_input_derivatives_hold_one_step() {
+        let mut vehicle = started(0);
+        drive(&mut vehicle, 0.0, 0.01, 3, |_| 100.0);
+        let mut rates = [0.0; 2];
+        vehicle.get_output_derivatives(&[100, 100], &[1, 2], &mut rates).unwrap();
+        // T_wheel ahead with ω_w held, against forward differences of second order.
+        let delta = 1e-4;
+        let torque = |v: &mut Vehicle| {
+            let mut out = [0.0];
+            v.get_reals(&[100], &mut out).unwrap();
+            out[0]
+        };
+        let mut g = vec![torque(&mut vehicle)];
+        for j in 1..4 {
+            vehicle.advance_to(0.03 + j as f64 * delta, Until::Target, &log()).unwrap();
+            g.push(torque(&mut vehicle));
+        }
+        let first = (-3.0 * g[0] + 4.0 * g[1] - g[2]) / (2.0 * delta);
+        let second = (2.0 * g[0] - 5.0 * g[1] + 4.0 * g[2] - g[3]) / (delta * delta);
+        assert!((rates[0] - first).abs() < 1e-3 * first.abs(), "{rates:?} vs {first}");
+        assert!((rates[1] - second).abs() < 1e-2 * second.abs(), "{rates:?} vs {second}");
+        assert!(vehicle.get_output_derivatives(&[100], &[3], &mut rates[..1]).is_err());
+        // Derivatives of ω_w: the next step holds their mean; a new value clears them.
+        vehicle.set_input_derivatives(&[OMEGA_W, OMEGA_W], &[1, 2], &[-50.0, 0.0]).unwrap();
+        let restored_bytes = vehicle.save_state().unwrap();
+        let restored =
+            Vehicle::restore_state(&restored_bytes, vehicle.held.experiment(), &[vehicle.omega_w()]).unwrap();
+        assert_eq!(restored.omega_derivatives, Some([-50.0, 0.0]));
+        vehicle.set_reals(&[OMEGA_W], &[99.0], Stage::Simulation).unwrap();
+        assert_eq!(vehicle.omega_derivatives, None);
+        assert!(vehicle.set_input_derivatives(&[10], &[1], &[1.0]).is_err(), "a parameter");
     }
 
     #[test]

@@ -25,12 +25,12 @@ impl Corner {
     pub(super) fn advance_to_first_event(&mut self, target: f64, log: &Logger) -> Result<Advance, Rejection> {
         let start = self.held.experiment().start_time;
         let sim = self.simulation_for_step(target)?;
-        let events_before = sim.all_events();
+        let (events_before, step_start) = (sim.all_events(), sim.time());
         // An engine that fails on the way fails the same way when the step runs to the target.
         let event = sim.first_event_before(target - start).unwrap_or(None);
         let (step, advanced) = StepOutputs::advance(sim, event.unwrap_or(target - start));
-        let (time, events) = (start + sim.time(), sim.all_events() - events_before);
-        self.record_step(step);
+        let (time, events, taken) = (start + sim.time(), sim.all_events() - events_before, sim.time() - step_start);
+        self.record_step(step, taken);
         if log.logs("logEvents") {
             self.log_new_events(log, events);
         }
