@@ -92,12 +92,10 @@ def libcosim_run(ssp, h, method):
 
 
 def ecos_run(ssp, h, method):
-    """ecos applies the set `coupled` (the SSP's); the method's values are set before init."""
+    """ecos with the SSP's set `coupled` (values set before init do not outlast it)."""
     from ecospy import EcosSimulation
 
     sim = EcosSimulation(ssp_path=str(ssp), step_size=h)
-    for name, value in {"corner.coupling": 0, **METHODS[method]}.items():
-        sim.set_integer(name.replace(".", "::"), value)
     sim.init(parameter_set="coupled")
     names = [f"corner::{n}" for n in ("T_norm", "omega1", "delta")]
     rows = [[sim.step()] + [sim.get_real(n) for n in names] for _ in range(round(STOP / h))]
@@ -141,7 +139,9 @@ def main(argv=None):
         print("| master | method | " + " | ".join(steps) + " |")
         print("|---|---|" + "---|" * len(steps))
         for master in a.master or list(RUNNERS) + ["gs"]:
-            for method in (["-"] if master == "gs" else a.method or list(METHODS)):
+            # ecos applies the SSP's set `coupled` over any value set before init: its method only.
+            methods = ["-"] if master == "gs" else ["coupling"] if master == "ecos" else a.method or list(METHODS)
+            for method in methods:
                 cells = []
                 for label, h in steps.items():
                     wall = time.perf_counter()
