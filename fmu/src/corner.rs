@@ -24,7 +24,7 @@ use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Outputs, Simulation};
 use fmi_export::log::Logger;
 use fmi_export::model::{
-    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Stop, Until,
+    Advance, DiscreteUpdate, Experiment, Fmi3Capabilities, Instantiation, Model, Rejection, Stage, Until,
 };
 use fmi_export::phases::Status;
 use fmi_export::variables::Description;
@@ -36,8 +36,11 @@ use crate::variables::{self, Binding};
 use brake_corner::model::InputSlot;
 use exchange::{exactly, Exchange};
 
+mod budget;
 mod events;
 pub mod exchange;
+
+pub use budget::MAX_STEPS_PER_CALL;
 
 pub struct Corner {
     /// The parameters, the inputs [p_r, T_ext] as set by the importer (applied to the engine at
@@ -49,6 +52,11 @@ pub struct Corner {
     interface: Interface,
     /// The corner's side of a vehicle co-simulation: `coupling`, `omega2_pred`, T_ext's derivatives.
     side: CornerSide,
+    /// Co-Simulation: the pieces of the communication step so far (`budget.rs`); None
+    /// outside one.
+    pieces: Option<u32>,
+    /// Co-Simulation: what the step goes back to if it spends the work budget (`budget.rs`).
+    rollback: Option<budget::Rollback>,
 }
 
 /// The interface an instance was instantiated for.
@@ -95,6 +103,8 @@ impl Corner {
             outputs: None,
             interface: Interface::new(model_exchange),
             side: CornerSide::default(),
+            pieces: None,
+            rollback: None,
         }
     }
 
@@ -367,23 +377,29 @@ impl Model for Corner {
         }
         let start = self.held.experiment().start_time;
         let events_logged = log.logs("logEvents");
+        let continued = self.step_so_far();
         let sim = self.simulation_for_step(target)?;
         let (events_before, step_start) = (sim.all_events(), sim.time());
-        let (step, advanced) = StepOutputs::advance(sim, target - start);
+        let mut step = continued.unwrap_or_else(|| StepOutputs::at(sim));
+        let advanced = budget::within(sim, MAX_STEPS_PER_CALL, |sim| step.watch(sim, target - start));
         let (time, events_after, taken) = (start + sim.time(), sim.all_events(), sim.time() - step_start);
         self.record_step(step, taken);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
-        let stop = match advanced {
-            Ok(_) => Stop::Reached,
-            Err(e) => Stop::Failed(e.to_string()),
-        };
-        Ok(Advance { time, stop })
+        Ok(Advance { time, stop: budget::stop_of(advanced) })
     }
 
     fn fmi3_capabilities() -> Fmi3Capabilities {
         crate::FMI3_CAPABILITIES
+    }
+
+    fn begin_communication_step(&mut self, rollback: bool) {
+        self.begin_step(rollback);
+    }
+
+    fn roll_back_step(&mut self) -> Result<(), Rejection> {
+        self.roll_back()
     }
 
     /// Model Exchange: one step of the event iteration (`exchange.rs`). Co-Simulation: the
@@ -504,13 +520,15 @@ impl Model for Corner {
         let (step, side) = numbers.split_at(step_outputs::NUMBERS);
         let step = StepOutputs::from_numbers(step).ok_or("corrupt step outputs")?;
         let side = CornerSide::from_numbers(side)?;
-        Ok(Corner { held, outputs: None, interface: Interface::CoSimulation { step: Some(step) }, side })
+        let interface = Interface::CoSimulation { step: Some(step) };
+        Ok(Corner { held, outputs: None, interface, side, pieces: None, rollback: None })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi_export::model::Stop;
 
     #[test]
     fn a_restored_state_continues_bit_identically() {

@@ -8,8 +8,8 @@ pub mod modes;
 pub mod params;
 
 pub use params::{
-    params_and_inputs, rad_s_to_rpm, rpm_to_rad_s, ClearanceModel, Derived, InputSlot, ParamError, ParamId, ParamKind,
-    ParamProblem, ParamSpec, Params, SettingError, Settings, Validity, N_ORDERS, PARAMETERS,
+    params_and_inputs, rad_s_to_rpm, rpm_to_rad_s, Bound, ClearanceModel, Derived, InputSlot, ParamError, ParamId,
+    ParamKind, ParamProblem, ParamSpec, Params, SettingError, Settings, Validity, N_ORDERS, PARAMETERS,
 };
 
 use distortion::{Distortion, Harmonics};

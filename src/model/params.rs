@@ -72,6 +72,10 @@ pub enum ParamProblem {
     /// A condition stated in words (the closed form's inputs, which are no `Params`).
     #[error("{0}")]
     Requirement(&'static str),
+    /// The check across parameters at initialization: the distortions of both pad sides
+    /// together must stay below the rotor's thickness.
+    #[error("the thickness variations sum(X) + sum(Xp) = {total} m must stay below rotor_thickness = {thickness} m")]
+    ThickerThanTheRotor { total: f64, thickness: f64 },
 }
 
 impl ParamError {
@@ -130,6 +134,9 @@ impl Validity {
     pub const ANY: Validity = Validity { min: Bound::Unbounded, max: Bound::Unbounded };
     pub const POSITIVE: Validity = Validity { min: Bound::Exclusive(0.0), max: Bound::Unbounded };
     pub const NON_NEGATIVE: Validity = Validity { min: Bound::Inclusive(0.0), max: Bound::Unbounded };
+    /// An angle in [0, π): the backlash half-width (half a turn or more is no backlash).
+    pub const BELOW_HALF_A_TURN: Validity =
+        Validity { min: Bound::Inclusive(0.0), max: Bound::Exclusive(std::f64::consts::PI) };
 
     /// Whether `value` lies in the range (a NaN lies in none).
     pub fn contains(&self, value: f64) -> bool {
@@ -442,7 +449,7 @@ const SCALARS: [ParamSpec; 19] = {
         row!("mu", "", Continuous, NON_NEGATIVE, HALF_TO_TWICE, Same, field!(mu), "friction coefficient"),
         row!("R", "m", Continuous, POSITIVE, HALF_TO_TWICE, Same, field!(r_eff), "effective friction radius (a gain on p_r*A)"),
         row!("piston_radius", "m", Continuous, POSITIVE, HALF_TO_TWICE, Same, field!(piston_radius), "caliper piston radius"),
-        row!("b", "rad", Continuous, NON_NEGATIVE, HALF_TO_TWICE, Degrees("backlash_deg"), field!(b), "backlash half-width of the constant-velocity joint"),
+        row!("b", "rad", Continuous, BELOW_HALF_A_TURN, HALF_TO_TWICE, Degrees("backlash_deg"), field!(b), "backlash half-width of the constant-velocity joint"),
         row!("Omega0", "rad/s", Continuous, NON_NEGATIVE, HALF_TO_TWICE, Rpm("Omega0_rpm"), field!(omega0), "initial speed of rotor and flywheel"),
         row!("clearance_model", "", ClearanceCode, ANY, None, Fixed(1.0), Access::Clearance, "how the backlash enters: 1 exact events (method B), 2 tanh smoothing (method A), 3 no clearance (quasi-linear)"),
         // s only sharpens method A's tanh: a fit would chase the smoothing, not the physics.
@@ -665,9 +672,17 @@ impl Params {
         Ok(())
     }
 
-    /// Checks every parameter; the first bad one is named.
+    /// Checks every parameter (the first bad one is named), then the checks across
+    /// parameters: the thickness variations of both pad sides together below the rotor's
+    /// thickness.
     pub fn validate(&self) -> Result<(), ParamError> {
-        validate_fields(PARAMETERS, self)
+        validate_fields(PARAMETERS, self)?;
+        let total = self.x.iter().chain(&self.xp).sum::<f64>();
+        if total >= self.rotor_thickness {
+            let problem = ParamProblem::ThickerThanTheRotor { total, thickness: self.rotor_thickness };
+            return Err(ParamError::new("X[1..5], Xp[1..5]", problem));
+        }
+        Ok(())
     }
 }
 

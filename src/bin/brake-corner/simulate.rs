@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use brake_corner::analysis::regimes::PaperColumn;
-use brake_corner::model::{params_and_inputs, Inputs, Params, PARAMETERS};
+use brake_corner::model::{params_and_inputs, Inputs, Params, Settings, PARAMETERS};
 use brake_corner::record::{record, record_for_regimes, Recording, StopAt};
 use brake_corner::sim::RegimeSignals;
 use brake_corner::sim::{Simulation, SolverOptions};
@@ -20,6 +20,9 @@ pub struct Args {
     /// Set a parameter (any name of `brake-corner params`) or an input (p_r, T_ext)
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = setting)]
     sets: Vec<Setting>,
+    /// Parameters from a JSON file (FITTED.json or a flat object of names); a --set wins over it
+    #[arg(long = "params", value_name = "FILE")]
+    params: Option<PathBuf>,
     /// Stop at this time [s] instead of at the rotor's standstill
     #[arg(long, value_name = "S", value_parser = cli::positive, allow_negative_numbers = true)]
     stop_time: Option<f64>,
@@ -39,24 +42,34 @@ pub struct Args {
 
 /// One `--set NAME=VALUE`.
 #[derive(Clone, Debug)]
-struct Setting {
-    name: String,
-    value: f64,
+pub(crate) struct Setting {
+    pub name: String,
+    pub value: f64,
 }
 
-fn setting(text: &str) -> Result<Setting, String> {
+pub(crate) fn setting(text: &str) -> Result<Setting, String> {
     let (name, value) = text.split_once('=').ok_or("expected NAME=VALUE")?;
     Ok(Setting { name: name.to_string(), value: cli::finite(value)? })
 }
 
-/// Parameters and inputs from `--set NAME=VALUE` pairs.
-fn apply_sets(sets: &[Setting]) -> Result<(Params, Inputs), String> {
-    params_and_inputs(sets.iter().map(|Setting { name, value }| (name.as_str(), *value)))
-        .map_err(|e| format!("--set: {e} (see `brake-corner params`)"))
+/// Parameters and inputs from a `--params FILE` (each of its names as a `--set`) and then the
+/// `--set NAME=VALUE` pairs (a `--set` after the file wins), through the library's one
+/// settings constructor.
+pub(crate) fn apply_settings(file: Option<&std::path::Path>, sets: &[Setting]) -> Result<(Params, Inputs), String> {
+    let mut settings = Settings::paper();
+    if let Some(path) = file {
+        for (name, value) in brake_corner::fit::params_file::read(path).map_err(|e| e.to_string())? {
+            settings.set(&name, value).map_err(|e| format!("--params {}: {e}", path.display()))?;
+        }
+    }
+    for Setting { name, value } in sets {
+        settings.set(name, *value).map_err(|e| format!("--set: {e} (see `brake-corner params`)"))?;
+    }
+    Ok(settings.into_parts())
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
-    let (params, inputs) = apply_sets(&args.sets)?;
+    let (params, inputs) = apply_settings(args.params.as_deref(), &args.sets)?;
     let rate = args.rate;
     let stop = match args.stop_time {
         Some(t) => StopAt::Time(t),
