@@ -183,6 +183,20 @@ pub trait Model: Sized + Send + 'static {
     /// changed nothing; a step that went wrong on the way is [`Stop::Failed`].
     fn advance_to(&mut self, target: f64, until: Until, log: &Logger) -> Result<Advance, Rejection>;
 
+    /// FMI 2.0 fmi2SetRealInputDerivatives (canInterpolateInputs="true"): the time derivatives
+    /// of Real inputs at the current communication point, for the next step (`orders[i]` ≥ 1
+    /// the order of `values[i]`). The layer has checked that every `vrs[i]` is a Real input.
+    fn set_input_derivatives(&mut self, _vrs: &[u32], _orders: &[u32], _values: &[f64]) -> Result<(), Rejection> {
+        Err("not supported (canInterpolateInputs=\"false\")".into())
+    }
+
+    /// fmi2GetRealOutputDerivatives / fmi3GetOutputDerivatives (maxOutputDerivativeOrder ≥ 1):
+    /// the `orders[i]`-th time derivative (≥ 1) of Real output `vrs[i]` now, the right limit
+    /// at an event. The layer has checked that every `vrs[i]` is a Real output.
+    fn get_output_derivatives(&mut self, _vrs: &[u32], _orders: &[u32], _values: &mut [f64]) -> Result<(), Rejection> {
+        Err("not provided (maxOutputDerivativeOrder is 0)".into())
+    }
+
     /// The start of a communication step: each fmi2DoStep/fmi3DoStep calls it before its
     /// first `advance_to` (the further `advance_to`s of an FMI 3.0 step that stops at events
     /// continue the same step). `rollback`: keep what [`Model::roll_back_step`] needs.

@@ -5,6 +5,8 @@ use crate::model::params::{
 };
 use crate::model::{ParamError, Params};
 
+use super::{CommonParams, VehicleSpec};
+
 /// Inertia of the wheel and hub [kg·m²]: the corner's I2 in the coupled run (docs/model.md §8).
 pub const WHEEL_INERTIA: f64 = 1.0;
 
@@ -113,6 +115,31 @@ impl VehicleParams {
     /// Fz = m·g [N].
     pub fn normal_force(&self) -> f64 {
         self.m * self.g
+    }
+}
+
+impl VehicleSpec for VehicleParams {
+    const STATE_MAGIC: &'static [u8; 8] = b"QVEHICLE";
+
+    fn names() -> &'static [&'static str] {
+        &NAMES
+    }
+    fn get(&self, name: &str) -> Option<f64> {
+        VehicleParams::get(self, name)
+    }
+    fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        VehicleParams::set(self, name, value)
+    }
+    fn validate(&self) -> Result<(), ParamError> {
+        VehicleParams::validate(self)
+    }
+    fn common(&self) -> CommonParams {
+        let VehicleParams { r_w, m, sigma, v0, c_low, v_low, .. } = *self;
+        CommonParams { r_w, m, sigma, v0, c_low, v_low }
+    }
+    /// The Magic Formula Fz·D·sin(C·atan(B·κ)).
+    fn tire_force(&self, kappa: f64) -> f64 {
+        self.normal_force() * self.d * (self.c * (self.b * kappa).atan()).sin()
     }
 }
 
