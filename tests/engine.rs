@@ -151,10 +151,11 @@ fn linear_case_matches_the_modal_solution() {
 
 #[test]
 fn free_flight_conserves_each_bodys_momentum_under_its_own_torque() {
-    // A clearance far wider than the run's twist (δ reaches ≈ −10 rad by 0.2 s, just before
-    // the unloaded rotor stops) keeps the shaft slack throughout.
+    // A clearance wider than the run's twist keeps the shaft slack throughout: the rotor
+    // decelerates at ≈ 550 rad/s², so δ reaches ≈ −2.2 rad by 0.09 s, inside b = 3 rad (the
+    // widest physical clearance is below π).
     let mut p = Params::paper();
-    p.b = 50.0;
+    p.b = 3.0;
     let d = p.derived();
     let (i1, i2, om0, td) = (d.i1, d.i2, p.omega0, p.td);
     let mut sim: Simulation = Simulation::new(p, options(1e-10)).unwrap();
@@ -163,7 +164,7 @@ fn free_flight_conserves_each_bodys_momentum_under_its_own_torque() {
     let dt = 1e-4;
     let mut impulse = 0.0;
     let mut friction = vec![sim.outputs().tf];
-    for k in 1..=2000 {
+    for k in 1..=900 {
         sim.advance_to(k as f64 * dt).unwrap();
         friction.push(sim.outputs().tf);
     }
