@@ -136,7 +136,6 @@ mod tests {
         // At 635 rev/min order 2 excites the resonance: the largest torque amplitude of Table 2.
         let largest = TABLE_2_TORQUE.iter().flatten().fold(0.0_f64, |m, &v| m.max(v));
         assert_eq!(largest, TABLE_2_TORQUE[1][1]);
-        assert_eq!(TABLE_2_RPM.as_slice(), crate::analysis::orders::TABLE_2_RPM);
     }
 
     /// The rows of the Markdown table that follows `marker` in docs/model.md §5, as cells.

@@ -2,10 +2,11 @@
 //! the `analyze` command.
 
 use brake_corner::analysis::orders::{
-    order_tracks, order_tracks_with_angle, wrap_phase, Bandwidth, OrderConfig, OrderTracker, OrderTracks, TABLE_2_RPM,
+    order_tracks, order_tracks_with_angle, wrap_phase, Bandwidth, OrderConfig, OrderTracker, OrderTracks,
 };
 use brake_corner::analysis::signals::{RunDown, Table};
 use brake_corner::analysis::stft::{spectrogram, StftConfig};
+use brake_corner::paper::TABLE_2_RPM;
 
 const AMPLITUDES: [f64; 5] = [1.0, 0.7, 0.45, 0.3, 0.2];
 const PHASES: [f64; 5] = [0.3, -1.2, 2.0, -2.6, 0.9];

@@ -1,9 +1,10 @@
 //! Order tracks of the engine's default stop: the resonances where docs/model.md §1 puts them.
 
-use brake_corner::analysis::orders::{order_tracks, OrderConfig, TABLE_2_RPM};
+use brake_corner::analysis::orders::{order_tracks, OrderConfig};
 use brake_corner::analysis::stft::StftConfig;
 use brake_corner::model::Params;
 use brake_corner::numeric::max_or_nan;
+use brake_corner::paper::TABLE_2_RPM;
 use brake_corner::record::record_stop;
 use brake_corner::sim::SolverOptions;
 

@@ -22,7 +22,7 @@ use realfft::{RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 
 use super::orders::{wrap_phase, OrderTracks};
-use super::stft::{sample_rate_of, sum};
+use super::signal_math::{sample_rate_of, sum};
 use super::AnalysisError;
 use crate::model::rad_s_to_rpm;
 

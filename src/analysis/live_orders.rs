@@ -29,7 +29,7 @@
 
 use super::banded::SymmetricBand;
 use super::orders::{wrap_phase, OrderFrame};
-use super::stft::UniformSampling;
+use super::signal_math::UniformSampling;
 use super::AnalysisError;
 use crate::model::rad_s_to_rpm;
 

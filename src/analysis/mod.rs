@@ -7,6 +7,7 @@ mod error;
 pub mod live_orders;
 pub mod orders;
 pub mod regimes;
+pub mod signal_math;
 pub mod signals;
 pub mod stft;
 pub mod vold_kalman;

@@ -28,7 +28,8 @@
 
 use rustfft::num_complex::Complex;
 
-use super::stft::{check_signal, sum, FrameClock, FrameRing, FrameTransform, StftConfig, UniformSampling};
+use super::signal_math::{sum, UniformSampling};
+use super::stft::{check_signal, FrameClock, FrameRing, FrameTransform, StftConfig};
 use super::AnalysisError;
 use crate::model::rad_s_to_rpm;
 
@@ -103,9 +104,6 @@ impl OrderConfig {
         Ok(())
     }
 }
-
-/// The paper's Table 2 speeds [rev/min].
-pub const TABLE_2_RPM: [f64; 2] = [975.0, 635.0];
 
 /// One completed frame of the order tracker.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::signal_math::centred_average;
 use super::AnalysisError;
 use crate::model::clearance::contact_side;
 use crate::model::rad_s_to_rpm;
@@ -82,28 +83,6 @@ pub struct RegimeTable {
     pub t_end: f64,
     /// Sampled contact-state changes up to `t_end`.
     pub contact_switches: usize,
-}
-
-/// The centred moving average of `values` over ±half_window in time.
-pub fn centred_average(time: &[f64], values: &[f64], half_window: f64) -> Vec<f64> {
-    let n = time.len();
-    let mut prefix = Vec::with_capacity(n + 1);
-    prefix.push(0.0);
-    for v in values {
-        prefix.push(prefix.last().unwrap() + v);
-    }
-    let (mut lo, mut hi) = (0usize, 0usize);
-    (0..n)
-        .map(|i| {
-            while time[lo] < time[i] - half_window {
-                lo += 1;
-            }
-            while hi + 1 < n && time[hi + 1] <= time[i] + half_window {
-                hi += 1;
-            }
-            (prefix[hi + 1] - prefix[lo]) / (hi + 1 - lo) as f64
-        })
-        .collect()
 }
 
 /// Maximal runs of samples where `held` is true, as index ranges [first, last].
@@ -527,14 +506,6 @@ impl RegimeTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn centred_average_of_a_ramp_is_the_ramp_inside() {
-        let time: Vec<f64> = (0..1000).map(|i| i as f64 * 0.01).collect();
-        let avg = centred_average(&time, &time, 0.125);
-        assert!((avg[500] - time[500]).abs() < 1e-12);
-        assert!(avg[0] > time[0]); // truncated window at the edge
-    }
 
     /// A synthetic stop sampled at 1 kHz: 0–1 s free flight (start-up), 1–5 s full contact,
     /// 5–8 s single-sided, 8 s to `double_end` double-sided, full contact to 16 s, 16–18 s

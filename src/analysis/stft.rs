@@ -17,6 +17,7 @@ use std::sync::Arc;
 use realfft::{RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 
+use super::signal_math::{sample_rate_of, sum};
 use super::AnalysisError;
 
 /// Window shapes, all periodic (DFT-even), as `scipy.signal.get_window` makes them.
@@ -196,21 +197,6 @@ impl SpectrumScale {
     }
 }
 
-/// The sum of `values` in eight interleaved partial sums: a single running sum is one long
-/// chain of dependent additions (≈ 4 cycles each), which made the per-frame means cost as much
-/// as the FFT.
-pub fn sum(values: &[f64]) -> f64 {
-    let mut lanes = [0.0; 8];
-    let chunks = values.chunks_exact(8);
-    let tail: f64 = chunks.remainder().iter().sum();
-    for chunk in chunks {
-        for (lane, v) in lanes.iter_mut().zip(chunk) {
-            *lane += v;
-        }
-    }
-    lanes.iter().sum::<f64>() + tail
-}
-
 /// A length-N window over a stream, stored twice over (`data[i] == data[i + N]`) so that the
 /// newest N samples are always one contiguous slice, oldest first, without copying.
 #[derive(Debug, Clone)]
@@ -377,53 +363,6 @@ pub fn check_signal(time: &[f64], signal: &[f64], config: &StftConfig) -> Result
         return Err(AnalysisError::NonFinite { what: "signal", index });
     }
     sample_rate_of(time)
-}
-
-/// The sample rate of a uniformly sampled time axis; errors name the first bad sample.
-pub fn sample_rate_of(time: &[f64]) -> Result<f64, AnalysisError> {
-    if time.len() < 2 {
-        return Err(AnalysisError::TooShort { samples: time.len(), window: 2 });
-    }
-    if let Some(index) = time.iter().position(|t| !t.is_finite()) {
-        return Err(AnalysisError::NonFinite { what: "time", index });
-    }
-    let step = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
-    let mut sampling = UniformSampling::new(1.0 / step);
-    for (index, t) in time.iter().enumerate() {
-        sampling.check(index, *t)?;
-    }
-    Ok(1.0 / step)
-}
-
-/// Checks, sample by sample, that time increases by one nominal step (within 1 %: tolerant of
-/// time stamps printed with few digits, strict enough that bin frequencies stay right).
-#[derive(Debug, Clone)]
-pub struct UniformSampling {
-    step: f64,
-    previous: Option<f64>,
-}
-
-impl UniformSampling {
-    pub fn new(sample_rate: f64) -> UniformSampling {
-        UniformSampling { step: 1.0 / sample_rate, previous: None }
-    }
-
-    pub fn check(&mut self, index: usize, time: f64) -> Result<(), AnalysisError> {
-        if !time.is_finite() {
-            return Err(AnalysisError::NonFinite { what: "time", index });
-        }
-        if let Some(previous) = self.previous {
-            if time <= previous {
-                return Err(AnalysisError::NotIncreasing { index, previous, value: time });
-            }
-            let step = time - previous;
-            if (step - self.step).abs() > 0.01 * self.step {
-                return Err(AnalysisError::NonUniform { index, step, expected: self.step });
-            }
-        }
-        self.previous = Some(time);
-        Ok(())
-    }
 }
 
 #[cfg(test)]

@@ -43,8 +43,7 @@ use rustfft::num_complex::Complex;
 use super::angle_domain::integrate_speed;
 use super::banded::SymmetricBand;
 use super::orders::{wrap_phase, Bandwidth, OrderTracks};
-use super::regimes::centred_average;
-use super::stft::sample_rate_of;
+use super::signal_math::{centred_average, sample_rate_of};
 use super::AnalysisError;
 use crate::model::rad_s_to_rpm;
 

@@ -3,8 +3,8 @@
 
 use super::FitError;
 use crate::analysis::contact_from_torque::speed_from_angle;
+use crate::analysis::signal_math::sample_rate_of;
 use crate::analysis::signals::Table;
-use crate::analysis::stft::sample_rate_of;
 
 /// The torque of a measurement as recorded.
 #[derive(Clone, Copy, Debug)]

@@ -11,7 +11,7 @@ pub mod tables;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::analysis::regimes::centred_average;
+use crate::analysis::signal_math::centred_average;
 use crate::analytic::QuasiLinear;
 use crate::model::{rad_s_to_rpm, ClearanceModel, Params, State};
 use crate::record::{record, record_stop, Recording, StopAt};

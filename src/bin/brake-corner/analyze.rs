@@ -5,17 +5,14 @@
 use std::path::{Path, PathBuf};
 
 use brake_corner::analysis::angle_domain::{angle_order_tracks, AngleResampling, AngleTrackConfig};
-use brake_corner::analysis::orders::{
-    order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks, TABLE_2_RPM,
-};
-use brake_corner::analysis::regimes::centred_average;
+use brake_corner::analysis::orders::{order_tracks, order_tracks_with_angle, Bandwidth, OrderConfig, OrderTracks};
+use brake_corner::analysis::signal_math::{centred_average, sample_rate_of};
 use brake_corner::analysis::signals::{write_csv, CsvWriter, Table};
-use brake_corner::analysis::stft::{
-    check_signal, for_each_frame, kept_bins, sample_rate_of, to_db, StftConfig, Window,
-};
+use brake_corner::analysis::stft::{check_signal, for_each_frame, kept_bins, to_db, StftConfig, Window};
 use brake_corner::analysis::vold_kalman::{vkf_order_tracks, VkfConfig, DEFAULT_BAND_HZ};
 use brake_corner::analysis::AnalysisError;
 use brake_corner::model::rad_s_to_rpm;
+use brake_corner::paper::TABLE_2_RPM;
 
 use crate::cli;
 
