@@ -39,6 +39,15 @@ pub unsafe fn text<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Reject
     CStr::from_ptr(ptr).to_str().map_err(|_| format!("{what} is not UTF-8"))
 }
 
+/// The orders of fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives and
+/// fmi3GetOutputDerivatives (fmi2Integer and fmi3Int32 are both `int`): `len` of them, each ≥ 1.
+pub unsafe fn derivative_orders(ptr: *const i32, len: usize, what: &str) -> Result<Vec<u32>, Rejection> {
+    input_slice(ptr, len, what)?
+        .iter()
+        .map(|&k| u32::try_from(k).ok().filter(|&k| k >= 1).ok_or_else(|| format!("derivative order {k} must be ≥ 1")))
+        .collect()
+}
+
 /// The names of fmi2SetDebugLogging's / fmi3SetDebugLogging's categories.
 pub unsafe fn categories<'a>(categories: *const *const c_char, n: usize) -> Result<Vec<&'a str>, Rejection> {
     input_slice(categories, n, "categories[]")?.iter().map(|&p| text(p, "a category")).collect()

@@ -61,11 +61,15 @@ pub(crate) struct ModelDescription {
     pub(crate) model_structure: ModelStructure,
 }
 
-/// `<CoSimulation>` or `<ModelExchange>`: the layer needs only the identifier of either.
+/// `<CoSimulation>` or `<ModelExchange>`: the layer needs the identifier of either, and the
+/// FMI 3.0 generator the order of output derivatives the model provides (both versions call
+/// the same `Model::get_output_derivatives`).
 #[derive(Deserialize)]
 pub(crate) struct CoSimulation {
     #[serde(rename = "@modelIdentifier")]
     pub(crate) model_identifier: String,
+    #[serde(rename = "@maxOutputDerivativeOrder")]
+    pub(crate) max_output_derivative_order: Option<u32>,
 }
 
 #[derive(Deserialize)]

@@ -174,6 +174,8 @@ macro_rules! export_fmu {
                 = get_number_of_event_indicators;
             fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, n: *mut usize) -> fmi3Status
                 = get_number_of_continuous_states;
+            fn fmi3GetOutputDerivatives(instance: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize,
+                orders: *const fmi3Int32, v: *mut fmi3Float64, n: usize) -> fmi3Status = get_output_derivatives;
             fn fmi3DoStep(instance: fmi3Instance, point: fmi3Float64, h: fmi3Float64, no_set_prior: fmi3Boolean,
                 event_handling_needed: *mut fmi3Boolean, terminate: *mut fmi3Boolean, early_return: *mut fmi3Boolean,
                 last_successful_time: *mut fmi3Float64) -> fmi3Status = do_step;
@@ -262,9 +264,6 @@ macro_rules! export_fmu {
                 _knowns: *const fmi3ValueReference, _n_knowns: usize, _seed: *const fmi3Float64, _n_seed: usize,
                 _sensitivity: *mut fmi3Float64, _n_sensitivity: usize) -> fmi3Status
                 => not_provided(instance, F::Fmi3GetAdjointDerivative, "not provided (providesAdjointDerivatives = false)");
-            fn fmi3GetOutputDerivatives(instance: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
-                _orders: *const fmi3Int32, _v: *mut fmi3Float64, _n: usize) -> fmi3Status
-                => not_provided(instance, F::Fmi3GetOutputDerivatives, "not provided (maxOutputDerivativeOrder = 0)");
             // Scheduled Execution: the phase check refuses it.
             fn fmi3ActivateModelPartition(instance: fmi3Instance, _clock: fmi3ValueReference, _time: fmi3Float64) -> fmi3Status
                 => not_provided(instance, F::Fmi3ActivateModelPartition, NOT_CS);

@@ -115,6 +115,10 @@ pub struct Fmi3Capabilities {
     /// requiredIntermediateVariables may set them in the callback when it is asked to
     /// (intermediateVariableSetRequested); the model takes them for the rest of the step.
     pub intermediate_inputs: &'static [&'static str],
+    /// recommendedIntermediateInputSmoothness (written where there are intermediate inputs): k
+    /// asks for intermediate input values that are k times continuously differentiable over
+    /// the communication step, 0 continuous (FMI 3.0.2 §4.2.2, §4.4).
+    pub intermediate_input_smoothness: u32,
 }
 
 impl Fmi3Capabilities {
@@ -125,6 +129,7 @@ impl Fmi3Capabilities {
         provides_intermediate_update: false,
         can_return_early_after_intermediate_update: false,
         intermediate_inputs: &[],
+        intermediate_input_smoothness: 0,
     };
 
     /// A model that locates its events and stops at them: every flag.
@@ -134,6 +139,7 @@ impl Fmi3Capabilities {
         provides_intermediate_update: true,
         can_return_early_after_intermediate_update: true,
         intermediate_inputs: &[],
+        intermediate_input_smoothness: 0,
     };
 }
 

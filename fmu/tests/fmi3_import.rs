@@ -58,6 +58,9 @@ fn the_model_description_parses_strictly_and_declares_the_capabilities() {
     assert_eq!(cs.can_return_early_after_intermediate_update, Some(true));
     assert_eq!(cs.can_get_and_set_fmu_state, Some(true));
     assert_eq!(cs.can_serialize_fmu_state, Some(true));
+    // FMI 2.0's order (fmi3GetOutputDerivatives serves it); T_ext's intermediate values held.
+    assert_eq!(cs.max_output_derivative_order, Some(2));
+    assert_eq!(cs.recommended_intermediate_input_smoothness, Some(0));
     let me = md.model_exchange.as_ref().expect("Model Exchange (docs/model-exchange.md)");
     assert_eq!(me.model_identifier, "BrakeCorner");
     assert!(md.scheduled_execution.is_none());

@@ -5,12 +5,22 @@
 //! points at least 1 ms from any event (the derivatives jump at a switch). Both run at a
 //! tolerance of 1e-12: at the default 1e-9 the dense output's second derivative is itself off
 //! by up to 2.5e-5 of its largest value (it jumps where one integrator step meets the next).
+//!
+//! FMI 3.0's fmi3GetOutputDerivatives computes them through the same model method: at every
+//! communication point it gives FMI 2.0's numbers bit for bit (plain, and with the
+//! intermediate-update callback, in which it serves the listed outputs); its bad calls are
+//! fmi3Error with the reason logged, as FMI 2.0's are fmi2Error.
 
-use std::ffi::CString;
+use std::cell::{Cell, RefCell};
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::ptr::{null, null_mut};
 
 use brake_corner::model::{Params, OMEGA2};
 use brake_corner::sim::{Simulation, SolverOptions};
+use fmi_export::phases::Phase;
+use BrakeCorner::corner::Corner;
 use BrakeCorner::fmi2::*;
+use BrakeCorner::fmi3 as f3;
 use BrakeCorner::variables::{GUID, VARIABLES};
 
 const H: f64 = 1.0 / 2048.0;
@@ -97,4 +107,220 @@ fn omega2_derivatives_agree_with_the_engine_and_its_dense_output() {
         checked += 1;
     }
     assert!(checked > 1000 && scale1 > 0.0 && scale2 > 0.0, "{checked} points, scales {scale1} {scale2}");
+}
+
+/// The FMI 3.0 importer's side: the log, and what the intermediate-update callback saw.
+#[derive(Default)]
+struct Importer {
+    log: RefCell<Vec<(f3::fmi3Status, String)>>,
+    instance: Cell<f3::fmi3Instance>,
+    /// ω2's orders 1 and 2 read in the callback, at each event.
+    in_callback: RefCell<Vec<[f64; 2]>>,
+    /// Calls in the callback for an output not in requiredIntermediateVariables, refused.
+    unlisted_refused: Cell<usize>,
+}
+
+impl Importer {
+    fn environment(&self) -> f3::fmi3InstanceEnvironment {
+        self as *const Importer as *mut c_void
+    }
+
+    /// The last message logged with fmi3Error, emptied.
+    fn take_error(&self) -> String {
+        let log = self.log.take();
+        log.into_iter().rev().find(|(status, _)| *status == f3::fmi3Error).map(|(_, m)| m).unwrap_or_default()
+    }
+}
+
+unsafe extern "C" fn log_message(
+    env: *mut c_void,
+    status: f3::fmi3Status,
+    _category: *const c_char,
+    message: *const c_char,
+) {
+    let importer = &*(env as *const Importer);
+    importer.log.borrow_mut().push((status, CStr::from_ptr(message).to_string_lossy().into_owned()));
+}
+
+/// At each event: ω2's derivatives (listed) are served, T's (not listed) refused.
+#[allow(clippy::too_many_arguments)]
+unsafe extern "C" fn intermediate_update(
+    env: *mut c_void,
+    _time: f64,
+    _set_requested: bool,
+    get_allowed: bool,
+    _step_finished: bool,
+    _can_return_early: bool,
+    _requested: *mut bool,
+    _return_time: *mut f64,
+) {
+    let importer = &*(env as *const Importer);
+    let (instance, omega2) = (importer.instance.get(), vr_of("omega2"));
+    assert!(get_allowed);
+    let mut rates = [f64::NAN; 2];
+    let status =
+        f3::fmi3GetOutputDerivatives(instance, [omega2; 2].as_ptr(), 2, [1, 2].as_ptr(), rates.as_mut_ptr(), 2);
+    assert_eq!(status, f3::fmi3OK, "ω2 is listed");
+    importer.in_callback.borrow_mut().push(rates);
+    let mut out = [0.0];
+    let status = f3::fmi3GetOutputDerivatives(instance, [vr_of("T")].as_ptr(), 1, [1].as_ptr(), out.as_mut_ptr(), 1);
+    if status == f3::fmi3Error {
+        importer.unlisted_refused.set(importer.unlisted_refused.get() + 1);
+    }
+}
+
+/// An FMI 3.0 Co-Simulation instance in Step Mode at t = 0 (no early return, no Event Mode);
+/// `required` the requiredIntermediateVariables of a callback (None: no callback).
+fn fmi3_instance(importer: &Importer, required: Option<&[u32]>) -> f3::fmi3Instance {
+    let token = CString::new(GUID).unwrap();
+    let (listed, n) = required.map_or((null(), 0), |vrs| (vrs.as_ptr(), vrs.len()));
+    let callback: f3::fmi3IntermediateUpdateCallback = required.map(|_| intermediate_update as _);
+    unsafe {
+        let i = f3::fmi3InstantiateCoSimulation(
+            c"derivatives".as_ptr(),
+            token.as_ptr(),
+            null(),
+            false,
+            false,
+            false,
+            false,
+            listed,
+            n,
+            importer.environment(),
+            Some(log_message),
+            callback,
+        );
+        assert!(!i.is_null());
+        importer.instance.set(i);
+        assert_eq!(f3::fmi3EnterInitializationMode(i, false, 0.0, 0.0, true, STOP), f3::fmi3OK);
+        assert_eq!(f3::fmi3ExitInitializationMode(i), f3::fmi3OK);
+        i
+    }
+}
+
+fn fmi3_step(i: f3::fmi3Instance, point: f64) {
+    let (mut needed, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
+    let status = unsafe { f3::fmi3DoStep(i, point, H, false, &mut needed, &mut terminate, &mut early, &mut last) };
+    assert_eq!((status, early, last), (f3::fmi3OK, false, point + H));
+}
+
+fn phase(i: f3::fmi3Instance) -> Phase {
+    unsafe { fmi_export::fmi3::instance::<Corner>(i) }.expect("our instance").phase()
+}
+
+/// The first 0.25 s (nine contact switches) step by step: FMI 3.0's derivatives of ω2 (orders 1,
+/// 2), T's (order 2) and a step output's (0) are FMI 2.0's bit for bit at every communication
+/// point, from a plain instance and from one whose steps stop at each event for the callback.
+#[test]
+fn fmi3_output_derivatives_are_fmi2s_bit_for_bit() {
+    let (omega2, t, t_norm_max) = (vr_of("omega2"), vr_of("T"), vr_of("T_norm_max"));
+    let vrs = [omega2, omega2, t, t_norm_max];
+    let orders = [1, 2, 2, 1];
+    let name = CString::new("derivatives").unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let callbacks = fmi2CallbackFunctions::default();
+    let (plain, calling) = (Importer::default(), Importer::default());
+    let steps = 512;
+    unsafe {
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &callbacks, 0, 0);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, STOP), 0);
+        assert_eq!(fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        let instances = [fmi3_instance(&plain, None), fmi3_instance(&calling, Some(&[omega2]))];
+        let mut nonzero = 0;
+        for k in 0..steps {
+            let point = f64::from(k) * H;
+            assert_eq!(fmi2DoStep(c, point, H, 1), 0);
+            let mut expected = [0.0; 4];
+            assert_eq!(fmi2GetRealOutputDerivatives(c, vrs.as_ptr(), 4, orders.as_ptr(), expected.as_mut_ptr()), 0);
+            for &i in &instances {
+                fmi3_step(i, point);
+                let mut got = [f64::NAN; 4];
+                assert_eq!(
+                    f3::fmi3GetOutputDerivatives(i, vrs.as_ptr(), 4, orders.as_ptr(), got.as_mut_ptr(), 4),
+                    f3::fmi3OK
+                );
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    expected.map(f64::to_bits),
+                    "t = {}: {got:?} vs {expected:?}",
+                    point + H
+                );
+            }
+            assert_eq!(expected[3], 0.0, "a step output is constant over the step");
+            nonzero += usize::from(expected[0] != 0.0 && expected[1] != 0.0 && expected[2] != 0.0);
+        }
+        let mut events = [0];
+        assert_eq!(fmi2GetInteger(c, [vr_of("events")].as_ptr(), 1, events.as_mut_ptr()), 0);
+        let seen = calling.in_callback.borrow();
+        assert!(events[0] >= 9 && seen.len() >= 9, "{} events, {} callbacks", events[0], seen.len());
+        assert!(seen.iter().flatten().all(|r| r.is_finite()));
+        assert_eq!(calling.unlisted_refused.get(), seen.len(), "T is not listed: refused in every callback");
+        assert!(nonzero > steps as usize / 2, "{nonzero} points with nonzero derivatives");
+        // In Terminated (FMI 3.0.2 §2.3) the last step's values are still served.
+        let i = instances[0];
+        assert_eq!(f3::fmi3Terminate(i), f3::fmi3OK);
+        let mut got = [f64::NAN; 4];
+        assert_eq!(f3::fmi3GetOutputDerivatives(i, vrs.as_ptr(), 4, orders.as_ptr(), got.as_mut_ptr(), 4), f3::fmi3OK);
+        let mut expected = [0.0; 4];
+        assert_eq!(fmi2GetRealOutputDerivatives(c, vrs.as_ptr(), 4, orders.as_ptr(), expected.as_mut_ptr()), 0);
+        assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits));
+        for i in instances {
+            f3::fmi3FreeInstance(i);
+        }
+        fmi2FreeInstance(c);
+    }
+}
+
+/// A refused call: what it is, valueReferences, orders, nValues, whether values is given, and
+/// what the log says.
+type BadCall<'a> = (&'a str, &'a [u32], &'a [i32], usize, bool, &'a str);
+
+/// fmi3GetOutputDerivatives refuses what fmi2GetRealOutputDerivatives refuses, and its own
+/// argument errors: fmi3Error, the reason logged, nothing written, the instance in Step Mode
+/// and served on.
+#[test]
+fn bad_fmi3_output_derivative_calls_are_fmi3_error_with_the_reason() {
+    let importer = Importer::default();
+    let i = fmi3_instance(&importer, None);
+    fmi3_step(i, 0.0);
+    let omega2 = vr_of("omega2");
+    let cases: [BadCall; 11] = [
+        ("order 0", &[omega2], &[0], 1, true, "derivative order 0 must be ≥ 1"),
+        ("order −1", &[omega2], &[-1], 1, true, "derivative order -1 must be ≥ 1"),
+        ("order 3", &[omega2], &[3], 1, true, "maxOutputDerivativeOrder is 2"),
+        ("an input", &[vr_of("T_ext")], &[1], 1, true, "is not an output"),
+        ("a parameter", &[vr_of("f_pad")], &[1], 1, true, "is not an output"),
+        ("an Int32 output", &[vr_of("contact")], &[1], 1, true, "not Float64"),
+        ("`time`", &[fmi_export::fmi3::TIME_VR], &[1], 1, true, "is not an output"),
+        ("an unknown value reference", &[4000], &[1], 1, true, "unknown value reference 4000"),
+        ("nValues ≠ nValueReferences", &[omega2], &[1], 2, true, "nValues = 2"),
+        ("values NULL", &[omega2], &[1], 1, false, "values[] is NULL"),
+        ("a bad one among good ones", &[omega2, vr_of("T_ext")], &[1, 1], 2, true, "is not an output"),
+    ];
+    for (what, vrs, orders, n_values, with_values, reason) in cases {
+        let mut out = [f64::NAN; 2];
+        let values = if with_values { out.as_mut_ptr() } else { null_mut() };
+        let status =
+            unsafe { f3::fmi3GetOutputDerivatives(i, vrs.as_ptr(), vrs.len(), orders.as_ptr(), values, n_values) };
+        assert_eq!(status, f3::fmi3Error, "{what}");
+        let logged = importer.take_error();
+        assert!(logged.contains(reason), "{what}: logged {logged:?}");
+        assert!(out.iter().all(|v| v.is_nan()), "{what}: nothing written");
+        assert_eq!(phase(i), Phase::StepMode, "{what}");
+    }
+    let mut out = [f64::NAN];
+    for (what, vrs, orders, reason) in [
+        ("valueReferences NULL", null(), [1].as_ptr(), "valueReferences[] is NULL"),
+        ("orders NULL", [omega2].as_ptr(), null(), "orders[] is NULL"),
+    ] {
+        let status = unsafe { f3::fmi3GetOutputDerivatives(i, vrs, 1, orders, out.as_mut_ptr(), 1) };
+        assert_eq!(status, f3::fmi3Error, "{what}");
+        let logged = importer.take_error();
+        assert!(logged.contains(reason), "{what}: logged {logged:?}");
+    }
+    let status = unsafe { f3::fmi3GetOutputDerivatives(i, [omega2].as_ptr(), 1, [1].as_ptr(), out.as_mut_ptr(), 1) };
+    assert_eq!(status, f3::fmi3OK, "served on after the refusals");
+    assert!(out[0].is_finite() && out[0] != 0.0, "ω̇2 = {}", out[0]);
+    unsafe { f3::fmi3FreeInstance(i) };
 }

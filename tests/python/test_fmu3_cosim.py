@@ -3,6 +3,8 @@ the FMI 2.0 archive, bit-identical to it with nothing set; with early return a r
 contact switch and at the stick, with Event Mode the contact switching in
 fmi3UpdateDiscreteStates (docs/fmi3.md)."""
 
+import zipfile
+
 import numpy as np
 import pytest
 from fmpy import read_model_description
@@ -65,6 +67,11 @@ def test_one_table_describes_both_archives():
     assert cs.mightReturnEarlyFromDoStep and cs.hasEventMode and cs.providesIntermediateUpdate
     assert cs.canReturnEarlyAfterIntermediateUpdate and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     assert cs.canHandleVariableCommunicationStepSize
+    # fmi3GetOutputDerivatives up to FMI 2.0's order; T_ext's intermediate values only continuous.
+    assert cs.maxOutputDerivativeOrder == md2.coSimulation.maxOutputDerivativeOrder == 2
+    with zipfile.ZipFile(FMU3) as archive:
+        text = archive.read("modelDescription.xml").decode()
+    assert 'recommendedIntermediateInputSmoothness="0"' in text and cs.recommendedIntermediateInputSmoothness == 0
 
 
 def test_with_nothing_set_the_outputs_are_the_fmi2_archives_bit_for_bit(plain):

@@ -395,7 +395,7 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2SetRealInputDerivatives, |inst| {
         let vrs = input_slice(vr, nvr, "vr[]")?;
-        let orders = derivative_orders(input_slice(order, nvr, "order[]")?)?;
+        let orders = args::derivative_orders(order, nvr, "order[]")?;
         let values = input_slice(value, nvr, "value[]")?;
         inst.set_input_derivatives(vrs, &orders, values)
     })
@@ -410,18 +410,10 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
 ) -> fmi2Status {
     with_instance::<M>(c, Function::Fmi2GetRealOutputDerivatives, |inst| {
         let vrs = input_slice(vr, nvr, "vr[]")?;
-        let orders = derivative_orders(input_slice(order, nvr, "order[]")?)?;
+        let orders = args::derivative_orders(order, nvr, "order[]")?;
         let out = output_slice(value, nvr, "value[]")?;
         inst.get_output_derivatives(vrs, &orders, out)
     })
-}
-
-/// The orders of fmi2Set/GetReal…Derivatives: each at least 1.
-fn derivative_orders(orders: &[fmi2Integer]) -> Result<Vec<u32>, Rejection> {
-    orders
-        .iter()
-        .map(|&k| u32::try_from(k).ok().filter(|&k| k >= 1).ok_or_else(|| format!("derivative order {k} must be ≥ 1")))
-        .collect()
 }
 
 // ---- co-simulation --------------------------------------------------------------------------

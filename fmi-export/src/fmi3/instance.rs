@@ -412,6 +412,19 @@ impl<M: Model> Instance<M> {
         self.core.set_strings(self.stage(), vrs).map(ok)
     }
 
+    /// The Float64 outputs' derivatives, as FMI 2.0's (`Core::get_output_derivatives`); in
+    /// Intermediate Update Mode of the listed variables only (FMI 3.0.2 §4.2.2), at the event's
+    /// instant before its switch, as the values there.
+    pub fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[u32], out: &mut [f64]) -> Outcome {
+        self.check_intermediate(vrs, false)?;
+        if let Some(vr) = vrs.iter().find(|&&vr| vr >= TIME_VR) {
+            return Err(format!(
+                "value reference {vr} (`time` or an event indicator) is not an output: it has no output derivatives"
+            ));
+        }
+        self.core.get_output_derivatives(vrs, orders, out).map(ok)
+    }
+
     // ---- stepping and events --------------------------------------------------------------
 
     fn capabilities() -> Fmi3Capabilities {

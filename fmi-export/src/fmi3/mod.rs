@@ -541,8 +541,27 @@ pub unsafe fn set_binary<M: Model>(
     refuse_type::<M>(instance, Function::Fmi3SetBinary, "Binary", vr, nvr, nValues)
 }
 
+/// fmi3GetOutputDerivatives (FMI 3.0.2 §4.1.2): the `orders[i]`-th derivative of each Float64
+/// output, from the model's [`Model::get_output_derivatives`] as fmi2GetRealOutputDerivatives
+/// (every variable is a scalar: nValues = nValueReferences).
+pub unsafe fn get_output_derivatives<M: Model>(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    orders: *const fmi3Int32,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    with_instance::<M>(instance, Function::Fmi3GetOutputDerivatives, |inst| {
+        let vrs = references(valueReferences, nValueReferences, nValues)?;
+        let orders = args::derivative_orders(orders, nValueReferences, "orders[]")?;
+        let out = output_slice(values, nValues, "values[]")?;
+        inst.get_output_derivatives(vrs, &orders, out)
+    })
+}
+
 /// Functions about what this FMU has none of (Clocks, structural parameters, dependencies,
-/// derivatives): after the phase check, fmi3Error with `why`.
+/// partial derivatives): after the phase check, fmi3Error with `why`.
 pub unsafe fn not_provided<M: Model>(instance: fmi3Instance, function: Function, why: &str) -> fmi3Status {
     with_instance::<M>(instance, function, |_| Err(why.to_string()))
 }
