@@ -128,8 +128,8 @@ pub struct Held<E: Engine<N>, const N: usize> {
     params: E::Params,
     /// The inputs as set by the importer; the engine takes them at the next step.
     inputs: [f64; N],
-    /// The inputs were set since the engine last took them.
-    pending: bool,
+    /// Which inputs were set to another value since the engine last took them.
+    changed: [bool; N],
     experiment: Experiment,
     extrapolation: Extrapolation,
     /// The inputs at the last communication point, for the extrapolation.
@@ -144,26 +144,26 @@ pub struct Held<E: Engine<N>, const N: usize> {
 #[derive(Clone, Copy, Debug)]
 pub struct StepStart<const N: usize> {
     inputs: [f64; N],
-    pending: bool,
+    changed: [bool; N],
     history: InputHistory<N>,
 }
 
 impl<E: Engine<N>, const N: usize> Held<E, N> {
     /// What [`Held::take_back`] returns to (the engine aside).
     pub fn step_start(&self) -> StepStart<N> {
-        StepStart { inputs: self.inputs, pending: self.pending, history: self.history }
+        StepStart { inputs: self.inputs, changed: self.changed, history: self.history }
     }
 
     /// Back to `start` (the caller restores the engine).
     pub fn take_back(&mut self, start: StepStart<N>) {
-        (self.inputs, self.pending, self.history) = (start.inputs, start.pending, start.history);
+        (self.inputs, self.changed, self.history) = (start.inputs, start.changed, start.history);
     }
 
     pub fn new(params: E::Params, inputs: [f64; N]) -> Self {
         Held {
             params,
             inputs,
-            pending: false,
+            changed: [false; N],
             experiment: Experiment::NONE,
             extrapolation: Extrapolation::Hold,
             history: InputHistory::default(),
@@ -181,7 +181,7 @@ impl<E: Engine<N>, const N: usize> Held<E, N> {
 
     /// Inputs set since the engine last took them.
     pub fn pending(&self) -> bool {
-        self.pending
+        self.changed.contains(&true)
     }
 
     pub fn experiment(&self) -> &Experiment {
@@ -207,7 +207,7 @@ impl<E: Engine<N>, const N: usize> Held<E, N> {
             // Checked by setup_experiment.
             let options = solver_options(self.experiment.tolerance).unwrap_or_default();
             self.engine = Some(E::start(&self.params, self.inputs, options)?);
-            self.pending = false;
+            self.changed = [false; N];
         }
         Ok(self.engine.as_mut().expect("just built"))
     }
@@ -231,12 +231,13 @@ impl<E: Engine<N>, const N: usize> Held<E, N> {
     /// whether a parameter or input changed. Before initialization ends a change drops the
     /// engine, to be rebuilt from the new values.
     pub fn take(&mut self, params: E::Params, inputs: [f64; N], extrapolation: Extrapolation, stage: Stage) -> bool {
-        let changed = params != self.params || inputs != self.inputs;
-        if changed {
-            self.pending = true;
-            if stage == Stage::Setup {
-                self.engine = None;
-            }
+        let new_params = params != self.params;
+        for (flag, (new, old)) in self.changed.iter_mut().zip(inputs.iter().zip(&self.inputs)) {
+            *flag |= new_params || new != old;
+        }
+        let changed = new_params || inputs != self.inputs;
+        if changed && stage == Stage::Setup {
+            self.engine = None;
         }
         (self.params, self.inputs, self.extrapolation) = (params, inputs, extrapolation);
         changed
@@ -264,18 +265,41 @@ impl<E: Engine<N>, const N: usize> Held<E, N> {
         let mut history = self.history;
         let extrapolated = history.held(self.extrapolation, now, target - now, self.inputs);
         let held = decide(now, target - now, self.inputs, extrapolated);
-        let pass_on = self.pending || moves || self.extrapolation != Extrapolation::Hold;
-        let engine = self.engine.as_mut().expect("built by time()");
+        let pass_on = self.pending() || moves || self.extrapolation != Extrapolation::Hold;
         if pass_on {
-            let applied = engine.hold(held);
-            self.pending = false;
-            if let Err(e) = applied {
-                self.inputs = engine.inputs();
-                return Err(e);
-            }
+            self.hold_in_engine(held)?;
         }
         self.history = history;
-        Ok(engine)
+        Ok(self.engine.as_mut().expect("built by time()"))
+    }
+
+    /// The engine ready for a later piece of the communication step under way (FMI 3.0: after
+    /// an event inside it): an input set to another value since (in the intermediate-update
+    /// callback) is held as set from here on, the others as the step began (extrapolated or
+    /// not); the input history stays the step's, so the next step extrapolates from the step's
+    /// start as if it had not stopped.
+    pub fn engine_for_piece(&mut self) -> Result<&mut E, Rejection> {
+        let mut held = self.engine()?.inputs();
+        if self.pending() {
+            for ((slot, &set), &changed) in held.iter_mut().zip(&self.inputs).zip(&self.changed) {
+                if changed {
+                    *slot = set;
+                }
+            }
+            self.hold_in_engine(held)?;
+        }
+        Ok(self.engine.as_mut().expect("just built"))
+    }
+
+    /// Passes `held` to the built engine; a refused value leaves the inputs at the engine's.
+    fn hold_in_engine(&mut self, held: [f64; N]) -> Result<(), Rejection> {
+        let engine = self.engine.as_mut().expect("built before");
+        let applied = engine.hold(held);
+        self.changed = [false; N];
+        if applied.is_err() {
+            self.inputs = engine.inputs();
+        }
+        applied
     }
 
     /// An FMU state: the adapter's numbers (extrapolation, input history, then `extra`) ahead
@@ -309,7 +333,7 @@ impl<E: Engine<N>, const N: usize> Held<E, N> {
             params: engine.params().clone(),
             inputs,
             // The layer's inputs are passed on at the next step.
-            pending: true,
+            changed: [true; N],
             experiment: *experiment,
             extrapolation,
             history,

@@ -15,6 +15,8 @@
 //! - With `coupling` = 1 (`crate::coupling`) T_ext is held at the corner's own estimate of its
 //!   mean over the step and `omega2_pred` is the flange speed predicted for the coming one; T_ext's
 //!   derivatives from fmi2SetRealInputDerivatives override both extrapolations for one step.
+//! - FMI 3.0: the pieces of a step that stops at events are one communication step; a T_ext set
+//!   in the intermediate-update callback is held as set for the rest of it (`Held::engine_for_piece`).
 //! - Model Exchange (`exchange.rs`): the engine builds the start at the end of initialization,
 //!   then the importer integrates the state; outputs are read from it in the current mode.
 //! - The state bytes are the engine's own (versioned, checksummed) behind the adapter's
@@ -57,6 +59,9 @@ pub struct Corner {
     pieces: Option<u32>,
     /// Co-Simulation: what the step goes back to if it spends the work budget (`budget.rs`).
     rollback: Option<budget::Rollback>,
+    /// Co-Simulation: the engine's time and the coupling's side as the communication step under
+    /// way began (its held T_ext decided), for the flange speed after each of its pieces.
+    step_began: Option<(f64, CornerSide)>,
 }
 
 /// The interface an instance was instantiated for.
@@ -105,6 +110,7 @@ impl Corner {
             side: CornerSide::default(),
             pieces: None,
             rollback: None,
+            step_began: None,
         }
     }
 
@@ -144,28 +150,38 @@ impl Corner {
         }
     }
 
-    /// Keeps what a Co-Simulation step did, `taken` long: the step outputs, the coupling's
-    /// flange speed for the next.
-    fn record_step(&mut self, done: StepOutputs, taken: f64) {
+    /// Keeps what a piece of a Co-Simulation step did: the step outputs, the coupling's flange
+    /// speed for the next step, from the side as the step began and the time since (a step
+    /// that stops at events predicts once, for its whole length, as one that does not).
+    fn record_step(&mut self, done: StepOutputs) {
         self.outputs = None;
-        if let Some(sim) = self.held.built() {
-            self.side.after_step(sim, taken);
+        if let (Some(sim), Some((began, side))) = (self.held.built(), self.step_began) {
+            self.side = side;
+            self.side.after_step(sim, sim.time() - began);
         }
         if let Interface::CoSimulation { step } = &mut self.interface {
             *step = Some(done);
         }
     }
 
-    /// The engine ready for a step to `target` (`Held::engine_for_step`).
+    /// The engine ready for a step to `target` (`Held::engine_for_step`), or, where the piece
+    /// `continues` a communication step (FMI 3.0, after an event), with T_ext held as set in the
+    /// intermediate-update callback (`Held::engine_for_piece`).
     #[inline]
-    fn simulation_for_step(&mut self, target: f64) -> Result<&mut Simulation, Rejection> {
+    fn simulation_for_step(&mut self, target: f64, continues: bool) -> Result<&mut Simulation, Rejection> {
         // A refused input falls back to the engine's: the outputs are read again.
         self.outputs = None;
+        if continues {
+            return self.held.engine_for_piece();
+        }
         // The coupling's side decides T_ext (and takes up the torque, its derivatives).
-        let Corner { held, side, .. } = self;
-        held.engine_for_step_with(target, side.moves_torque(), |now, h, [_, t_ext], [p_r, extrapolated]| {
-            [p_r, side.held_torque(now, h, t_ext, extrapolated)]
-        })
+        let Corner { held, side, step_began, .. } = self;
+        let sim =
+            held.engine_for_step_with(target, side.moves_torque(), |now, h, [_, t_ext], [p_r, extrapolated]| {
+                [p_r, side.held_torque(now, h, t_ext, extrapolated)]
+            })?;
+        *step_began = Some((sim.time(), *side));
+        Ok(sim)
     }
 
     fn current_outputs(&mut self) -> Result<Outputs, Rejection> {
@@ -378,12 +394,12 @@ impl Model for Corner {
         let start = self.held.experiment().start_time;
         let events_logged = log.logs("logEvents");
         let continued = self.step_so_far();
-        let sim = self.simulation_for_step(target)?;
-        let (events_before, step_start) = (sim.all_events(), sim.time());
+        let sim = self.simulation_for_step(target, continued.is_some())?;
+        let events_before = sim.all_events();
         let mut step = continued.unwrap_or_else(|| StepOutputs::at(sim));
         let advanced = budget::within(sim, MAX_STEPS_PER_CALL, |sim| step.watch(sim, target - start));
-        let (time, events_after, taken) = (start + sim.time(), sim.all_events(), sim.time() - step_start);
-        self.record_step(step, taken);
+        let (time, events_after) = (start + sim.time(), sim.all_events());
+        self.record_step(step);
         if events_logged {
             self.log_new_events(log, events_after - events_before);
         }
@@ -521,7 +537,7 @@ impl Model for Corner {
         let step = StepOutputs::from_numbers(step).ok_or("corrupt step outputs")?;
         let side = CornerSide::from_numbers(side)?;
         let interface = Interface::CoSimulation { step: Some(step) };
-        Ok(Corner { held, outputs: None, interface, side, pieces: None, rollback: None })
+        Ok(Corner { held, outputs: None, interface, side, pieces: None, rollback: None, step_began: None })
     }
 }
 

@@ -205,10 +205,12 @@ def test_an_unknown_value_reference_in_required_intermediate_variables_is_refuse
     assert any(s == 3 and "unknown value reference 9999" in m for s, m in messages), messages
 
 
-def test_a_listed_intermediate_input_set_in_the_callback_acts_from_the_event_on(fmi3):
+@pytest.mark.parametrize("input_extrapolation", [0, 1])
+def test_a_listed_intermediate_input_set_in_the_callback_acts_from_the_event_on(fmi3, input_extrapolation):
     """T_ext is marked intermediateUpdate: listed, the callback is asked for it and may set it;
-    the rest of the step runs with it, as if the master had returned early at the event and
-    set it there."""
+    the rest of the step runs with it held as set, as if the master had returned early at the
+    event and set it there with the inputs held (`input_extrapolation` = 0): an intermediate
+    value replaces the corner's own extrapolation (docs/model.md §8)."""
     _, md = fmi3
     vr = {v.name: v.valueReference for v in md.modelVariables}
     reads = [vr[n] for n in ("T", "omega1", "omega2", "delta", "theta1")]
@@ -220,6 +222,7 @@ def test_a_listed_intermediate_input_set_in_the_callback_acts_from_the_event_on(
             fmu.setFloat64([vr["T_ext"]], [50.0])
 
     fmu = slave3(fmi3, intermediateUpdate=callback, requiredIntermediateVariables=[vr["T_ext"]])
+    fmu.setInt32([vr["input_extrapolation"]], [input_extrapolation])
     fmu.enterInitializationMode(startTime=0.0, stopTime=21.0)
     fmu.exitInitializationMode()
     k = 0
@@ -245,6 +248,36 @@ def test_a_listed_intermediate_input_set_in_the_callback_acts_from_the_event_on(
     assert early.getFloat64(reads) == after
     early.freeInstance()
     fmu.freeInstance()
+
+
+@pytest.mark.parametrize("input_extrapolation, coupling", [(0, 0), (1, 0), (0, 1)])
+def test_a_callback_that_sets_nothing_changes_nothing(fmi3, input_extrapolation, coupling):
+    """The pieces of a step that stops at events for the callback are one communication step:
+    with T_ext changing every step and the corner's own extrapolation or predictive coupling on,
+    the outputs (`omega2_pred` included) are those of the run without a callback, bit for bit."""
+    _, md = fmi3
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    reads = [vr[n] for n in ("T", "omega1", "omega2", "delta", "theta2", "omega2_pred", "T_norm_max")]
+    calls = []
+
+    def run(**instantiate):
+        fmu = slave3(fmi3, **instantiate)
+        fmu.setInt32([vr["input_extrapolation"], vr["coupling"]], [input_extrapolation, coupling])
+        fmu.enterInitializationMode(startTime=0.0, stopTime=21.0)
+        fmu.exitInitializationMode()
+        rows = []
+        for k in range(1024):
+            fmu.setFloat64([vr["T_ext"]], [30.0 * np.sin(40.0 * k * H)])
+            fmu.doStep(k * H, H)
+            rows.append(fmu.getFloat64(reads))
+        fmu.freeInstance()
+        return np.array(rows)
+
+    plain = run()
+    called = run(intermediateUpdate=lambda _env, time, *_: calls.append(time),
+                 requiredIntermediateVariables=[vr["T_ext"]])
+    assert len(calls) > 5, "contact switches in the window"
+    assert np.array_equal(called, plain)
 
 
 def test_in_the_callback_an_unlisted_variable_and_any_set_are_refused(fmi3):

@@ -25,16 +25,16 @@ impl Corner {
     pub(super) fn advance_to_first_event(&mut self, target: f64, log: &Logger) -> Result<Advance, Rejection> {
         let start = self.held.experiment().start_time;
         let continued = self.step_so_far();
-        let sim = self.simulation_for_step(target)?;
-        let (events_before, step_start) = (sim.all_events(), sim.time());
+        let sim = self.simulation_for_step(target, continued.is_some())?;
+        let events_before = sim.all_events();
         // An engine that fails on the way fails the same way when the step runs to the target.
         // The search and the step share the work budget.
         let half = MAX_STEPS_PER_CALL / 2;
         let event = budget::within(sim, half, |sim| sim.first_event_before(target - start)).unwrap_or(None);
         let mut step = continued.unwrap_or_else(|| StepOutputs::at(sim));
         let advanced = budget::within(sim, half, |sim| step.watch(sim, event.unwrap_or(target - start)));
-        let (time, events, taken) = (start + sim.time(), sim.all_events() - events_before, sim.time() - step_start);
-        self.record_step(step, taken);
+        let (time, events) = (start + sim.time(), sim.all_events() - events_before);
+        self.record_step(step);
         if log.logs("logEvents") {
             self.log_new_events(log, events);
         }
