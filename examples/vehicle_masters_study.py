@@ -1,119 +1,140 @@
 #!/usr/bin/env python3
 """The coupling error of the corner with a vehicle that holds its input, against the
-communication step (docs/model.md §8): the three open masters (fmpy.ssp, libcosim from the SSP,
-ecos: all Jacobi) and a Gauss–Seidel loop over the same FMUs (the corner first, then the vehicle
-with the corner's new plain ω2), for both vehicles (QuarterVehicle, BrushVehicle), at
-h = 2⁻¹³ … 2⁻⁷ and 1e-2 s, against the monolithic references (tests/python/vehicle_reference.py).
+communication step (docs/model.md §8): the three open masters (fmpy.ssp, libcosim from the SSP
+and from the OSP folder, ecos: all Jacobi), a Gauss–Seidel loop over the same FMUs (the corner
+first, then the vehicle with the corner's new plain ω2) and a Jacobi loop that passes the FMI 2.0
+output derivatives to the input derivatives, for both vehicles (QuarterVehicle, BrushVehicle),
+at h = 2⁻¹³ … 2⁻⁷ and 1e-2 s, against the monolithic references (tests/python/vehicle_reference.py).
 
-Corner-side methods (the vehicle's input_extrapolation stays 0: a partner that does nothing):
-  defaults       coupling 0, input_extrapolation 0
-  extrapolation  input_extrapolation 1 (T_ext at the midpoint of its linear extrapolation)
-  coupling       coupling 1, what the SSP binds (the corner's predictive flange)
-and, for comparison, `both` (both FMUs extrapolating: the project's cooperating vehicle).
+Corner-side methods, each given to every master the way it takes parameters: a copy of the SSP
+whose ParameterSet `coupled` binds the method's values (fmpy reads it as its parameter_set,
+libcosim applies the bindings, ecos applies the named set) and a copy of the OSP folder with
+the method's InitialValues and the step as BaseStepSize. The vehicle's input_extrapolation
+stays 0 (a partner that does nothing) except in `both`:
+  defaults       coupling 0, input_extrapolation 0 (T_ext held over the step)
+  extrapolation  coupling 0, input_extrapolation 1 (T_ext at the midpoint of its linear extrapolation)
+  coupling       coupling 1, what the shipped SSP binds (the corner's implicit port coupling)
+  both           coupling 0, both FMUs' input_extrapolation 1 (the project's cooperating vehicle)
 
 Per run: the worst T̄pp error over the regimes, read by the regime table on T_norm, omega1 and
 delta sampled at the communication points against the reference's table sampled at the same
-rate, and the standstill (the first sample with omega1 <= 0). The tests check 2⁻¹¹ s only
-(tests/python/test_vehicle_masters.py); this is the study. Several minutes (fmpy's loop is
-Python).
+rate, and the standstill (the first sample with omega1 <= 0) against the reference's. fmpy's
+loop starts the connections from the FMUs' outputs after initialization, as the other masters
+do (tests/python/test_vehicle_masters.py). The tests check 2⁻¹¹ s (and the derivative loop at
+2⁻¹⁰ s); this is the study: about half an hour (fmpy's and the derivative loop are Python).
 
     cargo run --release -p fmu
-    python examples/vehicle_masters_study.py [--master fmpy|libcosim|ecos|gs ...] [--h 2^-9 ...]
-        [--method coupling ...] [--vehicle QuarterVehicle|BrushVehicle ...]
+    python examples/vehicle_masters_study.py [--master fmpy|libcosim-ssp|libcosim-osp|ecos|gs|derivatives ...]
+        [--h 2^-9 ...] [--method coupling ...] [--vehicle QuarterVehicle|BrushVehicle ...]
 """
 
 import argparse
+import re
+import shutil
 import sys
 import time
+import zipfile
 from pathlib import Path
-
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 import test_vehicle_masters as masters  # noqa: E402  (the README's snippets)
 import vehicle_reference as vr  # noqa: E402
 
-STEPS = {"2^-13": 2.0**-13, "2^-11": 2.0**-11, "2^-10": 2.0**-10, "2^-9": 2.0**-9, "2^-7": 2.0**-7, "1e-2": 1e-2}
+STEPS = {"2^-13": 2.0**-13, "2^-11": 2.0**-11, "2^-10": 2.0**-10, "2^-9": 2.0**-9, "2^-8": 2.0**-8,
+         "2^-7": 2.0**-7, "1e-2": 1e-2}
 STOP = 21.0
-# method: the Integer parameters (corner and vehicle) that differ from the FMUs' defaults
+WORK = ROOT / "target" / "coupling" / "study"
+# method: the Integer parameters of the corner and of the vehicle
 METHODS = {
-    "defaults": {},
-    "extrapolation": {"corner.input_extrapolation": 1},
-    "coupling": {"corner.coupling": 1},
-    "both": {"corner.input_extrapolation": 1, "vehicle.input_extrapolation": 1},
+    "defaults": ({"coupling": 0}, {}),
+    "extrapolation": ({"coupling": 0, "input_extrapolation": 1}, {}),
+    "coupling": ({"coupling": 1}, {}),
+    "both": ({"coupling": 0, "input_extrapolation": 1}, {"input_extrapolation": 1}),
 }
 
 
-def parameters(ssp, method):
-    """The SSP's inertia_ratio binding and the method's Integer parameters (the SSP's own
-    coupling binding replaced)."""
-    from fmpy.ssp.ssd import Parameter, ParameterSet
-
-    bound = [p for p in masters.ssp_parameters(ssp).parameters if p.name == "corner.inertia_ratio"]
-    return ParameterSet(parameters=bound + [Parameter(name=n, type="Integer", value=str(v))
-                                            for n, v in METHODS[method].items()])
+def integer_parameters(values):
+    return "".join(f'<ssv:Parameter name="{n}"><ssv:Integer value="{v}"/></ssv:Parameter>' for n, v in values.items())
 
 
-def fmpy_run(ssp, h, method):
-    from fmpy.ssp.simulation import simulate_ssp
-
-    result = simulate_ssp(str(ssp), stop_time=STOP, step_size=h, parameter_set=parameters(ssp, method))
-    return {"time": result["time"] + h, **{n: result[f"corner.{n}"] for n in ("T_norm", "omega1", "delta")}}
-
-
-def libcosim_run(ssp, h, method):
-    """libcosim applies the SSP's bindings; the method's values are set as initial values."""
-    from libcosimpy.CosimEnums import CosimVariableType
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(h * 1e9))
-    index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    variables = {name: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for name, i in index.items()}
-    settings = {"corner.coupling": 0, **METHODS[method]}
-    for name, value in settings.items():
-        slave, variable = name.split(".")
-        execution.integer_initial_value(index[slave], variables[slave][variable], value)
-    steps = round(STOP / h)
-    observer = CosimObserver.create_time_series(buffer_size=steps + 10)
-    execution.add_observer(observer)
-    for n in ("T_norm", "omega1", "delta"):
-        observer.start_time_series(index["corner"], variables["corner"][n], CosimVariableType.REAL)
-    execution.simulate_until(round(STOP * 1e9))
-    out = {}
-    for n in ("T_norm", "omega1", "delta"):
-        times, _, values = observer.time_series_real_samples(index["corner"], variables["corner"][n], from_step=1,
-                                                             sample_count=steps + 5)
-        out[n], out["time"] = np.array(values), np.array(times) * 1e-9
+def ssp_variant(ssp, method):
+    """A copy of the SSP whose corner binds inertia_ratio and the method's values, and whose
+    vehicle binds the method's vehicle values (if any)."""
+    corner, vehicle = METHODS[method]
+    out = WORK / f"{ssp.stem}-{method}.ssp"
+    with zipfile.ZipFile(ssp) as z:
+        files = {i: z.read(i) for i in z.namelist()}
+    ssd = files["SystemStructure.ssd"].decode()
+    ssd, n = re.subn(r'<ssv:Parameter name="coupling">.*?</ssv:Parameter>', integer_parameters(corner), ssd)
+    assert n == 1, f"{ssp}: the corner's coupling binding not found"
+    if vehicle:
+        binding = ('<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>'
+                   '<ssv:ParameterSet version="1.0" name="coupled"><ssv:Parameters>'
+                   f'{integer_parameters(vehicle)}</ssv:Parameters></ssv:ParameterSet>'
+                   '</ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>')
+        head, sep, tail = ssd.partition('<ssd:Component name="vehicle"')
+        tail = tail.replace("</ssd:Connectors>", "</ssd:Connectors>" + binding, 1)
+        ssd = head + sep + tail
+    files["SystemStructure.ssd"] = ssd.encode()
+    WORK.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in files.items():
+            z.writestr(name, data)
     return out
 
 
-def ecos_run(ssp, h, method):
-    """ecos with the SSP's set `coupled` (values set before init do not outlast it)."""
-    from ecospy import EcosSimulation
+def osp_variant(osp, method, h):
+    """A copy of the OSP folder beside it (its sources are ../X.fmu) with the method's initial
+    values and h as BaseStepSize."""
+    corner, vehicle = METHODS[method]
+    out = osp.parent / f"{osp.name}-study-{method}-{h!r}"
+    shutil.rmtree(out, ignore_errors=True)
+    shutil.copytree(osp, out)
+    config = out / "OspSystemStructure.xml"
+    text = config.read_text()
+    text = re.sub(r"<BaseStepSize>.*?</BaseStepSize>", f"<BaseStepSize>{h!r}</BaseStepSize>", text)
 
-    sim = EcosSimulation(ssp_path=str(ssp), step_size=h)
-    sim.init(parameter_set="coupled")
-    names = [f"corner::{n}" for n in ("T_norm", "omega1", "delta")]
-    rows = [[sim.step()] + [sim.get_real(n) for n in names] for _ in range(round(STOP / h))]
-    sim.terminate()
-    return dict(zip(["time", "T_norm", "omega1", "delta"], np.array(rows).T))
+    def values(d):
+        return "".join(f'<InitialValue variable="{n}"><Integer value="{v}"/></InitialValue>' for n, v in d.items())
+
+    text, n = re.subn(r'<InitialValue variable="coupling">.*?</InitialValue>', values(corner), text)
+    assert n == 1, f"{config}: the corner's coupling value not found"
+    if vehicle:
+        head, sep, tail = text.partition('<Simulator name="vehicle"')
+        tail = tail.replace(">", "><InitialValues>" + values(vehicle) + "</InitialValues>", 1)
+        text = head + sep + tail
+    config.write_text(text)
+    return out
 
 
-def gs_run(system, h, method):
-    ssp, _, vehicle_fmu, _ = masters.SYSTEMS[system]
+def run(master, system, method, h):
+    ssp, osp, vehicle_fmu, _ = masters.SYSTEMS[system]
+    if master == "fmpy":
+        return masters.fmpy_run(ssp_variant(ssp, method), h, STOP)
+    if master == "libcosim-ssp":
+        return masters.libcosim_run(ssp_variant(ssp, method), h, STOP)
+    if master == "libcosim-osp":
+        folder = osp_variant(osp, method, h)
+        try:
+            return masters.libcosim_run(folder, h, STOP)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+    if master == "ecos":
+        return masters.ecos_run(ssp_variant(ssp, method), h, STOP)
     params = {p.name: p.value for p in masters.ssp_parameters(ssp).parameters}
-    return masters.gauss_seidel_run(vehicle_fmu, h, STOP, params)
+    if master == "gs":
+        return masters.gauss_seidel_run(vehicle_fmu, h, STOP, params)
+    return masters.derivative_loop(vehicle_fmu, h, STOP, params, derivatives=method == "exchanged")
 
 
-RUNNERS = {"fmpy": fmpy_run, "libcosim": libcosim_run, "ecos": ecos_run}
+MASTERS = ["fmpy", "libcosim-ssp", "libcosim-osp", "ecos", "gs", "derivatives"]
+# The loops of their own have their own methods (coupling and extrapolation off in both).
+LOOP_METHODS = {"gs": ["corner first"], "derivatives": ["held", "exchanged"]}
 
 
-def cell(run, reference):
-    errors, stop = masters.table_errors(run, reference)
+def cell(out, reference):
+    errors, stop = masters.table_errors(out, reference)
     off = "" if stop is None else f"{1e3 * (stop - reference['stop_time']):+.0f} ms"
     if stop is not None and stop < reference["stop_time"] - 0.5:
         return f"false standstill {stop:.1f} s"
@@ -124,34 +145,31 @@ def cell(run, reference):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--master", action="append", choices=list(RUNNERS) + ["gs"])
+    ap.add_argument("--master", action="append", choices=MASTERS)
     ap.add_argument("--h", action="append", choices=list(STEPS))
     ap.add_argument("--method", action="append", choices=list(METHODS))
     ap.add_argument("--vehicle", action="append", choices=list(masters.SYSTEMS))
     a = ap.parse_args(argv)
     steps = {k: STEPS[k] for k in (a.h or STEPS)}
     for system in a.vehicle or masters.SYSTEMS:
-        ssp, _, _, vehicle = masters.SYSTEMS[system]
-        run = vr.run_coupled(vehicle=vehicle)
-        references = {label: vr.summary(run, 1.0 / h) for label, h in steps.items()}
-        print(f"\n{system}: reference standstill {run.stop_time:.4f} s; cells: worst T̄pp error per regime, "
-              "standstill error")
+        reference_run = vr.run_coupled(vehicle=masters.SYSTEMS[system][3])
+        references = {label: vr.summary(reference_run, 1.0 / h) for label, h in steps.items()}
+        print(f"\n{system}: reference standstill {reference_run.stop_time:.4f} s; cells: worst T̄pp error "
+              "over the regimes, standstill error")
         print("| master | method | " + " | ".join(steps) + " |")
-        print("|---|---|" + "---|" * len(steps))
-        for master in a.master or list(RUNNERS) + ["gs"]:
-            # ecos applies the SSP's set `coupled` over any value set before init: its method only.
-            methods = ["-"] if master == "gs" else ["coupling"] if master == "ecos" else a.method or list(METHODS)
-            for method in methods:
+        print("|---|---|" + "---|" * len(steps), flush=True)
+        for master in a.master or MASTERS:
+            for method in LOOP_METHODS.get(master) or a.method or list(METHODS):
                 cells = []
                 for label, h in steps.items():
                     wall = time.perf_counter()
                     try:
-                        out = gs_run(system, h, method) if master == "gs" else RUNNERS[master](ssp, h, method)
-                        text = cell(out, references[label])
+                        text = cell(run(master, system, method, h), references[label])
                     except Exception as e:  # a master that gives up reports it its own way
-                        text = f"failed ({type(e).__name__})"
+                        text = f"failed ({type(e).__name__}: {e})"[:80]
                     cells.append(text)
-                    print(f"  {master} {method} {label}: {text} [{time.perf_counter() - wall:.1f} s]", file=sys.stderr)
+                    print(f"  {system} {master} {method} {label}: {text} [{time.perf_counter() - wall:.1f} s]",
+                          file=sys.stderr, flush=True)
                 print(f"| {master} | {method} | " + " | ".join(cells) + " |", flush=True)
     return 0
 

@@ -298,11 +298,21 @@ impl<S> ParamSpec<S> {
     }
 
     /// The value in `set`, if the row is a field of it.
-    pub(crate) fn field(&self, set: &S) -> Option<f64> {
+    pub fn value_in(&self, set: &S) -> Option<f64> {
         match self.access {
             Access::Field(get, _) => Some(*get(set)),
             _ => None,
         }
+    }
+
+    /// Sets the row's field in `set`, checked; a rejected value leaves `set` as it was.
+    pub fn set_in(&self, set: &mut S, value: f64) -> Result<(), ParamError> {
+        let Access::Field(_, slot) = self.access else {
+            return Err(ParamError::new(self.name, ParamProblem::UnknownName));
+        };
+        self.check(value)?;
+        *slot(set) = value;
+        Ok(())
     }
 
     /// Checks `value` against the row's validity, naming the row.
@@ -328,18 +338,12 @@ pub(crate) fn set_field<S>(
     name: &str,
     value: f64,
 ) -> Result<(), ParamError> {
-    let row = row_of(table, name).ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?;
-    let Access::Field(_, slot) = row.access else {
-        return Err(ParamError::new(name, ParamProblem::UnknownName));
-    };
-    row.check(value)?;
-    *slot(set) = value;
-    Ok(())
+    row_of(table, name).ok_or_else(|| ParamError::new(name, ParamProblem::UnknownName))?.set_in(set, value)
 }
 
 /// Checks every field of `set`; the first bad one is named.
 pub(crate) fn validate_fields<S>(table: &'static [ParamSpec<S>], set: &S) -> Result<(), ParamError> {
-    table.iter().try_for_each(|row| row.field(set).map_or(Ok(()), |value| row.check(value)))
+    table.iter().try_for_each(|row| row.value_in(set).map_or(Ok(()), |value| row.check(value)))
 }
 
 /// A parameter's row in [`PARAMETERS`], found once (the FMU binds its variables to these while

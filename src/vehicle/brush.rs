@@ -11,10 +11,8 @@
 //! smooth enough for the integrator. The transient slip, the mass and the low-speed damping are
 //! the quarter vehicle's ([`super::VehicleModel`]).
 
-use crate::model::params::{
-    field, row, row_of, set_field, validate_fields, Access, FitRange, FromPaper, ParamKind, ParamSpec, Validity,
-};
-use crate::model::{ParamError, Params};
+use crate::model::params::{field, row, Access, FitRange, FromPaper, ParamKind, ParamSpec, Validity};
+use crate::model::Params;
 
 use super::{CommonParams, VehicleSpec};
 
@@ -61,16 +59,6 @@ pub const BRUSH_VEHICLE_PARAMETERS: [ParamSpec<BrushVehicleParams>; 9] = {
     ]
 };
 
-const NAMES: [&str; BRUSH_VEHICLE_PARAMETERS.len()] = {
-    let mut names = [""; BRUSH_VEHICLE_PARAMETERS.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = BRUSH_VEHICLE_PARAMETERS[i].name;
-        i += 1;
-    }
-    names
-};
-
 impl Default for BrushVehicleParams {
     /// A 140 kg corner on a 0.32 m wheel, C_x = 12·Fz, μ = 0.9, σ = 0.25 m, rolling freely at
     /// the paper's start speed.
@@ -92,19 +80,8 @@ impl Default for BrushVehicleParams {
 
 impl VehicleSpec for BrushVehicleParams {
     const STATE_MAGIC: &'static [u8; 8] = b"BRUSHVEH";
+    const PARAMETERS: &'static [ParamSpec<Self>] = &BRUSH_VEHICLE_PARAMETERS;
 
-    fn names() -> &'static [&'static str] {
-        &NAMES
-    }
-    fn get(&self, name: &str) -> Option<f64> {
-        row_of(&BRUSH_VEHICLE_PARAMETERS, name).and_then(|row| row.field(self))
-    }
-    fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        set_field(&BRUSH_VEHICLE_PARAMETERS, self, name, value)
-    }
-    fn validate(&self) -> Result<(), ParamError> {
-        validate_fields(&BRUSH_VEHICLE_PARAMETERS, self)
-    }
     fn common(&self) -> CommonParams {
         let BrushVehicleParams { r_w, m, sigma, v0, c_low, v_low, .. } = *self;
         CommonParams { r_w, m, sigma, v0, c_low, v_low }

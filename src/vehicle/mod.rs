@@ -28,6 +28,8 @@ pub use sim::{BrushVehicle, QuarterVehicle, VehicleOutputs, VehicleSim};
 
 use nalgebra::Vector3;
 
+use crate::model::params::{row_of, set_field, validate_fields, ParamSpec};
+
 /// The integrated state [κ, v, x].
 pub type VehicleState = Vector3<f64>;
 pub const KAPPA: usize = 0;
@@ -36,16 +38,28 @@ pub const DISTANCE: usize = 2;
 
 /// What a quarter vehicle's parameter set gives its equations: the tire's steady-state force
 /// curve and the parameters every vehicle has, under the names of its FMU.
-pub trait VehicleSpec: Clone + PartialEq + std::fmt::Debug + Default {
+pub trait VehicleSpec: Clone + PartialEq + std::fmt::Debug + Default + 'static {
     /// The first word of a saved state: a state of one vehicle is not read as another's.
     const STATE_MAGIC: &'static [u8; 8];
+    /// Every parameter, one row each, in the order of a saved state (the FMUs bind their
+    /// variables to these rows while compiling).
+    const PARAMETERS: &'static [ParamSpec<Self>];
+
     /// Every parameter name, in the order of a saved state.
-    fn names() -> &'static [&'static str];
-    fn get(&self, name: &str) -> Option<f64>;
+    fn names() -> impl Iterator<Item = &'static str> {
+        Self::PARAMETERS.iter().map(|row| row.name)
+    }
+    fn get(&self, name: &str) -> Option<f64> {
+        row_of(Self::PARAMETERS, name).and_then(|row| row.value_in(self))
+    }
     /// Sets one named parameter; a rejected value leaves the parameters as they were.
-    fn set(&mut self, name: &str, value: f64) -> Result<(), crate::model::ParamError>;
+    fn set(&mut self, name: &str, value: f64) -> Result<(), crate::model::ParamError> {
+        set_field(Self::PARAMETERS, self, name, value)
+    }
     /// Checks every parameter; the first bad one is named.
-    fn validate(&self) -> Result<(), crate::model::ParamError>;
+    fn validate(&self) -> Result<(), crate::model::ParamError> {
+        validate_fields(Self::PARAMETERS, self)
+    }
     /// The parameters every vehicle has.
     fn common(&self) -> CommonParams;
     /// The tire's steady-state longitudinal force at slip κ [N] (at Fz = m·g).

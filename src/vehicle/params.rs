@@ -1,8 +1,6 @@
 //! The quarter vehicle's parameters under the names of docs/model.md §8 (and of its FMU).
 
-use crate::model::params::{
-    field, row, row_of, set_field, validate_fields, Access, FromPaper, ParamKind, ParamSpec, Validity,
-};
+use crate::model::params::{field, row, Access, FromPaper, ParamKind, ParamSpec, Validity};
 use crate::model::{ParamError, Params};
 
 use super::{CommonParams, VehicleSpec};
@@ -55,16 +53,6 @@ pub const VEHICLE_PARAMETERS: [ParamSpec<VehicleParams>; 10] = {
     ]
 };
 
-const NAMES: [&str; VEHICLE_PARAMETERS.len()] = {
-    let mut names = [""; VEHICLE_PARAMETERS.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = VEHICLE_PARAMETERS[i].name;
-        i += 1;
-    }
-    names
-};
-
 impl Default for VehicleParams {
     /// docs/model.md §8: the vehicle that makes up the rig's flywheel with a 1 kg·m² wheel.
     fn default() -> Self {
@@ -91,27 +79,6 @@ impl VehicleParams {
         }
     }
 
-    /// Every name accepted by [`VehicleParams::set`] and [`VehicleParams::get`].
-    pub fn names() -> &'static [&'static str] {
-        &NAMES
-    }
-
-    pub fn get(&self, name: &str) -> Option<f64> {
-        row_of(&VEHICLE_PARAMETERS, name).and_then(|row| row.field(self))
-    }
-
-    /// Sets one named parameter; a rejected value leaves the parameters as they were.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        set_field(&VEHICLE_PARAMETERS, self, name, value)
-    }
-}
-
-impl VehicleParams {
-    /// Checks every parameter; the first bad one is named.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        validate_fields(&VEHICLE_PARAMETERS, self)
-    }
-
     /// Fz = m·g [N].
     pub fn normal_force(&self) -> f64 {
         self.m * self.g
@@ -120,19 +87,8 @@ impl VehicleParams {
 
 impl VehicleSpec for VehicleParams {
     const STATE_MAGIC: &'static [u8; 8] = b"QVEHICLE";
+    const PARAMETERS: &'static [ParamSpec<Self>] = &VEHICLE_PARAMETERS;
 
-    fn names() -> &'static [&'static str] {
-        &NAMES
-    }
-    fn get(&self, name: &str) -> Option<f64> {
-        VehicleParams::get(self, name)
-    }
-    fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        VehicleParams::set(self, name, value)
-    }
-    fn validate(&self) -> Result<(), ParamError> {
-        VehicleParams::validate(self)
-    }
     fn common(&self) -> CommonParams {
         let VehicleParams { r_w, m, sigma, v0, c_low, v_low, .. } = *self;
         CommonParams { r_w, m, sigma, v0, c_low, v_low }

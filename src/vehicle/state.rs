@@ -22,7 +22,7 @@ impl<P: VehicleSpec> VehicleSim<P> {
         let it = self.integrator.checkpoint();
         let params = &self.model.params;
         let mut numbers = vec![VEHICLE_STATE_VERSION as f64];
-        numbers.extend(P::names().iter().map(|name| params.get(name).unwrap_or(f64::NAN)));
+        numbers.extend(P::PARAMETERS.iter().map(|row| row.value_in(params).unwrap_or(f64::NAN)));
         numbers.extend([self.options.rtol, self.options.max_step, self.options.max_steps_per_advance as f64]);
         numbers.extend([self.omega_w, self.time, it.t]);
         numbers.extend(it.y.iter().chain(it.f.iter()));
@@ -62,8 +62,8 @@ impl<P: VehicleSpec> VehicleSim<P> {
             return Err(StateError::Corrupt("vehicle state version").into());
         }
         let mut params = P::default();
-        for name in P::names() {
-            params.set(name, next()?)?;
+        for row in P::PARAMETERS {
+            row.set_in(&mut params, next()?)?;
         }
         let (rtol, max_step) = (next()?, next()?);
         let options = SolverOptions { rtol, max_step, max_steps_per_advance: whole(next()?, "work limit")? };

@@ -1,8 +1,9 @@
 //! The variable table that build.rs generates from modelDescription.xml, and what each
 //! variable is bound to in the vehicle. The bindings are computed by const evaluation, so an
-//! input or output the vehicle does not have fails the build; parameter names are compared
-//! with `VehicleParams` by the unit tests.
+//! input, output or parameter the vehicle does not have fails the build; a parameter is bound
+//! to its row of the vehicle's parameter table (`VehicleSpec::PARAMETERS`), not to its name.
 
+use brake_corner::vehicle::VehicleSpec;
 use fmi_export::model::Rejection;
 use fmi_export::variables::{same, Causality, Variable};
 
@@ -22,8 +23,8 @@ pub enum Output {
 pub enum Binding {
     /// The wheel speed ω_w.
     WheelSpeed,
-    /// A parameter of `VehicleParams`, under the variable's name.
-    Parameter,
+    /// A parameter: its row in the vehicle's parameter table.
+    Parameter(usize),
     /// `input_extrapolation`: how the adapter holds ω_w over a step.
     Extrapolation,
     Output(Output),
@@ -47,11 +48,24 @@ const fn output_of(name: &str) -> Output {
     panic!("modelDescription.xml declares an output that brake_corner::vehicle::VehicleOutputs does not have")
 }
 
+/// The row of parameter `name` in the vehicle's table.
+const fn parameter(name: &str) -> Binding {
+    let table = <crate::Spec as VehicleSpec>::PARAMETERS;
+    let mut i = 0;
+    while i < table.len() {
+        if same(table[i].name, name) {
+            return Binding::Parameter(i);
+        }
+        i += 1;
+    }
+    panic!("modelDescription.xml declares a parameter that the vehicle's parameter table does not have")
+}
+
 const fn binding_of(v: &Variable) -> Binding {
     match v.causality {
         Causality::Input if same(v.name, "omega_w") => Binding::WheelSpeed,
         Causality::Parameter if same(v.name, "input_extrapolation") => Binding::Extrapolation,
-        Causality::Parameter => Binding::Parameter,
+        Causality::Parameter => parameter(v.name),
         Causality::Output => Binding::Output(output_of(v.name)),
         _ => panic!("modelDescription.xml declares an input or calculated parameter the vehicle does not have"),
     }
@@ -59,7 +73,7 @@ const fn binding_of(v: &Variable) -> Binding {
 
 /// The binding of each row of `VARIABLES`.
 pub const BINDINGS: [Binding; VARIABLES.len()] = {
-    let mut bindings = [Binding::Parameter; VARIABLES.len()];
+    let mut bindings = [Binding::WheelSpeed; VARIABLES.len()];
     let mut i = 0;
     while i < VARIABLES.len() {
         bindings[i] = binding_of(&VARIABLES[i]);
@@ -87,7 +101,7 @@ mod tests {
     use brake_corner::vehicle::VehicleSpec;
 
     fn parameters() -> impl Iterator<Item = &'static Variable> {
-        VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| *b == Binding::Parameter).map(|(v, _)| v)
+        VARIABLES.iter().zip(BINDINGS).filter(|(_, b)| matches!(b, Binding::Parameter(_))).map(|(v, _)| v)
     }
 
     #[test]
@@ -105,7 +119,12 @@ mod tests {
             );
         }
         for name in crate::Spec::names() {
-            assert!(parameters().any(|v| v.name == *name), "vehicle parameter `{name}` is not in the XML");
+            assert!(parameters().any(|v| v.name == name), "vehicle parameter `{name}` is not in the XML");
+        }
+        for (v, binding) in VARIABLES.iter().zip(BINDINGS) {
+            if let Binding::Parameter(row) = binding {
+                assert_eq!(crate::Spec::PARAMETERS[row].name, v.name, "the row bound to `{}`", v.name);
+            }
         }
         assert_eq!(start_of(Binding::Extrapolation), 0.0, "input extrapolation is off by default");
     }

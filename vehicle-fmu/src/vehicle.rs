@@ -56,11 +56,11 @@ impl Vehicle {
         let needs_outputs = vrs.iter().any(|&vr| matches!(variables::by_vr(vr), Ok((_, Binding::Output(_)))));
         let outputs = if needs_outputs { Some(self.outputs()?) } else { None };
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            let (v, binding) = variables::by_vr(vr)?;
+            let (_, binding) = variables::by_vr(vr)?;
             let value = match binding {
                 Binding::WheelSpeed => self.omega_w(),
-                Binding::Parameter => {
-                    VehicleSpec::get(self.held.params(), v.name).expect("parameter names are checked by the tests")
+                Binding::Parameter(row) => {
+                    crate::Spec::PARAMETERS[row].value_in(self.held.params()).expect("a row of the table is a field")
                 }
                 Binding::Extrapolation => self.held.extrapolation().code() as f64,
                 Binding::Output(output) => {
@@ -90,8 +90,8 @@ impl Vehicle {
                 (_, Binding::Extrapolation) if stage == Stage::Setup => {
                     extrapolation = extrapolation_from_number(value)?
                 }
-                (v, Binding::Parameter) if stage == Stage::Setup => {
-                    VehicleSpec::set(&mut params, v.name, value).map_err(|e| e.to_string())?
+                (_, Binding::Parameter(row)) if stage == Stage::Setup => {
+                    crate::Spec::PARAMETERS[row].set_in(&mut params, value).map_err(|e| e.to_string())?
                 }
                 (v, _) => return Err(format!("{} cannot be set during the simulation", v.describe())),
             }
