@@ -3,6 +3,7 @@
 //! cargo run --release --example paper_stop
 
 use brake_corner::model::Params;
+use brake_corner::paper::PaperComparison;
 use brake_corner::record::record_stop;
 use brake_corner::sim::SolverOptions;
 
@@ -11,6 +12,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     params.set("b", 0.4f64.to_radians())?; // any FMU parameter name works here
     let run = record_stop(params, SolverOptions::default(), 2048.0)?;
     println!("standstill at {:?} s after {} contact switches", run.standstill_time, run.contact_switches);
-    print!("{}", run.regime_table()?.to_text());
+    print!("{}", PaperComparison::of(run.regime_table()?).to_text());
     Ok(())
 }

@@ -1,8 +1,9 @@
 //! The paper's Tables 2, 3 and 4 (docs/model.md §5): the numbers this model is compared with.
 //!
-//! They live once, in `data/paper-tables.json`, compiled in and parsed on first use; the regime
-//! table, the report and the tests read them from here. The fixed-size fields make a table of
-//! the wrong shape fail to parse rather than be read short.
+//! They live once, in `data/paper-tables.json`, compiled in and parsed on first use; the
+//! comparison of a regime table with Table 4 ([`compare`]), the report and the tests read them
+//! from here. The fixed-size fields make a table of the wrong shape fail to parse rather than be
+//! read short. This module reads the analysis; the analysis never reads it.
 
 use std::sync::LazyLock;
 
@@ -10,6 +11,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::regimes::ContactKind;
 use crate::model::N_ORDERS;
+
+pub mod compare;
+pub use compare::{PaperColumn, PaperComparison};
 
 const PAPER_TABLES_JSON: &str = include_str!("../data/paper-tables.json");
 
@@ -31,8 +35,8 @@ pub struct Table3Row {
 pub struct Table4Row {
     /// The speed band, e.g. `ΩC<Ω1<ΩB`.
     pub label: &'static str,
-    /// The kind of contact the paper names for the regime: the regime table expects the six in
-    /// this order. Not serialized: the rows stand in the JSON outputs as they always did.
+    /// The kind of contact the paper names for the regime: [`PaperComparison`] expects the six
+    /// in this order. Not serialized: the rows stand in the JSON outputs as they always did.
     #[serde(skip_serializing)]
     pub contact: ContactKind,
     pub measured: f64,

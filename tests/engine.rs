@@ -1,7 +1,8 @@
 //! The engine against the paper's stop and against exact solutions.
 
-use brake_corner::analysis::regimes::{ContactKind, RegimeTable};
+use brake_corner::analysis::regimes::ContactKind;
 use brake_corner::model::{ClearanceModel, EventKind, Inputs, Params, State, N_ORDERS};
+use brake_corner::paper::PaperComparison;
 use brake_corner::record::{record, record_stop, StopAt};
 use brake_corner::sim::{SimError, Simulation, SolverOptions};
 
@@ -9,18 +10,19 @@ fn options(rtol: f64) -> SolverOptions {
     SolverOptions { rtol, ..SolverOptions::default() }
 }
 
-fn stop_table(params: Params, rtol: f64) -> (RegimeTable, brake_corner::record::Recording) {
+fn stop_table(params: Params, rtol: f64) -> (PaperComparison, brake_corner::record::Recording) {
     let rec = record_stop(params, options(rtol), 2048.0).expect("stop runs");
-    (rec.regime_table().expect("table"), rec)
+    (PaperComparison::of(rec.regime_table().expect("table")), rec)
 }
 
-fn paper_pp(table: &RegimeTable) -> Vec<f64> {
+fn paper_pp(table: &PaperComparison) -> Vec<f64> {
     table.paper_regime_pp().unwrap_or_else(|| panic!("regime sequence differs from the paper:\n{}", table.to_text()))
 }
 
 #[test]
 fn default_stop_reproduces_table_4_and_the_event_count() {
-    let (table, rec) = stop_table(Params::paper(), 1e-9);
+    let (compared, rec) = stop_table(Params::paper(), 1e-9);
+    let table = &compared.table;
     let stop = rec.standstill_time.expect("the rotor stops");
     assert!((stop - 20.197).abs() < 2e-3, "standstill at {stop} s");
     assert_eq!(rec.contact_switches, 225);
@@ -28,14 +30,15 @@ fn default_stop_reproduces_table_4_and_the_event_count() {
     let kinds: Vec<ContactKind> = table.rows.iter().map(|r| r.kind).collect();
     assert_eq!(kinds, vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]);
     assert!(table.rows[0].startup);
-    for row in table.rows.iter().filter(|r| !r.startup) {
-        let paper = row.paper.expect("paper row").method_b;
-        let rel = (row.t_norm_pp / paper - 1.0).abs();
+    for (row, paper) in compared.rows().filter(|(r, _)| !r.startup) {
+        let paper = paper.expect("paper row");
+        let rel = (row.t_norm_pp / paper.method_b - 1.0).abs();
         assert!(
             rel < 0.10,
-            "{}: T̄pp {} vs paper B {paper} ({:.1} %)",
-            row.paper.unwrap().label,
+            "{}: T̄pp {} vs paper B {} ({:.1} %)",
+            paper.label,
             row.t_norm_pp,
+            paper.method_b,
             rel * 100.0
         );
     }

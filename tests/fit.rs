@@ -8,6 +8,7 @@ use brake_corner::analysis::contact_from_torque::{regime_table_from_torque, spee
 use brake_corner::analysis::regimes::regime_table;
 use brake_corner::analysis::signals::write_csv;
 use brake_corner::fit::synthetic::{acceptance_truth, measure, Rig, RigRecord};
+use brake_corner::paper::PaperComparison;
 
 fn brake_corner(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_brake-corner")).args(args).output().expect("binary runs")
@@ -29,7 +30,7 @@ fn torque_only_regimes_match_the_delta_table_on_the_same_noisy_torque() {
     assert!((by_torque.noise_sigma / 0.01 - 1.0).abs() < 0.05, "noise {}", by_torque.noise_sigma);
     let kinds = |t: &brake_corner::analysis::regimes::RegimeTable| t.rows.iter().map(|r| r.kind).collect::<Vec<_>>();
     assert_eq!(kinds(&by_torque.table), kinds(&by_delta));
-    assert!(by_delta.matches_paper, "the acceptance stop keeps the paper's six regimes");
+    assert!(PaperComparison::of(by_delta.clone()).matches_paper(), "the acceptance stop keeps the paper's six regimes");
     for (t, d) in by_torque.table.rows.iter().zip(&by_delta.rows).skip(1) {
         assert!((t.rpm_start - d.rpm_start).abs() < 10.0 && (t.rpm_end - d.rpm_end).abs() < 10.0, "{t:?}\n{d:?}");
         assert!((t.t_norm_pp / d.t_norm_pp - 1.0).abs() < 0.01, "{t:?}\n{d:?}");

@@ -239,7 +239,7 @@ fn vold_kalman_agrees_with_the_stft_on_the_paper_stop() {
         .filter(|r| r.kind == ContactKind::FullContact && !r.startup)
         .map(|r| r.reading_window())
         .collect();
-    assert!(cores.len() >= 2, "{}", table.to_text());
+    assert!(cores.len() >= 2, "{:#?}", table.rows);
     let vkf = vold_kalman(&t_norm, 2048.0, &[&column("theta1")], &TrackedOrder::first_orders(5), &VkfConfig::default())
         .unwrap();
     for window in [2048, 4096] {

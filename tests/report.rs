@@ -61,7 +61,7 @@ fn tables_hold_the_model_beside_the_paper() {
     println!("simulations: {:.2} s", runs.wall_seconds);
     // Table 4: every method shows the paper's six regimes; method B within 10 % of the paper's B.
     for method in tables.table_4.methods() {
-        let rows = method.paper_rows().unwrap_or_else(|| panic!("{}:\n{}", method.method, method.table.to_text()));
+        let rows = method.paper_rows().unwrap_or_else(|| panic!("{}:\n{}", method.method, method.regimes.to_text()));
         assert_eq!(rows.len(), 6);
     }
     let b = tables.table_4.method_b.paper_rows().unwrap();

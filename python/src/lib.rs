@@ -15,6 +15,7 @@ use brake_corner::analysis::stft::{check_signal, StftConfig};
 use brake_corner::analysis::vold_kalman::{vkf_order_tracks, VkfConfig, DEFAULT_BAND_HZ};
 use brake_corner::analysis::AnalysisError;
 use brake_corner::model::{params_and_inputs, Inputs, Params, PARAMETERS};
+use brake_corner::paper::PaperComparison;
 use brake_corner::record::{record, record_with, Recording, StopAt};
 use brake_corner::sim::{SimError, Simulation, SolverOptions, OUTPUT_NAMES};
 use brake_corner::sweep::{results, run_rows, Design};
@@ -157,6 +158,7 @@ fn simulate<'py>(
         }
         .map_err(sim_error)?;
         let table = recording.regime_table().map_err(|e| PyRuntimeError::new_err(format!("regime table: {e}")))?;
+        let table = PaperComparison::of(table);
         let table = serde_json::to_string(&table).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         Ok((recording, table))
     })?;
@@ -189,7 +191,7 @@ fn regimes(
     let b = b.unwrap_or(Params::paper().b);
     let (time, t_norm, omega1, delta) = (time.as_slice()?, t_norm.as_slice()?, omega1.as_slice()?, delta.as_slice()?);
     detached(py, || {
-        let table = regime_table(time, t_norm, omega1, delta, b).map_err(value_error)?;
+        let table = PaperComparison::of(regime_table(time, t_norm, omega1, delta, b).map_err(value_error)?);
         serde_json::to_string(&table).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     })
 }

@@ -1,8 +1,9 @@
 //! The regime table (docs/model.md §6a): contact regimes found from the sampled contact state, their
-//! speed bands and normalized peak-to-peak torque, beside the paper's Table 4.
+//! speed bands and normalized peak-to-peak torque.
 //!
 //! Every face (simulate, regimes on an fmpy or rig CSV, the report) computes it here, from
-//! samples, so they report the same numbers for the same samples.
+//! samples, so they report the same numbers for the same samples; `crate::paper::compare`
+//! sets it beside the published table.
 
 use serde::{Deserialize, Serialize};
 
@@ -10,7 +11,6 @@ use super::signal_math::centred_average;
 use super::AnalysisError;
 use crate::model::clearance::contact_side;
 use crate::model::rad_s_to_rpm;
-use crate::paper::{Table4Row, TABLE_4};
 
 /// Free-flight or +b contact intervals closer than this belong to one impact regime [s].
 const CLUSTER_GAP: f64 = 1.0;
@@ -58,7 +58,7 @@ impl ContactKind {
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeRow {
-    /// The start-up bounce (the run starts mid-clearance): reported apart from the paper's six.
+    /// The start-up bounce (the run starts mid-clearance): reported apart from the regimes of the stop.
     pub startup: bool,
     pub kind: ContactKind,
     pub t_start: f64,
@@ -70,15 +70,11 @@ pub struct RegimeRow {
     pub t_norm_pp: f64,
     /// Times the shaft entered contact (either side) inside the regime.
     pub impacts: usize,
-    /// The paper's row, where the regime sequence matches the paper's.
-    pub paper: Option<Table4Row>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegimeTable {
     pub rows: Vec<RegimeRow>,
-    /// The regimes after the start-up are the paper's six, in its order.
-    pub matches_paper: bool,
     /// Where the table ends: the first sample at rotor standstill, or the last sample [s].
     pub t_end: f64,
     /// Sampled contact-state changes up to `t_end`.
@@ -350,7 +346,6 @@ fn table_of(track: &Track, end: usize) -> RegimeTable {
                 rpm_end: rad_s_to_rpm(speed[b]),
                 t_norm_pp: peak_to_peak(&track.lo[window.0..window.1], &track.hi[window.0..window.1]),
                 impacts,
-                paper: None,
             }
         })
         .collect();
@@ -358,149 +353,7 @@ fn table_of(track: &Track, end: usize) -> RegimeTable {
     if let Some(first) = rows.first_mut() {
         first.startup = first.kind != ContactKind::FullContact;
     }
-    let matches_paper = match paper_regimes_of(&rows) {
-        Some(matched) => {
-            for (i, paper) in matched.into_iter().zip(TABLE_4) {
-                rows[i].paper = Some(paper);
-            }
-            true
-        }
-        None => false,
-    };
-    RegimeTable { rows, matches_paper, t_end: time[end - 1], contact_switches: track.switches }
-}
-
-/// The rows that are the paper's six regimes, in order, or None when the sequence is not the
-/// paper's (docs/model.md §6a). Every row after the start-up is one of the six, except an
-/// impact regime right after a matched impact regime: the paper reads that stretch of impacts
-/// as one regime where the table splits it (e.g. a few +b contacts late in ΩF), and the extra
-/// row is shown without a paper value.
-fn paper_regimes_of(rows: &[RegimeRow]) -> Option<Vec<usize>> {
-    let mut matched = Vec::with_capacity(TABLE_4.len());
-    let mut previous_is_impact = false;
-    for (i, row) in rows.iter().enumerate().filter(|(_, r)| !r.startup) {
-        let impact = row.kind != ContactKind::FullContact;
-        if TABLE_4.get(matched.len()).is_some_and(|paper| paper.contact == row.kind) {
-            matched.push(i);
-        } else if !(impact && previous_is_impact) {
-            return None;
-        }
-        previous_is_impact = impact;
-    }
-    (matched.len() == TABLE_4.len()).then_some(matched)
-}
-
-/// Which of the paper's Table 4 columns a run is compared with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PaperColumn {
-    Measured,
-    MethodAS1e6,
-    MethodAS100,
-    MethodB,
-}
-
-impl PaperColumn {
-    /// The column of the paper's model closest to this clearance model and tanh factor.
-    pub fn for_model(clearance: crate::model::ClearanceModel, s: f64) -> PaperColumn {
-        use crate::model::ClearanceModel;
-        match clearance {
-            ClearanceModel::Tanh if s == 100.0 => PaperColumn::MethodAS100,
-            ClearanceModel::Tanh if s == 1e6 => PaperColumn::MethodAS1e6,
-            _ => PaperColumn::MethodB,
-        }
-    }
-    pub fn label(self) -> &'static str {
-        match self {
-            PaperColumn::Measured => "measured",
-            PaperColumn::MethodAS1e6 => "paper A 1e6",
-            PaperColumn::MethodAS100 => "paper A 100",
-            PaperColumn::MethodB => "paper B",
-        }
-    }
-    pub fn value(self, row: &Table4Row) -> f64 {
-        match self {
-            PaperColumn::Measured => row.measured,
-            PaperColumn::MethodAS1e6 => row.method_a_s1e6,
-            PaperColumn::MethodAS100 => row.method_a_s100,
-            PaperColumn::MethodB => row.method_b,
-        }
-    }
-}
-
-impl RegimeTable {
-    /// The rows that are the paper's six regimes, in order (when the sequence matches).
-    pub fn paper_regime_rows(&self) -> Option<Vec<&RegimeRow>> {
-        self.matches_paper.then(|| self.rows.iter().filter(|r| r.paper.is_some()).collect())
-    }
-
-    /// The paper's six regimes' peak-to-peak values, in order (when the sequence matches).
-    pub fn paper_regime_pp(&self) -> Option<Vec<f64>> {
-        self.paper_regime_rows().map(|rows| rows.iter().map(|r| r.t_norm_pp).collect())
-    }
-
-    /// The table as aligned text, compared with the paper's method-B column.
-    pub fn to_text(&self) -> String {
-        self.to_text_against(PaperColumn::MethodB)
-    }
-
-    /// The table as aligned text, compared with one of the paper's columns.
-    pub fn to_text_against(&self, column: PaperColumn) -> String {
-        let mut out = String::new();
-        out.push_str(&format!(
-            "{:<2} {:<10} {:<21} {:>16} {:>9} {:>8} {:>11} {:>9} {:>7}\n",
-            "#",
-            "regime",
-            "contact",
-            "speed [rev/min]",
-            "T̄pp",
-            "impacts",
-            column.label(),
-            "measured",
-            "Δ"
-        ));
-        for (i, r) in self.rows.iter().enumerate() {
-            let label = if r.startup { "start-up" } else { r.paper.map_or("-", |p| p.label) };
-            let (paper_b, measured, diff) = match r.paper {
-                Some(p) => (
-                    format!("{:.2}", column.value(&p)),
-                    format!("{:.2}", p.measured),
-                    format!("{:+.1}%", 100.0 * (r.t_norm_pp / column.value(&p) - 1.0)),
-                ),
-                None => ("-".into(), "-".into(), "-".into()),
-            };
-            out.push_str(&format!(
-                "{:<2} {:<10} {:<21} {:>7.0} → {:>5.0} {:>9.2} {:>8} {:>11} {:>9} {:>7}\n",
-                i,
-                label,
-                r.kind.label(),
-                r.rpm_start,
-                r.rpm_end,
-                r.t_norm_pp,
-                r.impacts,
-                paper_b,
-                measured,
-                diff
-            ));
-        }
-        if !self.matches_paper {
-            out.push_str("note: the regime sequence differs from the paper's six; no paper column\n");
-        }
-        for (i, r) in
-            self.rows.iter().enumerate().filter(|(_, r)| self.matches_paper && !r.startup && r.paper.is_none())
-        {
-            out.push_str(&format!(
-                "note: regime {i} ({}, {:.0} → {:.0} rev/min) has no paper row: the paper reads it as part of the regime before it, whose paper value is compared with that regime's own part only\n",
-                r.kind.label(),
-                r.rpm_start,
-                r.rpm_end
-            ));
-        }
-        out.push_str(&format!(
-            "up to t = {:.4} s (rotor standstill or end of data): {} sampled contact switches\n",
-            self.t_end, self.contact_switches
-        ));
-        out
-    }
+    RegimeTable { rows, t_end: time[end - 1], contact_switches: track.switches }
 }
 
 #[cfg(test)]
@@ -562,7 +415,6 @@ mod tests {
             vec![SingleSided, FullContact, SingleSided, DoubleSided, FullContact, SingleSided, FullContact]
         );
         assert!(table.rows[0].startup);
-        assert!(table.matches_paper);
         assert!((table.rows[3].t_start - 8.0).abs() < 0.01);
         assert!((table.rows[3].t_norm_pp - 2.0).abs() < 0.01);
     }
@@ -627,39 +479,5 @@ mod tests {
         let e = regime_table(&[0.0, 1.0, 1.0], &[0.0; 3], &[1.0; 3], &[0.0; 3], 0.01).unwrap_err();
         assert!(matches!(e, AnalysisError::RegimeTimeNotIncreasing { index: 2, .. }), "{e:?}");
         assert!(e.to_string().contains("sample 2"));
-    }
-
-    /// Rows of the given kinds (the first a start-up bounce), for the paper matching alone.
-    fn rows_of(kinds: &[ContactKind]) -> Vec<RegimeRow> {
-        kinds
-            .iter()
-            .enumerate()
-            .map(|(i, &kind)| RegimeRow {
-                startup: i == 0,
-                kind,
-                t_start: i as f64,
-                t_end: i as f64 + 1.0,
-                rpm_start: 1000.0 - 100.0 * i as f64,
-                rpm_end: 900.0 - 100.0 * i as f64,
-                t_norm_pp: 1.0,
-                impacts: 0,
-                paper: None,
-            })
-            .collect()
-    }
-
-    #[test]
-    fn an_impact_regime_after_a_paper_impact_regime_keeps_the_labels() {
-        use ContactKind::{DoubleSided as D, FullContact as F, SingleSided as S};
-        assert_eq!(paper_regimes_of(&rows_of(&[S, F, S, D, F, S, F])), Some(vec![1, 2, 3, 4, 5, 6]));
-        // Method A at s = 100: ΩF split into single- then double-sided impacts.
-        assert_eq!(paper_regimes_of(&rows_of(&[S, F, S, D, F, S, D, F])), Some(vec![1, 2, 3, 4, 5, 7]));
-        // An extra full-contact regime, an extra impact regime after full contact, a missing
-        // regime or one more at the end are other sequences.
-        for kinds in
-            [&[S, F, S, D, F, F, S, F][..], &[S, F, D, S, D, F, S, F], &[S, F, S, D, F, S], &[S, F, S, D, F, S, F, S]]
-        {
-            assert_eq!(paper_regimes_of(&rows_of(kinds)), None, "{kinds:?}");
-        }
     }
 }

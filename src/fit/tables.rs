@@ -5,6 +5,7 @@
 
 use super::{FitError, Objective};
 use crate::model::{Inputs, Params};
+use crate::paper::PaperComparison;
 use crate::record::{record_for_regimes, StopAt};
 use crate::sim::{Simulation, SolverOptions};
 
@@ -52,7 +53,7 @@ impl TableTarget {
         let recording =
             record_for_regimes(&mut sim, crate::sweep::stop::SAMPLE_RATE, StopAt::Standstill { max_time: 60.0 })
                 .ok()?;
-        recording.regime_table().ok()?.paper_regime_pp()
+        PaperComparison::of(recording.regime_table().ok()?).paper_regime_pp()
     }
 }
 

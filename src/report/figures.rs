@@ -15,10 +15,11 @@ use super::{Run, Runs};
 use crate::analysis::angle_domain::{
     order_spectrum_between, resample_to_angle, rpm_order_map, AngleResampling, AngleSignal, SpectrumWindow,
 };
-use crate::analysis::regimes::{ContactKind, RegimeRow};
+use crate::analysis::regimes::ContactKind;
 use crate::analysis::stft::{spectrogram, to_db, StftConfig};
 use crate::analytic::QuasiLinear;
 use crate::model::{rad_s_to_rpm, ClearanceModel};
+use crate::paper::PaperComparison;
 
 /// The speed axis of every speed plot [rev/min] (the stop starts at 1050).
 const RPM_AXIS: (f64, f64) = (0.0, 1100.0);
@@ -349,10 +350,10 @@ fn t_norm_by_angle(run: &Run) -> Result<AngleSignal, String> {
 
 /// The order spectra (flat-top window) of T̄ over the first full-contact regime and the
 /// double-sided one: sharp orders in the first, the impacts' broadband floor in the second.
-fn order_spectra(run: &Run, rows: &[RegimeRow], path: &Path) -> Result<(), String> {
+fn order_spectra(run: &Run, regimes: &PaperComparison, path: &Path) -> Result<(), String> {
     let by_angle = t_norm_by_angle(run)?;
-    let first_of = |kind: ContactKind| rows.iter().find(|r| r.kind == kind && !r.startup);
-    let regimes = [first_of(ContactKind::FullContact), first_of(ContactKind::DoubleSided)];
+    let first_of = |kind: ContactKind| regimes.rows().find(|(r, _)| r.kind == kind && !r.startup);
+    let first_regimes = [first_of(ContactKind::FullContact), first_of(ContactKind::DoubleSided)];
     let root = new_figure(path, SIZE_WIDE)?;
     let (y0, y1) = (1e-4, 20.0);
     let mut chart = ChartBuilder::on(&root)
@@ -363,7 +364,7 @@ fn order_spectra(run: &Run, rows: &[RegimeRow], path: &Path) -> Result<(), Strin
         .build_cartesian_2d(0.0..MAX_ORDER, (y0..y1).log_scale())
         .map_err(plot_error)?;
     draw_axes(&mut chart, "order of the rotor speed", "amplitude of T / Tr [–]", true)?;
-    for (i, row) in regimes.iter().flatten().enumerate() {
+    for (i, (row, paper)) in first_regimes.iter().flatten().enumerate() {
         let spectrum = order_spectrum_between(&by_angle, (row.t_start, row.t_end), SpectrumWindow::FlatTop)
             .map_err(|e| e.to_string())?;
         let colour = CURVE_COLOURS[i];
@@ -374,7 +375,7 @@ fn order_spectra(run: &Run, rows: &[RegimeRow], path: &Path) -> Result<(), Strin
             .filter(|(o, _)| **o <= MAX_ORDER)
             .map(|(&o, &a)| (o, a.max(y0)));
         let label =
-            row.paper.map_or_else(|| row.kind.label().to_string(), |p| format!("{} ({})", p.label, row.kind.label()));
+            paper.map_or_else(|| row.kind.label().to_string(), |p| format!("{} ({})", p.label, row.kind.label()));
         chart
             .draw_series(LineSeries::new(points, colour.stroke_width(2)))
             .map_err(plot_error)?
@@ -435,7 +436,7 @@ fn rpm_order_map_figure(run: &Run, resonance_hz: f64, path: &Path) -> Result<(),
 
 /// Draws every figure into `dir`; returns the files written.
 pub fn draw_all(runs: &Runs, tables: &Tables, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let regimes = RegimeBands::of(&tables.table_4.method_b.table);
+    let regimes = RegimeBands::of(&tables.table_4.method_b.regimes);
     let file = |name: &str| dir.join(name);
     let files = [
         file("fig_torque_vs_speed.png"),
@@ -452,7 +453,7 @@ pub fn draw_all(runs: &Runs, tables: &Tables, dir: &Path) -> Result<Vec<PathBuf>
     order_tracks_vs_speed(&runs.method_b, &regimes, tables.table_2.separated_above_rpm, &files[2])?;
     twist_vs_speed(&runs.method_b, &regimes, &files[3])?;
     envelope(runs, &files[4])?;
-    order_spectra(&runs.method_b, &tables.table_4.method_b.table.rows, &files[5])?;
+    order_spectra(&runs.method_b, &tables.table_4.method_b.regimes, &files[5])?;
     rpm_order_map_figure(&runs.method_b, resonance_hz, &files[6])?;
     Ok(files.to_vec())
 }

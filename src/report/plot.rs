@@ -8,7 +8,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::analysis::regimes::{ContactKind, RegimeTable};
+use crate::analysis::regimes::ContactKind;
+use crate::paper::PaperComparison;
 
 /// The TTF the figures' text is drawn with (Debian's fonts-dejavu-core, installed by scripts/setup.sh).
 pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -99,8 +100,9 @@ pub struct RegimeBands {
 }
 
 impl RegimeBands {
-    pub fn of(table: &RegimeTable) -> RegimeBands {
-        let bands = table
+    pub fn of(regimes: &PaperComparison) -> RegimeBands {
+        let bands = regimes
+            .table
             .rows
             .iter()
             .map(|r| Band {
@@ -111,7 +113,7 @@ impl RegimeBands {
             })
             .collect();
         let names = ["ΩA", "ΩB", "ΩC", "ΩD", "ΩE", "ΩF"];
-        let boundaries = table
+        let boundaries = regimes
             .paper_regime_rows()
             .map_or_else(Vec::new, |rows| names.iter().zip(rows).map(|(&n, r)| (n, r.rpm_start)).collect());
         RegimeBands { bands, boundaries }

@@ -7,10 +7,10 @@ use serde::Serialize;
 
 use super::{Run, Runs, SHARP_TANH, SMOOTH_TANH};
 use crate::analysis::orders::{order_tracks, OrderConfig, OrderTracks};
-use crate::analysis::regimes::{RegimeRow, RegimeTable};
+use crate::analysis::regimes::RegimeRow;
 use crate::analytic::QuasiLinear;
 use crate::model::{rpm_to_rad_s, ClearanceModel, Params};
-use crate::paper::{Table3Row, Table4Row, TABLE_2_RPM, TABLE_3, TABLE_4};
+use crate::paper::{PaperComparison, Table3Row, Table4Row, TABLE_2_RPM, TABLE_3, TABLE_4};
 
 // Table 3 reads its bands over the same windows as Table 4 (`RegimeRow::reading_window`).
 
@@ -94,11 +94,11 @@ pub fn table_2(run: &Run, params: &Params) -> Result<Table2, String> {
 // Table 4: the nonlinear model by method A (s = 1e6, 100) and method B
 // ---------------------------------------------------------------------------------------------
 
-/// One method's regime table.
+/// One method's regime table, beside the paper's Table 4.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MethodTable {
     pub method: String,
-    pub table: RegimeTable,
+    pub regimes: PaperComparison,
     /// The paper's value for this method, per paper regime.
     pub paper: [f64; 6],
 }
@@ -106,7 +106,7 @@ pub struct MethodTable {
 impl MethodTable {
     /// The six paper regimes (after the start-up bounce), if the sequence is the paper's.
     pub fn paper_rows(&self) -> Option<Vec<&RegimeRow>> {
-        self.table.paper_regime_rows()
+        self.regimes.paper_regime_rows()
     }
 }
 
@@ -124,7 +124,7 @@ impl Table4 {
 }
 
 fn method_table(method: String, run: &Run, paper: [f64; 6]) -> Result<MethodTable, String> {
-    Ok(MethodTable { method, table: run.recording.regime_table()?, paper })
+    Ok(MethodTable { method, regimes: PaperComparison::of(run.recording.regime_table()?), paper })
 }
 
 pub fn table_4(runs: &Runs) -> Result<Table4, String> {
@@ -236,7 +236,7 @@ pub fn table_3(runs: &Runs, table_4: &Table4) -> Result<Table3, String> {
     let six = table_4.method_b.paper_rows().ok_or_else(|| {
         format!(
             "the method-B stop does not show the paper's six regimes, so Table 3 has no bands:\n{}",
-            table_4.method_b.table.to_text()
+            table_4.method_b.regimes.to_text()
         )
     })?;
     let mut params = runs.params.clone();
@@ -342,7 +342,7 @@ impl Tables {
         md.push_str("\nSpeed bands found [rev/min] (Ω1 averaged over 0.25 s), and impacts (contact entries):\n\n");
         md.push_str(&markdown_header(&["regime"], &methods));
         let startup: Vec<Option<&RegimeRow>> =
-            t4.methods().iter().map(|m| m.table.rows.iter().find(|r| r.startup)).collect();
+            t4.methods().iter().map(|m| m.regimes.table.rows.iter().find(|r| r.startup)).collect();
         md.push_str("| start-up bounce | ");
         for s in &startup {
             match s {
@@ -370,12 +370,12 @@ impl Tables {
             md.push('\n');
         }
         for m in t4.methods() {
-            if !m.table.matches_paper {
+            if !m.regimes.matches_paper() {
                 let _ = writeln!(
                     md,
                     "\n**{}**: the regime sequence differs from the paper's six:\n\n```\n{}```",
                     m.method,
-                    m.table.to_text()
+                    m.regimes.to_text()
                 );
             }
         }
@@ -416,12 +416,12 @@ impl Tables {
         // Impact rows between ΩF's and the last regime are ΩF's too (docs/model.md §6a): the band ends with them.
         let extra: Vec<&RegimeRow> = t4
             .method_a_smooth
-            .table
-            .rows
-            .iter()
-            .skip_while(|r| !std::ptr::eq(*r, smooth[4]))
+            .regimes
+            .rows()
+            .skip_while(|(r, _)| !std::ptr::eq(*r, smooth[4]))
             .skip(1)
-            .take_while(|r| r.paper.is_none())
+            .take_while(|(_, paper)| paper.is_none())
+            .map(|(r, _)| r)
             .collect();
         let order_3_band_end = extra.last().map_or(smooth[4].rpm_end, |r| r.rpm_end);
         let split_note = match extra.as_slice() {

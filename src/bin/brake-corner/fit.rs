@@ -11,6 +11,7 @@ use brake_corner::fit::tables::TableTarget;
 use brake_corner::fit::{
     clean_table, fit, parse_free, ssv, FitOptions, FitOutcome, FitProgress, Measurement, Objective, Target,
 };
+use brake_corner::paper::PaperComparison;
 
 use crate::simulate::{apply_settings, setting, Setting};
 
@@ -160,7 +161,7 @@ fn record_of_table(
 ) -> Result<FitRecord, String> {
     let path = tables.as_ref().ok_or("no --tables")?;
     let target = TableTarget::read(path, column, inputs).map_err(|e| e.to_string())?;
-    let clean = clean_table(&outcome.params, inputs, brake_corner::sweep::stop::SAMPLE_RATE)?;
+    let clean = PaperComparison::of(clean_table(&outcome.params, inputs, brake_corner::sweep::stop::SAMPLE_RATE)?);
     let rows = clean.paper_regime_rows().unwrap_or_default();
     let mut record = FitRecord::new(outcome, free, &rows, &rows, &rows);
     for (row, value) in record.regimes.iter_mut().zip(&target.values) {

@@ -8,6 +8,7 @@ use brake_corner::analysis::contact_from_torque::regime_table_from_torque;
 use brake_corner::analysis::regimes::{regime_table, regime_table_of_steps};
 use brake_corner::analysis::signals::Table;
 use brake_corner::fit::Measurement;
+use brake_corner::paper::PaperComparison;
 
 use crate::cli;
 use crate::simulate::{apply_settings, setting, Setting};
@@ -55,6 +56,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         let rig = Measurement::from_table(&table, &path.to_string(), params.derived().tr).map_err(|e| e.to_string())?;
         regime_table_from_torque(&rig.time, &rig.t_norm, &rig.omega1).map(|read| read.table)
     }
+    .map(PaperComparison::of)
     .map_err(|e| format!("{path}: {e}"))?;
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&regimes).map_err(|e| e.to_string())?);

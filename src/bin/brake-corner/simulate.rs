@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use brake_corner::analysis::regimes::PaperColumn;
 use brake_corner::model::{params_and_inputs, Inputs, Params, Settings, PARAMETERS};
+use brake_corner::paper::{PaperColumn, PaperComparison};
 use brake_corner::record::{record, record_for_regimes, Recording, StopAt};
 use brake_corner::sim::RegimeSignals;
 use brake_corner::sim::{Simulation, SolverOptions};
@@ -142,10 +142,7 @@ struct Summary {
 }
 
 impl Summary {
-    fn of<S: RegimeSignals>(
-        recording: &Recording<S>,
-        started: Instant,
-    ) -> Result<(Summary, brake_corner::analysis::regimes::RegimeTable), String> {
+    fn of<S: RegimeSignals>(recording: &Recording<S>, started: Instant) -> Result<(Summary, PaperComparison), String> {
         let wall = started.elapsed().as_secs_f64();
         let summary = Summary {
             standstill_time: recording.standstill_time,
@@ -156,7 +153,7 @@ impl Summary {
             rhs_evals: recording.rhs_evals,
             wall,
         };
-        Ok((summary, recording.regime_table()?))
+        Ok((summary, PaperComparison::of(recording.regime_table()?)))
     }
 }
 
