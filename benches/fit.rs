@@ -11,8 +11,9 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use brake_corner::fit::synthetic::{acceptance_truth, measure, Rig};
-use brake_corner::fit::{clean_table, fit, parse_free, FitOptions, Measurement, Objective, Speed, Target, Torque};
+use brake_corner::fit::{clean_table, fit, parse_free, FitOptions, Objective, Target};
 use brake_corner::model::{Inputs, Params};
+use brake_corner::rig::{Measurement, Speed, Torque};
 
 fn load() -> String {
     std::fs::read_to_string("/proc/loadavg")

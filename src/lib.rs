@@ -36,6 +36,7 @@ pub mod params_file;
 pub mod record;
 #[cfg(feature = "report")]
 pub mod report;
+pub mod rig;
 pub mod sim;
 pub mod solver;
 #[cfg(feature = "sweep")]

@@ -366,7 +366,8 @@ fn fit(
     swarm_iterations: u64,
     polish_iterations: u64,
 ) -> PyResult<String> {
-    use brake_corner::fit::{self as calibration, FitOptions, FitRecord, Measurement, Speed, Target, Torque};
+    use brake_corner::fit::{self as calibration, FitOptions, FitRecord, Target};
+    use brake_corner::rig::{Measurement, Speed, Torque};
     let (base, inputs) = parameters_and_inputs(&settings)?;
     let (time, torque, speed) = (time.as_slice()?, torque.as_slice()?, speed.as_slice()?);
     let torque = match torque_kind {

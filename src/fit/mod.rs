@@ -1,6 +1,6 @@
 //! Calibration to a rig: the model's parameters fitted to a measured stop (docs/model.md §8b).
 //!
-//! A measurement ([`Measurement`]: time, shaft torque, rotor speed or angle) becomes a
+//! A measurement ([`crate::rig::Measurement`]: time, shaft torque, rotor speed or angle) becomes a
 //! [`Target`]: its order tracks against rotor speed and its regime table read from the torque.
 //! [`fit`] searches the free parameters for the stop whose tracks and table match: a particle
 //! swarm over the bounds (its stops on rayon's pool), then a Nelder–Mead polish from the best
@@ -8,7 +8,6 @@
 //! result is a [`FitRecord`], written as FITTED.json. [`tables`] fits the paper's Table 4
 //! instead of a measurement.
 
-pub mod measurement;
 pub mod objective;
 pub mod record;
 pub mod ssv;
@@ -24,7 +23,6 @@ use argmin::solver::neldermead::NelderMead;
 use argmin::solver::particleswarm::ParticleSwarm;
 use rand::SeedableRng;
 
-pub use measurement::{Measurement, Speed, Torque};
 pub use objective::{Features, Target};
 pub use record::FitRecord;
 

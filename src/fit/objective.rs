@@ -9,9 +9,8 @@ use crate::analysis::regimes::{regime_table_of_contact, RegimeRow, RegimeTable};
 use crate::analysis::signals::GaussianNoise;
 use crate::model::{Inputs, Params};
 use crate::record::{record_for_regimes, StopAt};
+use crate::rig::Measurement;
 use crate::sim::{Simulation, SolverOptions};
-
-use super::measurement::Measurement;
 
 /// Integration steps one stop of the fit may take (a sweep's budget: 150 times the paper's stop).
 pub const WORK_BUDGET_STEPS: u64 = crate::sweep::stop::WORK_BUDGET_STEPS;

@@ -8,10 +8,9 @@ use std::sync::Arc;
 use brake_corner::analysis::signals::Table;
 use brake_corner::fit::record::FitRecord;
 use brake_corner::fit::tables::TableTarget;
-use brake_corner::fit::{
-    clean_table, fit, parse_free, ssv, FitOptions, FitOutcome, FitProgress, Measurement, Objective, Target,
-};
+use brake_corner::fit::{clean_table, fit, parse_free, ssv, FitOptions, FitOutcome, FitProgress, Objective, Target};
 use brake_corner::paper::PaperComparison;
+use brake_corner::rig::Measurement;
 
 use crate::simulate::{apply_settings, setting, Setting};
 

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use brake_corner::analysis::contact_from_torque::regime_table_from_torque;
 use brake_corner::analysis::regimes::{regime_table, regime_table_of_steps};
 use brake_corner::analysis::signals::Table;
-use brake_corner::fit::Measurement;
 use brake_corner::paper::PaperComparison;
+use brake_corner::rig::Measurement;
 
 use crate::cli;
 use crate::simulate::{apply_settings, setting, Setting};

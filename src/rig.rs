@@ -1,10 +1,15 @@
 //! A rig measurement (docs/model.md §8b): time, shaft torque and rotor speed or angle, checked
-//! and brought to the regime table's and the order tracker's signals.
+//! and brought to the regime table's and the order tracker's signals. `brake-corner regimes`
+//! reads a rig's record with it, and the fit its target.
 
-use super::FitError;
 use crate::analysis::contact_from_torque::speed_from_angle;
 use crate::analysis::signal_math::sample_rate_of;
 use crate::analysis::signals::Table;
+
+/// A record that cannot be read: the message names the source, the column and the row.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct MeasurementError(pub String);
 
 /// The torque of a measurement as recorded.
 #[derive(Clone, Copy, Debug)]
@@ -58,26 +63,28 @@ impl Measurement {
     /// Reads the columns of a CSV table: `time`; `T_norm` or `T`; `omega1` or `theta1` (the
     /// first of each pair wins when both are present); other columns are ignored. `tr` turns T
     /// into T̄.
-    pub fn from_table(table: &Table, source: &str, tr: f64) -> Result<Measurement, FitError> {
+    pub fn from_table(table: &Table, source: &str, tr: f64) -> Result<Measurement, MeasurementError> {
         let has = |name: &str| table.names().iter().any(|n| n == name);
-        let column = |name: &str| table.column(name).map_err(|e| FitError(format!("{source}: {e}")));
+        let column = |name: &str| table.column(name).map_err(|e| MeasurementError(format!("{source}: {e}")));
         let available = table.names().join(", ");
         if !has("time") {
-            return Err(FitError(format!("{source}: no `time` column (columns: {available})")));
+            return Err(MeasurementError(format!("{source}: no `time` column (columns: {available})")));
         }
         let torque = if has("T_norm") {
             Torque::Normalized(column("T_norm")?)
         } else if has("T") {
             Torque::Absolute(column("T")?)
         } else {
-            return Err(FitError(format!("{source}: no torque column `T_norm` or `T` (columns: {available})")));
+            return Err(MeasurementError(format!("{source}: no torque column `T_norm` or `T` (columns: {available})")));
         };
         let speed = if has("omega1") {
             Speed::Omega(column("omega1")?)
         } else if has("theta1") {
             Speed::Angle(column("theta1")?)
         } else {
-            return Err(FitError(format!("{source}: no speed column `omega1` or `theta1` (columns: {available})")));
+            return Err(MeasurementError(format!(
+                "{source}: no speed column `omega1` or `theta1` (columns: {available})"
+            )));
         };
         Measurement::from_columns(source, column("time")?, torque, speed, tr)
     }
@@ -90,7 +97,7 @@ impl Measurement {
         torque: Torque,
         speed: Speed,
         tr: f64,
-    ) -> Result<Measurement, FitError> {
+    ) -> Result<Measurement, MeasurementError> {
         let (torque_name, torque_values) = match torque {
             Torque::Absolute(v) => ("T", v),
             Torque::Normalized(v) => ("T_norm", v),
@@ -101,23 +108,23 @@ impl Measurement {
         };
         for (name, values) in [("time", time), (torque_name, torque_values), (speed_name, speed_values)] {
             if values.len() != time.len() {
-                return Err(FitError(format!(
+                return Err(MeasurementError(format!(
                     "{source}: column `{name}` has {} rows, `time` has {}",
                     values.len(),
                     time.len()
                 )));
             }
             if let Some(row) = values.iter().position(|v| !v.is_finite()) {
-                return Err(FitError(format!(
+                return Err(MeasurementError(format!(
                     "{source}: row {row}, column `{name}`: {} is not a finite number",
                     values[row]
                 )));
             }
         }
         if time.len() < 3 {
-            return Err(FitError(format!("{source}: {} rows: a record needs at least 3", time.len())));
+            return Err(MeasurementError(format!("{source}: {} rows: a record needs at least 3", time.len())));
         }
-        let rate = sample_rate_of(time).map_err(|e| FitError(format!("{source}: column `time`: {e}")))?;
+        let rate = sample_rate_of(time).map_err(|e| MeasurementError(format!("{source}: column `time`: {e}")))?;
         let t0 = time[0];
         let time: Vec<f64> = time.iter().map(|t| t - t0).collect();
         let t_norm: Vec<f64> = match torque {
@@ -140,7 +147,7 @@ impl Measurement {
             Speed::Angle(theta) => last_motion(&time, theta),
         };
         if omega0.is_nan() || omega0 <= 0.0 {
-            return Err(FitError(format!(
+            return Err(MeasurementError(format!(
                 "{source}: column `{speed_name}`: the rotor does not turn forward at the start (speed {omega0:.3} rad/s)"
             )));
         }
