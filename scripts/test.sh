@@ -10,6 +10,12 @@ if git rev-parse --git-dir >/dev/null 2>&1 && git grep -nE "$outside"; then
   echo "test.sh: the lines above cite files outside the repository; cite docs/model.md or docs/architecture.md" >&2
   exit 1
 fi
+# A maximum folded with f64::max drops a NaN, so a bound checked on it passes: use
+# brake_corner::numeric::max_or_nan.
+if git rev-parse --git-dir >/dev/null 2>&1 && git grep -nE 'fold\(0(\.0)?, *f64::max\)'; then
+  echo "test.sh: the lines above fold a maximum that lets NaN through; use numeric::max_or_nan" >&2
+  exit 1
+fi
 # Formatting and lints are part of the test: a tree that is not fmt- and clippy-clean fails.
 cargo fmt --all --check
 cargo clippy --workspace --all-targets -- -D warnings

@@ -97,7 +97,7 @@ fn omega2_derivatives_agree_with_the_engine_and_its_dense_output() {
         fmi2FreeInstance(c);
     }
     let clear = |t: f64| events.iter().all(|&e: &f64| (e - t).abs() >= EVENT_MARGIN);
-    let largest = |order: usize| rows.iter().map(|r| r.1[order].abs()).fold(0.0, f64::max);
+    let largest = |order: usize| brake_corner::numeric::max_or_nan(rows.iter().map(|r| r.1[order].abs()));
     let (scale1, scale2) = (largest(0), largest(1));
     let mut checked = 0;
     for (t, fmu, rate, differences) in rows.iter().filter(|r| clear(r.0)) {

@@ -344,8 +344,9 @@ const OTHER_BASIN: f64 = 0.1;
 fn polish_starts(evaluated: &[(f64, Vec<f64>)]) -> Vec<Vec<f64>> {
     let by_cost = |a: &&(f64, Vec<f64>), b: &&(f64, Vec<f64>)| a.0.total_cmp(&b.0);
     let Some(best) = evaluated.iter().filter(|e| e.0.is_finite()).min_by(by_cost) else { return Vec::new() };
-    let far =
-        |e: &&(f64, Vec<f64>)| e.1.iter().zip(&best.1).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) >= OTHER_BASIN;
+    let far = |e: &&(f64, Vec<f64>)| {
+        crate::numeric::max_or_nan(e.1.iter().zip(&best.1).map(|(a, b)| (a - b).abs())) >= OTHER_BASIN
+    };
     let other = evaluated.iter().filter(|e| e.0.is_finite()).filter(far).min_by(by_cost);
     std::iter::once(best).chain(other).map(|e| e.1.clone()).collect()
 }
