@@ -36,6 +36,8 @@ import time
 import zipfile
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 import test_vehicle_masters as masters  # noqa: E402  (the README's snippets)
@@ -133,7 +135,9 @@ MASTERS = ["fmpy", "libcosim-ssp", "libcosim-osp", "ecos", "gs", "derivatives"]
 LOOP_METHODS = {"gs": ["corner first"], "derivatives": ["held", "exchanged"]}
 
 
-def cell(out, reference):
+def cell(out, reference, step_outputs):
+    if step_outputs:
+        return step_output_cell(out, reference)
     errors, stop = masters.table_errors(out, reference)
     off = "" if stop is None else f"{1e3 * (stop - reference['stop_time']):+.0f} ms"
     if stop is not None and stop < reference["stop_time"] - 0.5:
@@ -143,17 +147,35 @@ def cell(out, reference):
     return f"{100 * max(abs(e) for e in errors):.2f} %; {off or 'no standstill'}"
 
 
+def step_output_cell(out, reference):
+    """T̄pp from the step outputs T_norm_max/min over the reference's regime windows
+    (docs/model.md §6a) against the reference's T̄pp, and the standstill."""
+    stopped = np.flatnonzero(np.asarray(out["omega1"]) <= 0.0)
+    stop = float(out["time"][stopped[0]]) if stopped.size else None
+    if stop is not None and stop < reference["stop_time"] - 0.5:
+        return f"false standstill {stop:.1f} s"
+    expected = np.array([r["t_norm_pp"] for r in masters.reference_regimes(reference)])
+    errors = masters.pp_per_regime(out, reference, low="T_norm_min", high="T_norm_max") / expected - 1.0
+    off = "no standstill" if stop is None else f"{1e3 * (stop - reference['stop_time']):+.0f} ms"
+    return f"{100 * np.max(np.abs(errors)):.2f} %; {off}"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--master", action="append", choices=MASTERS)
     ap.add_argument("--h", action="append", choices=list(STEPS))
     ap.add_argument("--method", action="append", choices=list(METHODS))
     ap.add_argument("--vehicle", action="append", choices=list(masters.SYSTEMS))
+    ap.add_argument("--step-outputs", action="store_true",
+                    help="read T̄pp from the step outputs T_norm_max/min over the reference's regime windows "
+                         "(the samples miss no peak), not from the regime table at the communication points")
     a = ap.parse_args(argv)
     steps = {k: STEPS[k] for k in (a.h or STEPS)}
     for system in a.vehicle or masters.SYSTEMS:
         reference_run = vr.run_coupled(vehicle=masters.SYSTEMS[system][3])
-        references = {label: vr.summary(reference_run, 1.0 / h) for label, h in steps.items()}
+        # The step outputs are read over the reference's own windows (its default rate).
+        references = {label: vr.summary(reference_run) if a.step_outputs else vr.summary(reference_run, 1.0 / h)
+                      for label, h in steps.items()}
         print(f"\n{system}: reference standstill {reference_run.stop_time:.4f} s; cells: worst T̄pp error "
               "over the regimes, standstill error")
         print("| master | method | " + " | ".join(steps) + " |")
@@ -164,7 +186,7 @@ def main(argv=None):
                 for label, h in steps.items():
                     wall = time.perf_counter()
                     try:
-                        text = cell(run(master, system, method, h), references[label])
+                        text = cell(run(master, system, method, h), references[label], a.step_outputs)
                     except Exception as e:  # a master that gives up reports it its own way
                         text = f"failed ({type(e).__name__}: {e})"[:80]
                     cells.append(text)

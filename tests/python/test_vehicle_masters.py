@@ -187,6 +187,9 @@ def gauss_seidel_run(vehicle_fmu, h, stop, params):
     return dict(zip(["time"] + reals + ["v"] + STEP_COUNTS, np.array(rows).T))
 
 
+DERIVATIVE_LOOP_OUTPUTS = ["T_norm", "omega1", "delta", "T_norm_max", "T_norm_min"]
+
+
 def derivative_loop(vehicle_fmu, h, stop, params, derivatives):
     """A Jacobi loop of its own over the corner (coupling off, plain omega2) and a vehicle:
     with `derivatives`, each FMU's output derivatives (orders 1 and 2, fmi2GetRealOutputDerivatives)
@@ -208,13 +211,13 @@ def derivative_loop(vehicle_fmu, h, stop, params, derivatives):
                 target.setRealInputDerivatives([into, into], [1, 2], list(rates))
         corner.doStep(k * h, h)
         vehicle.doStep(k * h, h)
-        rows.append([(k + 1) * h] + corner.getReal([cv[n] for n in ("T_norm", "omega1", "delta")]))
+        rows.append([(k + 1) * h] + corner.getReal([cv[n] for n in DERIVATIVE_LOOP_OUTPUTS]))
         if rows[-1][2] <= 0.0:
             break
     for s, _ in slaves.values():
         s.terminate()
         s.freeInstance()
-    return dict(zip(["time", "T_norm", "omega1", "delta"], np.array(rows).T))
+    return dict(zip(["time"] + DERIVATIVE_LOOP_OUTPUTS, np.array(rows).T))
 
 
 def table_errors(run, reference):
