@@ -1,8 +1,10 @@
 //! What the FMI layer costs: the paper's stop to 21 s in communication steps of 2^-11 s,
-//! once through fmi2DoStep (in-process, the exported functions called directly) and once
-//! through `Simulation::advance_to` in the same increments. Prints both and their ratio
-//! (goal: the FMI layer adds under 5 %); a second line adds reading every output per step,
-//! which an importer like fmpy does. A last pair drives T_ext with a value that changes every
+//! through `Simulation::advance_to` in the same increments, then watched by the step outputs
+//! as the FMU watches every step (`StepOutputs::advance`: T_norm sampled every 2^-14 s and at
+//! each switch, so this is the engine's work a doStep does), then through fmi2DoStep
+//! (in-process, the exported functions called directly). Prints the three and the ratios: the
+//! step outputs' cost, and the FMI layer's against the watched engine (goal: under 5 %); a
+//! further line adds reading every output per step, which an importer like fmpy does. A last pair drives T_ext with a value that changes every
 //! step (a partner's torque) and compares the corner's `coupling` = 1 with
 //! `input_extrapolation` = 1 in the same run (goal: under 10 % more per step).
 //!
@@ -14,6 +16,7 @@ use brake_corner::model::{Inputs, Params};
 use brake_corner::sim::{Simulation, SolverOptions};
 use fmi_export::variables::{Causality, Kind};
 use BrakeCorner::fmi2::*;
+use BrakeCorner::step_outputs::StepOutputs;
 use BrakeCorner::variables::{GUID, VARIABLES};
 
 const H: f64 = 0.00048828125;
@@ -53,6 +56,21 @@ fn engine_stop() {
         sim.advance_to(f64::from(k + 1) * H).expect("advance");
     }
     assert_eq!(sim.standstill_switches(), Some(225));
+}
+
+/// The engine as the FMU steps it: each communication step watched for its step outputs.
+fn watched_engine_stop() {
+    let params = Params::paper();
+    let inputs = Inputs { p_r: params.p_nom, t_ext: 0.0 };
+    let mut sim: Simulation = Simulation::with_inputs(params, inputs, SolverOptions::default()).expect("engine");
+    let mut last = None;
+    for k in 0..STEPS {
+        let (step, advanced) = StepOutputs::advance(&mut sim, f64::from(k + 1) * H);
+        advanced.expect("advance");
+        last = Some(step);
+    }
+    assert_eq!(sim.standstill_switches(), Some(225));
+    std::hint::black_box(last);
 }
 
 fn fmu_stop(read_outputs: bool) {
@@ -115,16 +133,22 @@ fn main() {
     // Warm up caches and the allocator once.
     engine_stop();
     fmu_stop(true);
-    let [engine, fmu, fmu_read] = best_of([&mut engine_stop, &mut || fmu_stop(false), &mut || fmu_stop(true)]);
+    let [engine, watched, fmu, fmu_read] =
+        best_of([&mut engine_stop, &mut watched_engine_stop, &mut || fmu_stop(false), &mut || fmu_stop(true)]);
     println!("paper stop, {STEPS} communication steps of 2^-11 s, best thread CPU time of {REPEATS}:");
     println!("  Simulation::advance_to          {:8.2} ms", engine * 1e3);
     println!(
-        "  fmi2DoStep                      {:8.2} ms   ratio {:.3} (FMI layer {:+.1} %)",
-        fmu * 1e3,
-        fmu / engine,
-        (fmu / engine - 1.0) * 1e2
+        "  + the step outputs' watch       {:8.2} ms   ratio {:.3} against advance_to",
+        watched * 1e3,
+        watched / engine
     );
-    println!("  fmi2DoStep + fmi2GetReal(all)   {:8.2} ms   ratio {:.3}", fmu_read * 1e3, fmu_read / engine);
+    println!(
+        "  fmi2DoStep                      {:8.2} ms   ratio {:.3} (FMI layer {:+.1} %; goal under +5 %)",
+        fmu * 1e3,
+        fmu / watched,
+        (fmu / watched - 1.0) * 1e2
+    );
+    println!("  fmi2DoStep + fmi2GetReal(all)   {:8.2} ms   ratio {:.3}", fmu_read * 1e3, fmu_read / watched);
     let [extrapolated, coupled] =
         best_of([&mut || fmu_driven_stop("input_extrapolation"), &mut || fmu_driven_stop("coupling")]);
     println!("T_ext changing every step (SetReal T_ext, DoStep, GetReal omega2_pred):");

@@ -458,7 +458,13 @@ impl<M: Method<4>> Simulation<M> {
 
     /// ẏ and ÿ of the state now with `inputs` held (`crate::numeric::flow_rates`).
     pub fn flow_rates(&self, inputs: &Inputs) -> (State, State) {
-        crate::numeric::flow_rates(|y| self.model.rhs(&self.mode, inputs, y), &self.state())
+        self.flow_rates_at(inputs, &self.state())
+    }
+
+    /// [`Simulation::flow_rates`] through `y`, the state now as the caller read it (one dense
+    /// evaluation fewer).
+    pub fn flow_rates_at(&self, inputs: &Inputs, y: &State) -> (State, State) {
+        crate::numeric::flow_rates(|y| self.model.rhs(&self.mode, inputs, y), y)
     }
 
     /// Advances to time `t` (≥ the current time), switching at every event on the way.

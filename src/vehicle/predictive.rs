@@ -22,7 +22,7 @@
 //! rate's estimate for that step. The steps are taken to be of about equal size; a step that
 //! does not continue the history (a state set back in time) starts it again.
 
-use crate::model::{Inputs, Motion, OMEGA2};
+use crate::model::{Inputs, Motion, DELTA, OMEGA2, THETA1};
 use crate::sim::Simulation;
 
 /// The forgetting factor of the identification per step (a memory of ≈ 10 steps).
@@ -95,10 +95,11 @@ impl PredictiveFlange {
     /// The flange speed to send at the communication point the engine stands at, the end of a
     /// step of size `h` (the coming one is taken to be as long).
     pub fn flange_speed(&mut self, sim: &Simulation, h: f64) -> f64 {
-        let (t, omega2) = (sim.time(), sim.state()[OMEGA2]);
-        let theta2 = sim.outputs().theta2;
+        // The state read once: θ2 = θ1 − δ as the outputs give it, without their friction torque.
+        let (t, y) = (sim.time(), sim.state());
+        let (omega2, theta2) = (y[OMEGA2], y[THETA1] - y[DELTA]);
         let t_ext = self.torque.map_or(sim.inputs().t_ext, |(t0, y0)| y0 + (t - t0) * self.rate_now);
-        let (f, f2) = sim.flow_rates(&Inputs { t_ext, ..sim.inputs() });
+        let (f, f2) = sim.flow_rates_at(&Inputs { t_ext, ..sim.inputs() }, &y);
         // T_ext reaches the flywheel only while it turns.
         let reach = if sim.mode().flywheel == Motion::Stuck { 0.0 } else { 1.0 / sim.model().derived.i2 };
         let previous = self.sent[0].unwrap_or(omega2);
