@@ -16,6 +16,7 @@
 //! The kernel is normalised to unit sum at every output sample, so an offset passes exactly
 //! and the record's ends (where the kernel is cut) are extrapolated, not pulled to zero.
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use realfft::{RealFftPlanner, RealToComplex};
@@ -38,6 +39,11 @@ pub fn integrate_speed(time: &[f64], speed: &[f64]) -> Vec<f64> {
         angle.push(theta);
     }
     angle
+}
+
+/// The measured shaft angle, or the speed integrated ([`integrate_speed`]) where there is none.
+pub fn measured_or_integrated<'a>(time: &[f64], speed: &[f64], angle: Option<&'a [f64]>) -> Cow<'a, [f64]> {
+    angle.map_or_else(|| Cow::Owned(integrate_speed(time, speed)), Cow::Borrowed)
 }
 
 /// How a signal is resampled to uniform shaft angle.
@@ -196,14 +202,7 @@ pub fn resample_to_angle(
         }
     }
     let sample_rate = sample_rate_of(time)?;
-    let integrated;
-    let angle = match angle {
-        Some(angle) => angle,
-        None => {
-            integrated = integrate_speed(time, speed);
-            &integrated
-        }
-    };
+    let angle = &*measured_or_integrated(time, speed, angle);
     if let Some(index) = angle.windows(2).position(|w| w[1] < w[0]) {
         return Err(AnalysisError::BadConfig(format!(
             "the shaft angle decreases at sample {} (resampling needs a shaft turning one way)",

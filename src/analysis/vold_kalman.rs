@@ -40,7 +40,7 @@ use std::collections::VecDeque;
 
 use rustfft::num_complex::Complex;
 
-use super::angle_domain::integrate_speed;
+use super::angle_domain::measured_or_integrated;
 use super::banded::SymmetricBand;
 use super::orders::{wrap_phase, Bandwidth, OrderTracks};
 use super::signal_math::{centred_average, sample_rate_of};
@@ -712,14 +712,7 @@ pub fn vkf_order_tracks(
     if let Some(index) = speed.iter().position(|v| !v.is_finite()) {
         return Err(AnalysisError::NonFinite { what: "speed", index });
     }
-    let integrated;
-    let angle = match angle {
-        Some(angle) => angle,
-        None => {
-            integrated = integrate_speed(time, speed);
-            &integrated
-        }
-    };
+    let angle = &*measured_or_integrated(time, speed, angle);
     let envelopes = vold_kalman(signal, sample_rate, &[angle], &TrackedOrder::first_orders(orders), config)?;
     let rpm = centred_average(time, speed, 0.125);
     let rows: Vec<usize> = (0..time.len()).step_by(hop).collect();
