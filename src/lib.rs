@@ -25,17 +25,21 @@
 //! # }
 //! ```
 
+#[cfg(feature = "analysis")]
 pub mod analysis;
 pub mod analytic;
 #[cfg(feature = "fit")]
 pub mod fit;
 pub mod model;
 pub mod numeric;
+#[cfg(feature = "analysis")]
 pub mod paper;
 pub mod params_file;
+#[cfg(feature = "analysis")]
 pub mod record;
 #[cfg(feature = "report")]
 pub mod report;
+#[cfg(feature = "analysis")]
 pub mod rig;
 pub mod sim;
 pub mod solver;
