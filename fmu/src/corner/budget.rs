@@ -33,11 +33,17 @@ impl Corner {
     /// keeps what [`Corner::roll_back`] needs (a copy of the engine without its event log).
     pub(super) fn begin_step(&mut self, rollback: bool) {
         self.pieces = Some(0);
-        self.rollback = rollback.then(|| Rollback {
-            sim: self.held.built().map(Simulation::checkpoint),
-            step: self.recorded_step(),
-            held: self.held.step_start(),
-        });
+        // Assigned only when it changes: the rollback holds a checkpoint of the engine, and
+        // moving a whole `Option<Rollback>` into place every step costs more than the layer does.
+        if rollback {
+            self.rollback = Some(Rollback {
+                sim: self.held.built().map(Simulation::checkpoint),
+                step: self.recorded_step(),
+                held: self.held.step_start(),
+            });
+        } else if self.rollback.is_some() {
+            self.rollback = None;
+        }
     }
 
     /// Back to where the communication step began.
