@@ -160,8 +160,8 @@ impl Target {
         // regime, not of the whole table: for every measured regime the T̄pp of the model's
         // regime of the same kind that overlaps it most in speed (log ratio), and the speeds
         // inside its band where the model's regime is of another kind (its edges).
-        let m_rows = paper_like_rows(&measured.regimes);
-        let s_rows = paper_like_rows(&model.regimes);
+        let m_rows = rows_after_startup(&measured.regimes);
+        let s_rows = rows_after_startup(&model.regimes);
         for m in &m_rows {
             let (lo, hi) = (m.rpm_end.min(m.rpm_start), m.rpm_end.max(m.rpm_start));
             let overlap =
@@ -206,13 +206,13 @@ impl Target {
     pub fn independent_residuals(&self) -> f64 {
         let per_window = self.orders.stft.window_len as f64 / self.orders.stft.hop as f64;
         let track = self.orders.orders as f64 * (self.compared_frames.len() as f64 / per_window).max(1.0);
-        let regimes = 2.0 * paper_like_rows(&self.features.regimes).len() as f64;
+        let regimes = 2.0 * rows_after_startup(&self.features.regimes).len() as f64;
         track + regimes + f64::from(u8::from(self.features.standstill.is_some()))
     }
 }
 
 /// The rows the fit compares: every regime after the start-up.
-pub fn paper_like_rows(table: &RegimeTable) -> Vec<&RegimeRow> {
+pub fn rows_after_startup(table: &RegimeTable) -> Vec<&RegimeRow> {
     table.rows.iter().filter(|r| !r.startup).collect()
 }
 

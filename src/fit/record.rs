@@ -101,15 +101,15 @@ impl FitRecord {
         outcome: &FitOutcome,
         free: &[FreeParam],
     ) -> Result<FitRecord, String> {
-        use super::objective::paper_like_rows;
+        use super::objective::rows_after_startup;
         let fitted = target.model_features(&outcome.params)?;
         let clean = super::clean_table(&outcome.params, target.inputs, target.measurement.rate)?;
         Ok(FitRecord::new(
             outcome,
             free,
-            &paper_like_rows(&target.features.regimes),
-            &paper_like_rows(&fitted.regimes),
-            &paper_like_rows(&clean),
+            &rows_after_startup(&target.features.regimes),
+            &rows_after_startup(&fitted.regimes),
+            &rows_after_startup(&clean),
         ))
     }
 
