@@ -4,6 +4,8 @@ one call ends there — FMI 2.0 with fmi2Discard, fmi2Terminated and fmi2LastSuc
 3.0 by an early return where allowed and otherwise by fmi3Discard with the step taken back.
 Bad-call tests, not timings: each call must return (the fuzzer's child processes time out)."""
 
+import math
+
 import pytest
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
 
@@ -112,6 +114,31 @@ def test_fmi3_beyond_the_budget_without_early_return_the_step_is_taken_back():
     # A shorter step goes on.
     assert s.fmu.doStep(0.0, 1.0)[3] == 1.0
     s.free()
+
+
+def test_fmi3_a_step_taken_back_leaves_the_coupling_as_it_was():
+    # coupling = 1 keeps a history of T_ext and of what it sent; a discarded step is not received.
+    h, steps, discard_at = 2.0**-11, 40, 20
+
+    def run(discard):
+        # `coupling` is fixed: set in Initialization Mode.
+        s, sent = Slave3(early_return_allowed=False), []
+        f = s.fmu
+        f.enterInitializationMode(startTime=0.0)
+        f.setInt32([s.vr["coupling"]], [1])
+        f.setFloat64([s.vr["mu"]], [0.0])
+        f.exitInitializationMode()
+        for k in range(steps):
+            t = k * h
+            f.setFloat64([s.vr["T_ext"]], [20.0 + 5.0 * math.sin(100.0 * t)])
+            if discard and k == discard_at:
+                assert call_status(f.doStep, t, 1e6) == FMI_DISCARD
+            assert f.doStep(t, h)[3] == pytest.approx(t + h, abs=1e-12)
+            sent.append(f.getFloat64([s.vr["omega2_pred"], s.vr["omega2"]]))
+        s.free()
+        return sent
+
+    assert run(discard=True) == run(discard=False)
 
 
 

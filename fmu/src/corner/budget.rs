@@ -13,6 +13,7 @@ use fmi_export::model::{Rejection, Stop};
 use fmu_adapter::StepStart;
 
 use super::{Corner, Interface};
+use crate::coupling::CornerSide;
 use crate::step_outputs::StepOutputs;
 
 /// The integration steps (attempts, rejected ones included) one call may take: about 0.5 s on
@@ -26,6 +27,10 @@ pub(super) struct Rollback {
     sim: Option<Checkpoint>,
     step: Option<StepOutputs>,
     held: StepStart<2>,
+    /// The coupling's side as the step began (its torque history, identified port, last
+    /// prediction): a step taken back must not count as received.
+    side: CornerSide,
+    step_began: Option<(f64, CornerSide)>,
 }
 
 impl Corner {
@@ -40,6 +45,8 @@ impl Corner {
                 sim: self.held.built().map(Simulation::checkpoint),
                 step: self.recorded_step(),
                 held: self.held.step_start(),
+                side: self.side,
+                step_began: self.step_began,
             });
         } else if self.rollback.is_some() {
             self.rollback = None;
@@ -55,6 +62,7 @@ impl Corner {
             _ => return Err("the engine of the step to take back is gone".into()),
         }
         self.held.take_back(saved.held);
+        (self.side, self.step_began) = (saved.side, saved.step_began);
         if let Interface::CoSimulation { step } = &mut self.interface {
             *step = saved.step;
         }
