@@ -370,7 +370,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     })
 }
 
-// ---- not provided (the capability flags say so) ---------------------------------------------
+// ---- derivatives: directional ones not provided, input and output ones where the model has them
 
 pub unsafe fn get_directional_derivative<M: Model>(
     c: fmi2Component,
