@@ -149,6 +149,21 @@ fn a_sweep_with_failing_rows_reports_the_rest_and_names_a_flat_output() {
     assert!(double["indices"].as_array().unwrap().iter().all(|i| i["S1"] == 0.0 && i["S1_conf"].is_null()));
     let table = succeeded(&["sensitivity", path(&results), "--design", path(&design), "--outputs", "double_Tpp"]);
     assert!(table.contains("double_Tpp") && table.contains("zero variance"), "{table}");
+
+    // 7 s stops are shorter than an order track's first window: order2_peak has no value in any
+    // row. Of the default outputs it is skipped and named; named explicitly it is refused.
+    let defaults: Value =
+        serde_json::from_str(&succeeded(&["sensitivity", path(&results), "--design", path(&design), "--json"]))
+            .unwrap();
+    let analysed: Vec<&str> =
+        defaults["outputs"].as_array().unwrap().iter().map(|o| o["output"].as_str().unwrap()).collect();
+    assert_eq!(analysed, ["standstill_time", "T_norm_abs_max", "double_Tpp"], "{defaults}");
+    assert_eq!(defaults["skipped"][0]["output"], "order2_peak", "{defaults}");
+    assert!(defaults["skipped"][0]["reason"].as_str().unwrap().contains("without a value"));
+    let message = refused(&["sensitivity", path(&results), "--design", path(&design), "--outputs", "order2_peak"]);
+    assert!(message.contains("results.csv") && message.contains("`order2_peak`"), "{message}");
+    // A report with nothing skipped has no `skipped` key (the JSON of earlier versions).
+    assert!(report.get("skipped").is_none(), "{report}");
 }
 
 #[test]

@@ -56,7 +56,9 @@ def sensitivity(
     parameter_1, parameter_2, S2, S2_conf (empty without second order). ``indices.attrs
     ["outputs"]`` holds per output ``base_points_used``, ``base_points_left_out`` (base points
     with a failed row or no value) and ``zero_variance``. ``outputs`` defaults to
-    standstill_time, order2_peak, T_norm_abs_max and double_Tpp. A ValueError names results
+    standstill_time, order2_peak, T_norm_abs_max and double_Tpp; a default output with no value
+    in any base point is skipped and named in ``indices.attrs["skipped"]`` (output → reason),
+    an output named in ``outputs`` without one raises a ValueError. A ValueError names results
     that do not match the design, a missing output or a design that is not a Sobol design.
     """
     import pandas
@@ -94,5 +96,6 @@ def sensitivity(
         out["output"]: {key: out[key] for key in ("base_points_used", "base_points_left_out", "zero_variance")}
         for out in report["outputs"]
     }
+    indices.attrs["skipped"] = {s["output"]: s["reason"] for s in report.get("skipped", [])}
     indices.attrs["design"] = report["design"]
     return indices, s2

@@ -409,7 +409,7 @@ fn sensitivity(
     use brake_corner::sweep::sensitivity::{analyze, load_design, Options};
     detached(py, || {
         let (design, layout) = load_design(&design).map_err(sweep_error)?;
-        let options = Options { outputs: outputs.unwrap_or_else(|| Options::default().outputs), bootstrap };
+        let options = Options { outputs, bootstrap };
         Ok(analyze(&design, &layout, &results, &source, &options).map_err(value_error)?.to_json())
     })
 }

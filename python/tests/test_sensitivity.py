@@ -87,3 +87,15 @@ def test_results_that_do_not_match_the_design_are_refused(sobol_run, tmp_path):
     with pytest.raises(ValueError, match="not a Sobol design"):
         brakecorner.sensitivity(frame, grid)
     assert math.isfinite(brakecorner.sensitivity(frame, design, outputs=["T_norm_abs_max"])[0]["S1"].iloc[0])
+
+
+def test_a_default_output_without_values_is_skipped_and_a_named_one_refused(sobol_run):
+    design, _, _, frame = sobol_run
+    empty = frame.copy()
+    empty["order2_peak"] = math.nan
+    indices, _ = brakecorner.sensitivity(empty, design)
+    assert "order2_peak" not in set(indices["output"]) and "standstill_time" in set(indices["output"])
+    assert "without a value" in indices.attrs["skipped"]["order2_peak"]
+    assert brakecorner.sensitivity(frame, design)[0].attrs["skipped"] == {}
+    with pytest.raises(ValueError, match="`order2_peak`"):
+        brakecorner.sensitivity(empty, design, outputs=["order2_peak"])

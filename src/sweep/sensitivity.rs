@@ -56,15 +56,17 @@ pub fn load_design(path: &Path) -> Result<(Design, Layout), SweepError> {
 /// What to analyse.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
-    /// Output columns of the results (or [`DOUBLE_TPP`]).
-    pub outputs: Vec<String>,
+    /// Output columns of the results (or [`DOUBLE_TPP`]); None: [`DEFAULT_OUTPUTS`], of which
+    /// one with no value in any base point is skipped (named in [`Report::skipped`]) rather than
+    /// failing the others. An output named here without a value is an error.
+    pub outputs: Option<Vec<String>>,
     /// Bootstrap resamples (at least 2).
     pub bootstrap: usize,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { outputs: DEFAULT_OUTPUTS.map(String::from).to_vec(), bootstrap: DEFAULT_BOOTSTRAP }
+        Options { outputs: None, bootstrap: DEFAULT_BOOTSTRAP }
     }
 }
 
@@ -75,6 +77,16 @@ pub struct Report {
     pub bootstrap: usize,
     pub confidence: f64,
     pub outputs: Vec<OutputIndices>,
+    /// Default outputs left out because no base point has a value of them (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub skipped: Vec<SkippedOutput>,
+}
+
+/// A default output without a value in any usable base point, and why.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SkippedOutput {
+    pub output: String,
+    pub reason: String,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -128,35 +140,43 @@ pub fn analyze(
     if options.bootstrap < 2 {
         return Err(format!("bootstrap: {} resamples; at least 2 give an interval", options.bootstrap));
     }
-    if options.outputs.is_empty() {
+    let defaulted = options.outputs.is_none();
+    let names: Vec<String> = match &options.outputs {
+        Some(names) => names.clone(),
+        None => DEFAULT_OUTPUTS.map(String::from).to_vec(),
+    };
+    if names.is_empty() {
         return Err("no output named".into());
     }
     let table = ResultsTable::read(design, results, source)?;
     let failed = table.failed_rows();
     let per_block = layout.rows_per_base_point();
-    let outputs = options
-        .outputs
-        .iter()
-        .map(|name| {
-            let values = table.output(name, design)?;
-            let usable: Vec<bool> = (0..layout.base)
-                .map(|j| (j * per_block..(j + 1) * per_block).all(|row| !failed[row] && values[row].is_some()))
-                .collect();
-            let y: Vec<f64> = usable
-                .iter()
-                .enumerate()
-                .filter(|(_, &ok)| ok)
-                .flat_map(|(j, _)| values[j * per_block..(j + 1) * per_block].iter().map(|v| v.unwrap_or_default()))
-                .collect();
-            if y.is_empty() {
-                return Err(format!(
-                    "{source}: output `{name}`: every base point has a row with an error or without a value \
-                     (name other outputs with --outputs)"
-                ));
+    let mut skipped = Vec::new();
+    let mut outputs = Vec::new();
+    for name in &names {
+        let values = table.output(name, design)?;
+        let usable: Vec<bool> = (0..layout.base)
+            .map(|j| (j * per_block..(j + 1) * per_block).all(|row| !failed[row] && values[row].is_some()))
+            .collect();
+        let y: Vec<f64> = usable
+            .iter()
+            .enumerate()
+            .filter(|(_, &ok)| ok)
+            .flat_map(|(j, _)| values[j * per_block..(j + 1) * per_block].iter().map(|v| v.unwrap_or_default()))
+            .collect();
+        if y.is_empty() {
+            let reason = "every base point has a row with an error or without a value";
+            if !defaulted {
+                return Err(format!("{source}: output `{name}`: {reason} (name other outputs with --outputs)"));
             }
-            Ok(output_indices(name, &y, layout, options.bootstrap))
-        })
-        .collect::<Result<Vec<_>, String>>()?;
+            skipped.push(SkippedOutput { output: name.clone(), reason: reason.into() });
+            continue;
+        }
+        outputs.push(output_indices(name, &y, layout, options.bootstrap));
+    }
+    if outputs.is_empty() {
+        return Err(format!("{source}: no default output has a value in any base point (name outputs with --outputs)"));
+    }
     Ok(Report {
         design: DesignSummary {
             base: layout.base,
@@ -166,6 +186,7 @@ pub fn analyze(
         bootstrap: options.bootstrap,
         confidence: CONFIDENCE,
         outputs,
+        skipped,
     })
 }
 
@@ -498,6 +519,9 @@ impl Report {
                 let name = format!("{} × {}", pair.parameters[0], pair.parameters[1]);
                 text += &format!("  S2 {name:<w$}  {:7.3} {:>7}\n", pair.S2, pm(pair.S2_conf), w = 2 * width);
             }
+        }
+        for skipped in &self.skipped {
+            text += &format!("\n{}: skipped: {}\n", skipped.output, skipped.reason);
         }
         text
     }

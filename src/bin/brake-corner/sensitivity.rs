@@ -4,9 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use brake_corner::report::plot::{plot_error, register_font, text, tick_label};
-use brake_corner::sweep::sensitivity::{
-    analyze, load_design, Index, Options, Report, DEFAULT_BOOTSTRAP, DEFAULT_OUTPUTS,
-};
+use brake_corner::sweep::sensitivity::{analyze, load_design, Index, Options, Report, DEFAULT_BOOTSTRAP};
 use plotters::prelude::*;
 
 /// Sobol indices (S1, ST, S2) of a Sobol design's results, with bootstrap intervals (README,
@@ -25,9 +23,11 @@ pub struct Args {
     #[arg(long, value_name = "DESIGN.toml")]
     design: PathBuf,
     /// Output columns to analyse (any numeric column that is not a design column, or
-    /// double_Tpp: the largest T̄pp of a double-sided regime, 0 when none)
-    #[arg(long, value_name = "NAME,...", value_delimiter = ',', default_values_t = DEFAULT_OUTPUTS.map(String::from))]
-    outputs: Vec<String>,
+    /// double_Tpp: the largest T̄pp of a double-sided regime, 0 when none) [default:
+    /// standstill_time,order2_peak,T_norm_abs_max,double_Tpp; of these, one with no value in
+    /// any base point is skipped and named]
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    outputs: Option<Vec<String>>,
     /// Bootstrap resamples of the base points
     #[arg(long, value_name = "B", default_value_t = DEFAULT_BOOTSTRAP)]
     bootstrap: usize,
