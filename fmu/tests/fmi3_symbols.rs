@@ -5,13 +5,16 @@
 //! bad call returns fmi3Error with a logged reason and never crashes.
 
 use std::cell::{Cell, RefCell};
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_char, CStr};
 use std::ptr::{null, null_mut};
 
 use fmi_export::phases::{table, Function, Interface, Phase, TransitionContext};
 use fmi_export::status::Status;
-use BrakeCorner::corner::Corner;
 use BrakeCorner::fmi3::*;
+
+#[path = "common/fmi3_importer.rs"]
+mod fmi3_importer;
+use fmi3_importer::{do_step, instantiate, log_message, phase, token, Importer};
 
 const H: f64 = 1.0 / 2048.0;
 const T: u32 = 100; // output `T`, Float64
@@ -21,100 +24,6 @@ const STUCK: u32 = 112; // output `stuck`, Boolean
 const INERTIA_RATIO: u32 = 46; // parameter `inertia_ratio`
 const F_PAD: u32 = 48; // parameter `f_pad`
 const TIME: u32 = fmi_export::fmi3::TIME_VR; // the independent variable `time`
-
-/// What a callback does at an event: `Some(t)` asks to return early at t.
-type OnEvent = Box<dyn FnMut(fmi3Instance, f64, bool) -> Option<f64>>;
-
-/// The importer's side: the log, the callback's calls and what it does.
-#[derive(Default)]
-struct Importer {
-    log: RefCell<Vec<(fmi3Status, String, String)>>,
-    events: RefCell<Vec<(f64, bool)>>,
-    on_event: RefCell<Option<OnEvent>>,
-    instance: Cell<fmi3Instance>,
-}
-
-impl Importer {
-    fn logged(&self, needle: &str) -> bool {
-        self.log.borrow().iter().any(|(status, _, message)| *status == fmi3Error && message.contains(needle))
-    }
-
-    fn errors(&self) -> usize {
-        self.log.borrow().iter().filter(|(status, _, _)| *status == fmi3Error).count()
-    }
-
-    fn environment(&self) -> fmi3InstanceEnvironment {
-        self as *const Importer as *mut c_void
-    }
-}
-
-unsafe extern "C" fn log_message(
-    env: *mut c_void,
-    status: fmi3Status,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let importer = &*(env as *const Importer);
-    let text = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
-    importer.log.borrow_mut().push((status, text(category), text(message)));
-}
-
-#[allow(clippy::too_many_arguments)]
-unsafe extern "C" fn intermediate_update(
-    env: *mut c_void,
-    time: f64,
-    _set_requested: bool,
-    _get_allowed: bool,
-    _step_finished: bool,
-    can_return_early: bool,
-    requested: *mut bool,
-    return_time: *mut f64,
-) {
-    let importer = &*(env as *const Importer);
-    importer.events.borrow_mut().push((time, can_return_early));
-    let mut on_event = importer.on_event.borrow_mut();
-    if let Some(asked) = on_event.as_mut().and_then(|f| f(importer.instance.get(), time, can_return_early)) {
-        *requested = true;
-        *return_time = asked;
-    }
-}
-
-fn token() -> CString {
-    CString::new(BrakeCorner::variables::GUID).expect("a token without NUL")
-}
-
-/// An instance for `importer` (NULL if refused).
-fn instantiate(importer: &Importer, event_mode_used: bool, early_return_allowed: bool, callback: bool) -> fmi3Instance {
-    let instance = unsafe {
-        fmi3InstantiateCoSimulation(
-            c"harness".as_ptr(),
-            token().as_ptr(),
-            null(),
-            false,
-            false,
-            event_mode_used,
-            early_return_allowed,
-            null(),
-            0,
-            importer.environment(),
-            Some(log_message),
-            if callback { Some(intermediate_update) } else { None },
-        )
-    };
-    importer.instance.set(instance);
-    instance
-}
-
-fn phase(instance: fmi3Instance) -> Phase {
-    unsafe { fmi_export::fmi3::instance::<Corner>(instance) }.expect("our instance").phase()
-}
-
-/// fmi3DoStep with its outputs: (status, eventHandlingNeeded, earlyReturn, lastSuccessfulTime).
-fn do_step(instance: fmi3Instance, point: f64, h: f64) -> (fmi3Status, bool, bool, f64) {
-    let (mut needed, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
-    let status = unsafe { fmi3DoStep(instance, point, h, false, &mut needed, &mut terminate, &mut early, &mut last) };
-    (status, needed, early, last)
-}
 
 /// An instance in `phase` (event_mode_used for Event Mode).
 fn in_phase(importer: &Importer, target: Phase) -> fmi3Instance {
@@ -389,7 +298,7 @@ fn the_callback_sees_every_event_cannot_misuse_the_instance_and_ends_the_step_wh
     let asked = Cell::new(None);
     let refused_ref = &refused as *const RefCell<Vec<(Function, fmi3Status)>>;
     let asked_ref = &asked as *const Cell<Option<f64>>;
-    *importer.on_event.borrow_mut() = Some(Box::new(move |i, time, can_return_early| {
+    *importer.on_event.borrow_mut() = Some(Box::new(move |i, time, can_return_early, _| {
         assert!(can_return_early);
         let (refused, asked) = unsafe { (&*refused_ref, &*asked_ref) };
         if refused.borrow().is_empty() {

@@ -12,15 +12,19 @@
 //! fmi3Error with the reason logged, as FMI 2.0's are fmi2Error.
 
 use std::cell::{Cell, RefCell};
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::CString;
 use std::ptr::{null, null_mut};
+use std::rc::Rc;
 
 use brake_corner::model::{Params, OMEGA2};
 use brake_corner::sim::{Simulation, SolverOptions};
 use fmi_export::phases::Phase;
-use BrakeCorner::corner::Corner;
 use BrakeCorner::fmi2::*;
 use BrakeCorner::fmi3 as f3;
+
+#[path = "common/fmi3_importer.rs"]
+mod fmi3_importer;
+use fmi3_importer::{do_step, instantiate_with, phase, Importer};
 use BrakeCorner::variables::{GUID, VARIABLES};
 
 const H: f64 = 1.0 / 2048.0;
@@ -109,103 +113,52 @@ fn omega2_derivatives_agree_with_the_engine_and_its_dense_output() {
     assert!(checked > 1000 && scale1 > 0.0 && scale2 > 0.0, "{checked} points, scales {scale1} {scale2}");
 }
 
-/// The FMI 3.0 importer's side: the log, and what the intermediate-update callback saw.
+/// What the intermediate-update callback saw: ω2's orders 1 and 2 at each event, and how often
+/// a call for an output not in requiredIntermediateVariables (T) was refused.
 #[derive(Default)]
-struct Importer {
-    log: RefCell<Vec<(f3::fmi3Status, String)>>,
-    instance: Cell<f3::fmi3Instance>,
-    /// ω2's orders 1 and 2 read in the callback, at each event.
-    in_callback: RefCell<Vec<[f64; 2]>>,
-    /// Calls in the callback for an output not in requiredIntermediateVariables, refused.
+struct InCallback {
+    rates: RefCell<Vec<[f64; 2]>>,
     unlisted_refused: Cell<usize>,
 }
 
-impl Importer {
-    fn environment(&self) -> f3::fmi3InstanceEnvironment {
-        self as *const Importer as *mut c_void
-    }
-
-    /// The last message logged with fmi3Error, emptied.
-    fn take_error(&self) -> String {
-        let log = self.log.take();
-        log.into_iter().rev().find(|(status, _)| *status == f3::fmi3Error).map(|(_, m)| m).unwrap_or_default()
-    }
-}
-
-unsafe extern "C" fn log_message(
-    env: *mut c_void,
-    status: f3::fmi3Status,
-    _category: *const c_char,
-    message: *const c_char,
-) {
-    let importer = &*(env as *const Importer);
-    importer.log.borrow_mut().push((status, CStr::from_ptr(message).to_string_lossy().into_owned()));
-}
-
-/// At each event: ω2's derivatives (listed) are served, T's (not listed) refused.
-#[allow(clippy::too_many_arguments)]
-unsafe extern "C" fn intermediate_update(
-    env: *mut c_void,
-    _time: f64,
-    _set_requested: bool,
-    get_allowed: bool,
-    _step_finished: bool,
-    _can_return_early: bool,
-    _requested: *mut bool,
-    _return_time: *mut f64,
-) {
-    let importer = &*(env as *const Importer);
-    let (instance, omega2) = (importer.instance.get(), vr_of("omega2"));
-    assert!(get_allowed);
-    let mut rates = [f64::NAN; 2];
-    let status =
-        f3::fmi3GetOutputDerivatives(instance, [omega2; 2].as_ptr(), 2, [1, 2].as_ptr(), rates.as_mut_ptr(), 2);
-    assert_eq!(status, f3::fmi3OK, "ω2 is listed");
-    importer.in_callback.borrow_mut().push(rates);
-    let mut out = [0.0];
-    let status = f3::fmi3GetOutputDerivatives(instance, [vr_of("T")].as_ptr(), 1, [1].as_ptr(), out.as_mut_ptr(), 1);
-    if status == f3::fmi3Error {
-        importer.unlisted_refused.set(importer.unlisted_refused.get() + 1);
-    }
-}
-
 /// An FMI 3.0 Co-Simulation instance in Step Mode at t = 0 (no early return, no Event Mode);
-/// `required` the requiredIntermediateVariables of a callback (None: no callback).
-fn fmi3_instance(importer: &Importer, required: Option<&[u32]>) -> f3::fmi3Instance {
-    let token = CString::new(GUID).unwrap();
-    let (listed, n) = required.map_or((null(), 0), |vrs| (vrs.as_ptr(), vrs.len()));
-    let callback: f3::fmi3IntermediateUpdateCallback = required.map(|_| intermediate_update as _);
+/// with `seen`, ω2 listed in requiredIntermediateVariables and a callback that reads its
+/// derivatives (served) and T's (refused) at each event into it.
+fn fmi3_instance(importer: &Importer, seen: Option<Rc<InCallback>>) -> f3::fmi3Instance {
+    let omega2 = vr_of("omega2");
+    let listed = [omega2];
+    let required: &[u32] = if seen.is_some() { &listed } else { &[] };
+    let i = instantiate_with(importer, false, false, seen.is_some(), required);
+    assert!(!i.is_null());
+    if let Some(seen) = seen {
+        *importer.on_event.borrow_mut() = Some(Box::new(move |instance, _, _, get_allowed| {
+            assert!(get_allowed);
+            let mut rates = [f64::NAN; 2];
+            let status = unsafe {
+                f3::fmi3GetOutputDerivatives(instance, [omega2; 2].as_ptr(), 2, [1, 2].as_ptr(), rates.as_mut_ptr(), 2)
+            };
+            assert_eq!(status, f3::fmi3OK, "ω2 is listed");
+            seen.rates.borrow_mut().push(rates);
+            let mut out = [0.0];
+            let status = unsafe {
+                f3::fmi3GetOutputDerivatives(instance, [vr_of("T")].as_ptr(), 1, [1].as_ptr(), out.as_mut_ptr(), 1)
+            };
+            if status == f3::fmi3Error {
+                seen.unlisted_refused.set(seen.unlisted_refused.get() + 1);
+            }
+            None
+        }));
+    }
     unsafe {
-        let i = f3::fmi3InstantiateCoSimulation(
-            c"derivatives".as_ptr(),
-            token.as_ptr(),
-            null(),
-            false,
-            false,
-            false,
-            false,
-            listed,
-            n,
-            importer.environment(),
-            Some(log_message),
-            callback,
-        );
-        assert!(!i.is_null());
-        importer.instance.set(i);
         assert_eq!(f3::fmi3EnterInitializationMode(i, false, 0.0, 0.0, true, STOP), f3::fmi3OK);
         assert_eq!(f3::fmi3ExitInitializationMode(i), f3::fmi3OK);
-        i
     }
+    i
 }
 
 fn fmi3_step(i: f3::fmi3Instance, point: f64) {
-    let (mut needed, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
-    let status = unsafe { f3::fmi3DoStep(i, point, H, false, &mut needed, &mut terminate, &mut early, &mut last) };
+    let (status, _, early, last) = do_step(i, point, H);
     assert_eq!((status, early, last), (f3::fmi3OK, false, point + H));
-}
-
-fn phase(i: f3::fmi3Instance) -> Phase {
-    unsafe { fmi_export::fmi3::instance::<Corner>(i) }.expect("our instance").phase()
 }
 
 /// The first 0.25 s (nine contact switches) step by step: FMI 3.0's derivatives of ω2 (orders 1,
@@ -220,13 +173,14 @@ fn fmi3_output_derivatives_are_fmi2s_bit_for_bit() {
     let guid = CString::new(GUID).unwrap();
     let callbacks = fmi2CallbackFunctions::default();
     let (plain, calling) = (Importer::default(), Importer::default());
+    let seen = Rc::new(InCallback::default());
     let steps = 512;
     unsafe {
         let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &callbacks, 0, 0);
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, STOP), 0);
         assert_eq!(fmi2EnterInitializationMode(c), 0);
         assert_eq!(fmi2ExitInitializationMode(c), 0);
-        let instances = [fmi3_instance(&plain, None), fmi3_instance(&calling, Some(&[omega2]))];
+        let instances = [fmi3_instance(&plain, None), fmi3_instance(&calling, Some(seen.clone()))];
         let mut nonzero = 0;
         for k in 0..steps {
             let point = f64::from(k) * H;
@@ -252,10 +206,10 @@ fn fmi3_output_derivatives_are_fmi2s_bit_for_bit() {
         }
         let mut events = [0];
         assert_eq!(fmi2GetInteger(c, [vr_of("events")].as_ptr(), 1, events.as_mut_ptr()), 0);
-        let seen = calling.in_callback.borrow();
-        assert!(events[0] >= 9 && seen.len() >= 9, "{} events, {} callbacks", events[0], seen.len());
-        assert!(seen.iter().flatten().all(|r| r.is_finite()));
-        assert_eq!(calling.unlisted_refused.get(), seen.len(), "T is not listed: refused in every callback");
+        let rates = seen.rates.borrow();
+        assert!(events[0] >= 9 && rates.len() >= 9, "{} events, {} callbacks", events[0], rates.len());
+        assert!(rates.iter().flatten().all(|r| r.is_finite()));
+        assert_eq!(seen.unlisted_refused.get(), rates.len(), "T is not listed: refused in every callback");
         assert!(nonzero > steps as usize / 2, "{nonzero} points with nonzero derivatives");
         // In Terminated (FMI 3.0.2 §2.3) the last step's values are still served.
         let i = instances[0];
